@@ -1,0 +1,1 @@
+"""Plain-PyTorch / numpy reference of SwinDePose (see ../NOTES.md)."""

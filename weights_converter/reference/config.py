@@ -1,0 +1,128 @@
+"""Architecture / pipeline configurations of the SwinDePose reference.
+
+A config is a plain dict (JSON-serialisable); it is stored verbatim in the
+`vkpose.config` metadata of a .vkpw file.  `lm` and `ycb` are the official
+networks (swindepose-spec.md §1, §4-§6); `tiny` is a miniature with the same
+topology used for the committed golden data.
+"""
+import copy
+import json
+
+_BASE = {
+    "format_version": 1,
+    # input image / camera
+    "img_h": 480,
+    "img_w": 640,
+    "in_chans": 3,
+    # Swin (mmseg 0.29.1 SwinTransformer defaults, spec §5.1)
+    "embed_dim": 96,
+    "depths": [2, 2, 6, 2],
+    "num_heads": [3, 6, 12, 24],
+    "window_size": 7,
+    "patch_size": 4,
+    "mlp_ratio": 4,
+    "qkv_bias": True,
+    "ln_eps": 1e-5,
+    "shift_mask_value": -100.0,
+    # UPerHead (spec §5.3)
+    "uper_channels": 256,
+    "uper_pool_scales": [1, 2, 3, 6],
+    "uper_num_classes": 2,          # conv_seg (unused, dropped by the converter)
+    # RandLA-Net (spec §4)
+    "randla_in_c": 9,
+    "randla_fc0_out": 8,
+    "randla_d_out": [32, 64, 128, 256],
+    "randla_k": 16,
+    "randla_sub_ratio": [4, 4, 4, 4],
+    "randla_bn_eps": 1e-6,
+    "randla_leaky_slope": 0.2,
+    # heads (spec §6)
+    "head_hidden": 128,
+    "head_bn_eps": 1e-5,
+    # sizes
+    "n_points": 19200,
+    "n_kps": 8,
+    "n_classes": 2,
+    # pre/post-processing (spec §2, §3, §7)
+    "dataset": "linemod",           # linemod | ycb  (depth units / xyz rules, §1.3)
+    "depth_to_m": 0.001,
+    "fill_max_depth": 3.0,
+    "normal_kernel": 5,
+    "normal_dist_thr": 2000,
+    "normal_diff_thr": 20,
+    "min_valid_points": 400,
+    "meanshift_bw": 0.04,
+    "meanshift_max_iter": 300,
+    "image_modality": "normal_angles",
+}
+
+
+def _mk(name, **kw):
+    c = copy.deepcopy(_BASE)
+    c.update(kw)
+    c["name"] = name
+    return c
+
+
+CONFIGS = {
+    "lm": _mk("lm"),
+    "ycb": _mk("ycb", n_classes=22, dataset="ycb", depth_to_m=0.0001),
+    # Miniature network: 120x160 input gives Swin grids 30x40, 15x20, 8x10, 4x5:
+    # every stage needs window padding (none is a multiple of 7) and the
+    # 15x20 -> 8x10 PatchMerging needs corner padding (odd height).
+    "tiny": _mk(
+        "tiny",
+        img_h=120, img_w=160,
+        embed_dim=8, depths=[2, 2, 2, 2], num_heads=[1, 2, 4, 8],
+        uper_channels=16,
+        randla_d_out=[8, 16, 16, 32],
+        head_hidden=16,
+        n_points=1024,
+    ),
+}
+
+
+def get_config(name_or_dict, **overrides):
+    if isinstance(name_or_dict, dict):
+        c = copy.deepcopy(name_or_dict)
+    else:
+        if name_or_dict not in CONFIGS:
+            raise KeyError("unknown config %r (known: %s)" % (name_or_dict, ", ".join(sorted(CONFIGS))))
+        c = copy.deepcopy(CONFIGS[name_or_dict])
+    c.update(overrides)
+    return c
+
+
+def stage_dims(cfg):
+    return [cfg["embed_dim"] * 2 ** i for i in range(len(cfg["depths"]))]
+
+
+def decoder_dims(cfg):
+    """(d_in, d_out) of the 4 RandLA decoder convs (official Network.__init__)."""
+    d = cfg["randla_d_out"]
+    n = len(d)
+    out = []
+    cur = 2 * d[-1]
+    for j in range(n):
+        if j < n - 1:
+            din, dout = cur + 2 * d[-j - 2], 2 * d[-j - 2]
+        else:
+            din, dout = 4 * d[-n], 2 * d[-n]
+        out.append((din, dout))
+        cur = dout
+    return out
+
+
+def point_feat_dim(cfg):
+    return decoder_dims(cfg)[-1][1]
+
+
+def level_sizes(cfg):
+    n = [cfg["n_points"]]
+    for r in cfg["randla_sub_ratio"]:
+        n.append(n[-1] // r)
+    return n
+
+
+def to_json(cfg):
+    return json.dumps(cfg, sort_keys=True)
