@@ -1,0 +1,64 @@
+cmake_minimum_required(VERSION 3.25)
+project(vkpose LANGUAGES CXX)
+
+set(CMAKE_CXX_STANDARD 20)
+set(CMAKE_CXX_STANDARD_REQUIRED ON)
+set(CMAKE_EXPORT_COMPILE_COMMANDS ON)
+if(NOT CMAKE_BUILD_TYPE)
+  set(CMAKE_BUILD_TYPE Release)
+endif()
+add_compile_options(-Wall -Wextra -Wno-unused-parameter -Wno-missing-field-initializers)
+
+find_package(Vulkan REQUIRED)
+find_package(Eigen3 3.3 REQUIRED NO_MODULE)
+find_package(GTest REQUIRED)
+find_package(benchmark REQUIRED)
+find_package(Threads REQUIRED)
+find_program(GLSLANG_VALIDATOR glslangValidator REQUIRED)
+find_program(SPIRV_VAL spirv-val REQUIRED)
+set(VKPOSE_PYTHON /usr/bin/python3 CACHE FILEPATH "Python with Debian's torch and numpy")
+
+include(cmake/shaders.cmake)
+
+# ---- engine: the Vulkan runtime; knows nothing about SwinDePose ----------------------------
+file(GLOB VKPOSE_ENGINE_SOURCES CONFIGURE_DEPENDS engine/*.cpp engine/ops/*.cpp)
+add_library(vkpose_engine STATIC ${VKPOSE_ENGINE_SOURCES} ${VKPOSE_SHADER_CPP})
+target_include_directories(vkpose_engine PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
+target_link_libraries(vkpose_engine PUBLIC Vulkan::Vulkan Threads::Threads)
+
+# ---- models and the pose pipeline ----------------------------------------------------------
+file(GLOB VKPOSE_CORE_SOURCES CONFIGURE_DEPENDS models/*.cpp src/*.cpp)
+list(FILTER VKPOSE_CORE_SOURCES EXCLUDE REGEX ".*/src/main\\.cpp$")
+add_library(vkpose_core STATIC ${VKPOSE_CORE_SOURCES})
+target_link_libraries(vkpose_core PUBLIC vkpose_engine Eigen3::Eigen)
+
+add_executable(vkpose src/main.cpp)
+target_link_libraries(vkpose PRIVATE vkpose_core)
+
+# ---- tests (every test, C++ and Python, is registered with CTest) -------------------------
+enable_testing()
+include(GoogleTest)
+file(GLOB VKPOSE_TEST_SOURCES CONFIGURE_DEPENDS tests/*.cpp)
+add_executable(vkpose_tests ${VKPOSE_TEST_SOURCES})
+target_link_libraries(vkpose_tests PRIVATE vkpose_core GTest::gtest)
+target_compile_definitions(vkpose_tests PRIVATE
+  VKPOSE_TEST_DATA_DIR="${CMAKE_CURRENT_SOURCE_DIR}/tests/data"
+  VKPOSE_SHARED_DIR="${CMAKE_CURRENT_SOURCE_DIR}/../shared")
+# Every C++ test runs under the Khronos validation layer; any message fails the test.
+gtest_discover_tests(vkpose_tests
+  PROPERTIES ENVIRONMENT "VKPOSE_VALIDATION=1;VKPOSE_NO_PIPELINE_CACHE=1"
+  DISCOVERY_TIMEOUT 60)
+
+file(GLOB VKPOSE_PY_TESTS CONFIGURE_DEPENDS weights_converter/tests/test_*.py)
+foreach(py_test ${VKPOSE_PY_TESTS})
+  get_filename_component(py_name ${py_test} NAME_WE)
+  add_test(NAME python.${py_name} COMMAND ${VKPOSE_PYTHON} ${py_test}
+           WORKING_DIRECTORY ${CMAKE_CURRENT_SOURCE_DIR})
+endforeach()
+
+# ---- benchmarks ---------------------------------------------------------------------------
+file(GLOB VKPOSE_BENCH_SOURCES CONFIGURE_DEPENDS tools/bench/*.cpp)
+add_executable(bench ${VKPOSE_BENCH_SOURCES})
+set_target_properties(bench PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/tools)
+target_link_libraries(bench PRIVATE vkpose_core benchmark::benchmark)
+target_compile_options(bench PRIVATE -march=native)  # Eigen baseline at full native speed

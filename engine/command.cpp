@@ -1,0 +1,256 @@
+#include "engine/command.h"
+
+#include <algorithm>
+
+#include "engine/device.h"
+#include "engine/error.h"
+
+namespace vkpose {
+namespace {
+constexpr uint32_t kSetsPerPool = 256;
+constexpr uint32_t kMaxQueries = 1 << 15;
+constexpr VkAccessFlags kAllDeviceAccess = VK_ACCESS_SHADER_READ_BIT | VK_ACCESS_SHADER_WRITE_BIT |
+                                           VK_ACCESS_TRANSFER_READ_BIT | VK_ACCESS_TRANSFER_WRITE_BIT;
+constexpr VkPipelineStageFlags kDeviceStages = VK_PIPELINE_STAGE_COMPUTE_SHADER_BIT | VK_PIPELINE_STAGE_TRANSFER_BIT;
+
+uint32_t texel_bytes(VkFormat f) {
+  switch (f) {
+    case VK_FORMAT_R32G32B32A32_SFLOAT: case VK_FORMAT_R32G32B32A32_UINT: case VK_FORMAT_R32G32B32A32_SINT: return 16;
+    case VK_FORMAT_R32_SFLOAT: case VK_FORMAT_R32_UINT: case VK_FORMAT_R32_SINT: return 4;
+    case VK_FORMAT_R16G16B16A16_SFLOAT: return 8;
+    default: throw Error("unsupported texel buffer format");
+  }
+}
+}  // namespace
+
+CommandList::CommandList(Context& context, std::string name, bool profile)
+    : context_(context), name_(std::move(name)), profile_(profile && context.caps().timestamps) {
+  VkDevice dev = context.device();
+  VkCommandPoolCreateInfo pinfo{VK_STRUCTURE_TYPE_COMMAND_POOL_CREATE_INFO};
+  pinfo.queueFamilyIndex = context.queue_family();
+  vk_check(vkCreateCommandPool(dev, &pinfo, nullptr, &pool_), "vkCreateCommandPool for '" + name_ + "'");
+  VkCommandBufferAllocateInfo ainfo{VK_STRUCTURE_TYPE_COMMAND_BUFFER_ALLOCATE_INFO};
+  ainfo.commandPool = pool_;
+  ainfo.level = VK_COMMAND_BUFFER_LEVEL_PRIMARY;
+  ainfo.commandBufferCount = 1;
+  vk_check(vkAllocateCommandBuffers(dev, &ainfo, &cmd_), "vkAllocateCommandBuffers for '" + name_ + "'");
+  VkFenceCreateInfo finfo{VK_STRUCTURE_TYPE_FENCE_CREATE_INFO};
+  vk_check(vkCreateFence(dev, &finfo, nullptr, &fence_), "vkCreateFence for '" + name_ + "'");
+  if (profile_) {
+    VkQueryPoolCreateInfo qinfo{VK_STRUCTURE_TYPE_QUERY_POOL_CREATE_INFO};
+    qinfo.queryType = VK_QUERY_TYPE_TIMESTAMP;
+    qinfo.queryCount = query_capacity_ = kMaxQueries;
+    vk_check(vkCreateQueryPool(dev, &qinfo, nullptr, &queries_), "vkCreateQueryPool for '" + name_ + "'");
+  }
+  VkCommandBufferBeginInfo binfo{VK_STRUCTURE_TYPE_COMMAND_BUFFER_BEGIN_INFO};
+  vk_check(vkBeginCommandBuffer(cmd_, &binfo), "vkBeginCommandBuffer for '" + name_ + "'");
+  if (profile_) vkCmdResetQueryPool(cmd_, queries_, 0, query_capacity_);
+  // The previous replay of this same list (or any earlier submission) may still own the memory
+  // this one touches: order everything after it.
+  VkMemoryBarrier mb{VK_STRUCTURE_TYPE_MEMORY_BARRIER};
+  mb.srcAccessMask = VK_ACCESS_MEMORY_WRITE_BIT;
+  mb.dstAccessMask = VK_ACCESS_MEMORY_READ_BIT | VK_ACCESS_MEMORY_WRITE_BIT;
+  vkCmdPipelineBarrier(cmd_, VK_PIPELINE_STAGE_ALL_COMMANDS_BIT, kDeviceStages, 0, 1, &mb, 0, nullptr, 0, nullptr);
+}
+
+CommandList::~CommandList() {
+  VkDevice dev = context_.device();
+  for (VkBufferView v : views_) vkDestroyBufferView(dev, v, nullptr);
+  for (VkDescriptorPool p : descriptor_pools_) vkDestroyDescriptorPool(dev, p, nullptr);
+  if (queries_) vkDestroyQueryPool(dev, queries_, nullptr);
+  vkDestroyFence(dev, fence_, nullptr);
+  vkDestroyCommandPool(dev, pool_, nullptr);
+}
+
+void CommandList::barrier(VkPipelineStageFlags dst_stage, VkAccessFlags dst_access) {
+  VkPipelineStageFlags src_stage = 0;
+  std::vector<VkBufferMemoryBarrier> barriers;
+  for (const Pending& w : pending_writes_) {
+    src_stage |= w.stage;
+    VkBufferMemoryBarrier b{VK_STRUCTURE_TYPE_BUFFER_MEMORY_BARRIER};
+    b.srcAccessMask = (w.stage & VK_PIPELINE_STAGE_TRANSFER_BIT) ? VK_ACCESS_TRANSFER_WRITE_BIT : VK_ACCESS_SHADER_WRITE_BIT;
+    b.dstAccessMask = dst_access;
+    b.srcQueueFamilyIndex = b.dstQueueFamilyIndex = VK_QUEUE_FAMILY_IGNORED;
+    b.buffer = w.region.buffer;
+    b.offset = w.region.offset;
+    b.size = w.region.size;
+    barriers.push_back(b);
+  }
+  for (const Pending& r : pending_reads_) src_stage |= r.stage;  // write-after-read: execution only
+  if (!src_stage) return;
+  vkCmdPipelineBarrier(cmd_, src_stage, dst_stage, 0, 0, nullptr, uint32_t(barriers.size()), barriers.data(), 0,
+                       nullptr);
+  ++barriers_;
+  pending_writes_.clear();
+  pending_reads_.clear();
+}
+
+void CommandList::track(const std::vector<std::pair<BufferRegion, Access>>& accesses, VkPipelineStageFlags stage) {
+  bool hazard = false;
+  for (const auto& [region, access] : accesses) {
+    for (const Pending& w : pending_writes_) hazard |= w.region.overlaps(region);
+    if (access != Access::Read)
+      for (const Pending& r : pending_reads_) hazard |= r.region.overlaps(region);
+  }
+  // Later commands may be of either kind, so the barrier makes writes visible to both stages.
+  if (hazard) barrier(kDeviceStages, kAllDeviceAccess);
+  for (const auto& [region, access] : accesses) {
+    if (access != Access::Write) pending_reads_.push_back({region, stage});
+    if (access != Access::Read) pending_writes_.push_back({region, stage});
+  }
+}
+
+VkDescriptorSet CommandList::allocate_set(const Pipeline& p) {
+  VkDevice dev = context_.device();
+  if (sets_left_in_pool_ == 0) {
+    VkDescriptorPoolSize sizes[] = {{VK_DESCRIPTOR_TYPE_STORAGE_BUFFER, kSetsPerPool * 8},
+                                    {VK_DESCRIPTOR_TYPE_UNIFORM_TEXEL_BUFFER, kSetsPerPool * 8}};
+    VkDescriptorPoolCreateInfo info{VK_STRUCTURE_TYPE_DESCRIPTOR_POOL_CREATE_INFO};
+    info.maxSets = kSetsPerPool;
+    info.poolSizeCount = 2;
+    info.pPoolSizes = sizes;
+    VkDescriptorPool pool;
+    vk_check(vkCreateDescriptorPool(dev, &info, nullptr, &pool), "vkCreateDescriptorPool for '" + name_ + "'");
+    descriptor_pools_.push_back(pool);
+    sets_left_in_pool_ = kSetsPerPool;
+  }
+  if (p.desc.bindings.size() > 8) throw Error("pipeline '" + p.desc.shader + "' has more than 8 bindings");
+  VkDescriptorSetAllocateInfo ainfo{VK_STRUCTURE_TYPE_DESCRIPTOR_SET_ALLOCATE_INFO};
+  ainfo.descriptorPool = descriptor_pools_.back();
+  ainfo.descriptorSetCount = 1;
+  ainfo.pSetLayouts = &p.set_layout;
+  VkDescriptorSet set;
+  vk_check(vkAllocateDescriptorSets(dev, &ainfo, &set), "vkAllocateDescriptorSets for '" + name_ + "'");
+  --sets_left_in_pool_;
+  return set;
+}
+
+void CommandList::dispatch(const Pipeline& p, const std::vector<Binding>& bindings, const void* push,
+                           uint32_t push_bytes, std::array<uint32_t, 3> groups, const DispatchInfo& info) {
+  if (finished_) throw Error("command list '" + name_ + "' is finished; cannot record '" + info.name + "'");
+  const DeviceCaps& caps = context_.caps();
+  const std::string where = "op '" + info.name + "' (shader " + p.desc.shader + ")";
+  if (bindings.size() != p.desc.bindings.size())
+    throw Error(where + ": " + std::to_string(bindings.size()) + " buffers bound, pipeline expects " +
+                std::to_string(p.desc.bindings.size()));
+  if (push_bytes != p.desc.push_constant_bytes)
+    throw Error(where + ": push constant size " + std::to_string(push_bytes) + " != " +
+                std::to_string(p.desc.push_constant_bytes));
+  for (int i = 0; i < 3; ++i)
+    if (groups[i] == 0 || groups[i] > caps.max_workgroup_count[i])
+      throw Error(where + ": workgroup count " + std::to_string(groups[i]) + " in dimension " + std::to_string(i) +
+                  " outside 1.." + std::to_string(caps.max_workgroup_count[i]));
+
+  VkDescriptorSet set = allocate_set(p);
+  std::vector<VkWriteDescriptorSet> writes(bindings.size());
+  std::vector<VkDescriptorBufferInfo> infos(bindings.size());
+  std::vector<VkBufferView> views(bindings.size());
+  std::vector<std::pair<BufferRegion, Access>> accesses;
+  for (size_t i = 0; i < bindings.size(); ++i) {
+    const Binding& b = bindings[i];
+    if (!b.region.buffer || b.region.size == 0) throw Error(where + ": binding " + std::to_string(i) + " is empty");
+    if (b.type != p.desc.bindings[i]) throw Error(where + ": binding " + std::to_string(i) + " has the wrong type");
+    VkWriteDescriptorSet& w = writes[i];
+    w = {VK_STRUCTURE_TYPE_WRITE_DESCRIPTOR_SET};
+    w.dstSet = set;
+    w.dstBinding = uint32_t(i);
+    w.descriptorCount = 1;
+    if (b.type == BindingType::Storage) {
+      if (b.region.size > caps.max_storage_buffer_range)
+        throw Error(where + ": binding " + std::to_string(i) + " is " + std::to_string(b.region.size >> 20) +
+                    " MiB, over the device's maxStorageBufferRange of " +
+                    std::to_string(caps.max_storage_buffer_range >> 20) + " MiB");
+      infos[i] = {b.region.buffer, b.region.offset, b.region.size};
+      w.descriptorType = VK_DESCRIPTOR_TYPE_STORAGE_BUFFER;
+      w.pBufferInfo = &infos[i];
+    } else {
+      const uint32_t tb = texel_bytes(b.texel_format);
+      // Allocations are padded to the allocator alignment, so rounding up stays inside them.
+      const VkDeviceSize range = (b.region.size + tb - 1) / tb * tb;
+      if (range / tb > caps.max_texel_buffer_elements)
+        throw Error(where + ": binding " + std::to_string(i) + " has " + std::to_string(range / tb) +
+                    " texels, over the device's maxTexelBufferElements");
+      VkBufferViewCreateInfo vinfo{VK_STRUCTURE_TYPE_BUFFER_VIEW_CREATE_INFO};
+      vinfo.buffer = b.region.buffer;
+      vinfo.format = b.texel_format;
+      vinfo.offset = b.region.offset;
+      vinfo.range = range;
+      vk_check(vkCreateBufferView(context_.device(), &vinfo, nullptr, &views[i]), where + ": vkCreateBufferView");
+      views_.push_back(views[i]);
+      w.descriptorType = VK_DESCRIPTOR_TYPE_UNIFORM_TEXEL_BUFFER;
+      w.pTexelBufferView = &views[i];
+    }
+    accesses.push_back({b.region, b.access});
+  }
+  vkUpdateDescriptorSets(context_.device(), uint32_t(writes.size()), writes.data(), 0, nullptr);
+
+  track(accesses, VK_PIPELINE_STAGE_COMPUTE_SHADER_BIT);
+  const uint32_t q = uint32_t(infos_.size()) * 2;
+  if (profile_ && q + 2 > query_capacity_) throw Error("command list '" + name_ + "': too many dispatches to profile");
+  if (profile_) vkCmdWriteTimestamp(cmd_, VK_PIPELINE_STAGE_TOP_OF_PIPE_BIT, queries_, q);
+  vkCmdBindPipeline(cmd_, VK_PIPELINE_BIND_POINT_COMPUTE, p.pipeline);
+  vkCmdBindDescriptorSets(cmd_, VK_PIPELINE_BIND_POINT_COMPUTE, p.layout, 0, 1, &set, 0, nullptr);
+  if (push_bytes) vkCmdPushConstants(cmd_, p.layout, VK_SHADER_STAGE_COMPUTE_BIT, 0, push_bytes, push);
+  vkCmdDispatch(cmd_, groups[0], groups[1], groups[2]);
+  if (profile_) vkCmdWriteTimestamp(cmd_, VK_PIPELINE_STAGE_BOTTOM_OF_PIPE_BIT, queries_, q + 1);
+  infos_.push_back(info);
+}
+
+void CommandList::copy(const BufferRegion& src, const BufferRegion& dst, const std::string& what) {
+  if (finished_) throw Error("command list '" + name_ + "' is finished; cannot record copy '" + what + "'");
+  if (src.size != dst.size)
+    throw Error("copy '" + what + "': source is " + std::to_string(src.size) + " bytes, destination " +
+                std::to_string(dst.size));
+  track({{src, Access::Read}, {dst, Access::Write}}, VK_PIPELINE_STAGE_TRANSFER_BIT);
+  VkBufferCopy region{src.offset, dst.offset, src.size};
+  vkCmdCopyBuffer(cmd_, src.buffer, dst.buffer, 1, &region);
+}
+
+void CommandList::fill_zero(const BufferRegion& dst, const std::string& what) {
+  if (dst.size % 4 || dst.offset % 4) throw Error("fill '" + what + "': range not 4-byte aligned");
+  track({{dst, Access::Write}}, VK_PIPELINE_STAGE_TRANSFER_BIT);
+  vkCmdFillBuffer(cmd_, dst.buffer, dst.offset, dst.size, 0);
+}
+
+void CommandList::finish() {
+  if (finished_) return;
+  // Make every device write visible to the host (read-backs follow the fence wait).
+  barrier(VK_PIPELINE_STAGE_HOST_BIT, VK_ACCESS_HOST_READ_BIT);
+  vk_check(vkEndCommandBuffer(cmd_), "vkEndCommandBuffer for '" + name_ + "'");
+  finished_ = true;
+}
+
+void CommandList::run(uint64_t timeout_ns) {
+  if (!finished_) finish();
+  VkDevice dev = context_.device();
+  vk_check(vkResetFences(dev, 1, &fence_), "vkResetFences");
+  VkSubmitInfo submit{VK_STRUCTURE_TYPE_SUBMIT_INFO};
+  submit.commandBufferCount = 1;
+  submit.pCommandBuffers = &cmd_;
+  const std::string what = "'" + name_ + "' (" + std::to_string(infos_.size()) + " dispatches" +
+                           (infos_.empty() ? std::string() : ", first '" + infos_.front().name + "', last '" + infos_.back().name + "'") + ")";
+  vk_check(vkQueueSubmit(context_.queue(), 1, &submit, fence_), "vkQueueSubmit of " + what);
+  VkResult r = vkWaitForFences(dev, 1, &fence_, VK_TRUE, timeout_ns);
+  if (r == VK_TIMEOUT)
+    throw VulkanError(r, "GPU work " + what + " did not finish within " + std::to_string(timeout_ns / 1000000) + " ms");
+  vk_check(r, "running " + what);
+  ran_ = true;
+}
+
+Profile CommandList::profile() const {
+  Profile prof;
+  if (!profile_ || !ran_ || infos_.empty()) return prof;
+  std::vector<uint64_t> ticks(infos_.size() * 2);
+  vk_check(vkGetQueryPoolResults(context_.device(), queries_, 0, uint32_t(ticks.size()), ticks.size() * 8, ticks.data(),
+                                 8, VK_QUERY_RESULT_64_BIT | VK_QUERY_RESULT_WAIT_BIT),
+           "vkGetQueryPoolResults for '" + name_ + "'");
+  const uint64_t mask = context_.caps().timestamp_valid_bits >= 64 ? ~0ull : ((1ull << context_.caps().timestamp_valid_bits) - 1);
+  const double period_ms = context_.caps().timestamp_period_ns * 1e-6;
+  for (size_t i = 0; i < infos_.size(); ++i) {
+    uint64_t t0 = ticks[2 * i] & mask, t1 = ticks[2 * i + 1] & mask;
+    prof.dispatches.push_back({infos_[i].name, infos_[i].scope, infos_[i].flops, double((t1 - t0) & mask) * period_ms});
+  }
+  return prof;
+}
+
+}  // namespace vkpose

@@ -1,0 +1,87 @@
+// Command recording and replay. A CommandList is recorded once and submitted every frame. The
+// list inserts every barrier itself from the accesses each command declares, so op code never
+// writes a barrier: a command that reads a range written since the last barrier, or writes a
+// range read or written since then, gets one barrier in front of it.
+#pragma once
+#include <array>
+#include <cstdint>
+#include <string>
+#include <vector>
+
+#include <vulkan/vulkan.h>
+
+#include "engine/memory.h"
+#include "engine/pipeline.h"
+#include "engine/profiler.h"
+
+namespace vkpose {
+
+class Context;
+
+enum class Access : uint8_t { Read, Write, ReadWrite };
+
+struct Binding {
+  BufferRegion region;
+  Access access = Access::Read;
+  BindingType type = BindingType::Storage;
+  VkFormat texel_format = VK_FORMAT_R32G32B32A32_SFLOAT;  // UniformTexel only
+};
+
+struct DispatchInfo {
+  std::string name;   // op kind, for errors and the profile
+  std::string scope;  // model stage, for the profile
+  double flops = 0;
+};
+
+class CommandList {
+ public:
+  CommandList(Context& context, std::string name, bool profile);
+  ~CommandList();
+  CommandList(const CommandList&) = delete;
+  CommandList& operator=(const CommandList&) = delete;
+
+  // Recording. Each call validates its arguments against the device limits and throws an
+  // Error naming `info.name` before anything is submitted.
+  void dispatch(const Pipeline& pipeline, const std::vector<Binding>& bindings, const void* push,
+                uint32_t push_bytes, std::array<uint32_t, 3> groups, const DispatchInfo& info);
+  void copy(const BufferRegion& src, const BufferRegion& dst, const std::string& what);
+  void fill_zero(const BufferRegion& dst, const std::string& what);
+  void finish();  // ends recording; makes every write visible to the host
+
+  // Replay: submit and wait for completion. Timeouts, device loss and out-of-memory throw
+  // VulkanError subclasses naming this list.
+  void run(uint64_t timeout_ns = 60'000'000'000ull);
+
+  // Timestamps of the last run (empty when the device has none or profiling is off).
+  Profile profile() const;
+  size_t dispatch_count() const { return infos_.size(); }
+  uint64_t barrier_count() const { return barriers_; }
+
+ private:
+  struct Pending {
+    BufferRegion region;
+    VkPipelineStageFlags stage;
+  };
+  void track(const std::vector<std::pair<BufferRegion, Access>>& accesses, VkPipelineStageFlags stage);
+  void barrier(VkPipelineStageFlags dst_stage, VkAccessFlags dst_access);
+  VkDescriptorSet allocate_set(const Pipeline& p);
+
+  Context& context_;
+  std::string name_;
+  bool profile_ = false;
+  bool finished_ = false;
+  VkCommandPool pool_ = VK_NULL_HANDLE;
+  VkCommandBuffer cmd_ = VK_NULL_HANDLE;
+  VkFence fence_ = VK_NULL_HANDLE;
+  VkQueryPool queries_ = VK_NULL_HANDLE;
+  uint32_t query_capacity_ = 0;
+  std::vector<VkDescriptorPool> descriptor_pools_;
+  uint32_t sets_left_in_pool_ = 0;
+  std::vector<VkBufferView> views_;
+  std::vector<Pending> pending_writes_, pending_reads_;
+  std::vector<DispatchInfo> infos_;
+  uint64_t barriers_ = 0;
+  bool ran_ = false;
+};
+
+}  // namespace vkpose

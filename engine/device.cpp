@@ -1,0 +1,355 @@
+#include "engine/device.h"
+
+#include <algorithm>
+#include <cstdlib>
+#include <cstring>
+#include <sstream>
+#include <utility>
+
+#include "engine/error.h"
+#include "engine/memory.h"
+#include "engine/pipeline.h"
+
+namespace vkpose {
+namespace {
+
+constexpr const char* kValidationLayer = "VK_LAYER_KHRONOS_validation";
+constexpr const char* kNoDevice =
+    "no Vulkan device found. vkpose needs a Vulkan 1.1 driver; on a machine without a GPU install "
+    "Mesa's CPU driver lavapipe: `apt-get install mesa-vulkan-drivers libvulkan1` (tools/setup.sh "
+    "does this)";
+
+VKAPI_ATTR VkBool32 VKAPI_CALL on_debug_message(VkDebugUtilsMessageSeverityFlagBitsEXT severity,
+                                                VkDebugUtilsMessageTypeFlagsEXT,
+                                                const VkDebugUtilsMessengerCallbackDataEXT* data,
+                                                void* user) {
+  if (severity >= VK_DEBUG_UTILS_MESSAGE_SEVERITY_WARNING_BIT_EXT) {
+    const char* level = severity >= VK_DEBUG_UTILS_MESSAGE_SEVERITY_ERROR_BIT_EXT ? "error" : "warning";
+    static_cast<Context*>(user)->report_validation_message(std::string("validation ") + level +
+                                                           ": " + (data->pMessage ? data->pMessage : ""));
+  }
+  return VK_FALSE;
+}
+
+bool layer_available(const char* name) {
+  uint32_t count = 0;
+  vkEnumerateInstanceLayerProperties(&count, nullptr);
+  std::vector<VkLayerProperties> layers(count);
+  vkEnumerateInstanceLayerProperties(&count, layers.data());
+  return std::any_of(layers.begin(), layers.end(),
+                     [&](const VkLayerProperties& l) { return std::strcmp(l.layerName, name) == 0; });
+}
+
+VkDebugUtilsMessengerCreateInfoEXT messenger_info(void* user) {
+  VkDebugUtilsMessengerCreateInfoEXT info{VK_STRUCTURE_TYPE_DEBUG_UTILS_MESSENGER_CREATE_INFO_EXT};
+  info.messageSeverity = VK_DEBUG_UTILS_MESSAGE_SEVERITY_WARNING_BIT_EXT |
+                         VK_DEBUG_UTILS_MESSAGE_SEVERITY_ERROR_BIT_EXT;
+  info.messageType = VK_DEBUG_UTILS_MESSAGE_TYPE_GENERAL_BIT_EXT |
+                     VK_DEBUG_UTILS_MESSAGE_TYPE_VALIDATION_BIT_EXT |
+                     VK_DEBUG_UTILS_MESSAGE_TYPE_PERFORMANCE_BIT_EXT;
+  info.pfnUserCallback = on_debug_message;
+  info.pUserData = user;
+  return info;
+}
+
+VkInstance create_instance(bool validation, void* user) {
+  if (validation && !layer_available(kValidationLayer))
+    throw Error("VKPOSE_VALIDATION=1 but the Khronos validation layer is not installed "
+                "(apt-get install vulkan-validationlayers)");
+  VkApplicationInfo app{VK_STRUCTURE_TYPE_APPLICATION_INFO};
+  app.pApplicationName = "vkpose";
+  app.pEngineName = "vkpose";
+  app.apiVersion = VK_API_VERSION_1_2;
+  std::vector<const char*> layers, extensions;
+  VkDebugUtilsMessengerCreateInfoEXT debug = messenger_info(user);
+  VkInstanceCreateInfo info{VK_STRUCTURE_TYPE_INSTANCE_CREATE_INFO};
+  info.pApplicationInfo = &app;
+  if (validation) {
+    layers.push_back(kValidationLayer);
+    extensions.push_back(VK_EXT_DEBUG_UTILS_EXTENSION_NAME);
+    info.pNext = &debug;  // also catches messages from vkCreateInstance itself
+  }
+  info.enabledLayerCount = uint32_t(layers.size());
+  info.ppEnabledLayerNames = layers.data();
+  info.enabledExtensionCount = uint32_t(extensions.size());
+  info.ppEnabledExtensionNames = extensions.data();
+  VkInstance instance = VK_NULL_HANDLE;
+  VkResult r = vkCreateInstance(&info, nullptr, &instance);
+  if (r == VK_ERROR_INCOMPATIBLE_DRIVER) throw Error(kNoDevice);
+  vk_check(r, "vkCreateInstance");
+  return instance;
+}
+
+Quirks quirks_for(const DeviceCaps& c) {
+  Quirks q;
+  q.cpu_device = c.type == VK_PHYSICAL_DEVICE_TYPE_CPU;
+  if (c.driver_id == VK_DRIVER_ID_MESA_LLVMPIPE) {
+    // Measured on Mesa 22.3 (docs: lavapipe-performance): SSBO and shared-memory accesses are
+    // per-lane scalar loops, subgroupBroadcast loops over lanes, and ffma is not contracted.
+    q.shared_memory_slow = q.ssbo_loads_slow = q.subgroup_broadcast_slow = true;
+    q.no_fma_contraction = true;
+  }
+  return q;
+}
+
+DeviceCaps read_caps(VkPhysicalDevice pd, uint32_t index) {
+  DeviceCaps c;
+  c.index = index;
+  VkPhysicalDeviceDriverProperties driver{VK_STRUCTURE_TYPE_PHYSICAL_DEVICE_DRIVER_PROPERTIES};
+  VkPhysicalDeviceSubgroupProperties subgroup{VK_STRUCTURE_TYPE_PHYSICAL_DEVICE_SUBGROUP_PROPERTIES};
+  subgroup.pNext = &driver;
+  VkPhysicalDeviceProperties2 props{VK_STRUCTURE_TYPE_PHYSICAL_DEVICE_PROPERTIES_2};
+  props.pNext = &subgroup;
+  vkGetPhysicalDeviceProperties2(pd, &props);
+  const VkPhysicalDeviceProperties& p = props.properties;
+  c.name = p.deviceName;
+  c.type = p.deviceType;
+  c.api_version = p.apiVersion;
+  c.vendor_id = p.vendorID;
+  c.device_id = p.deviceID;
+  c.driver_version = p.driverVersion;
+  std::memcpy(c.pipeline_cache_uuid, p.pipelineCacheUUID, VK_UUID_SIZE);
+  if (p.apiVersion >= VK_API_VERSION_1_2) {
+    c.driver_id = driver.driverID;
+    c.driver_name = driver.driverName;
+    c.driver_info = driver.driverInfo;
+  }
+  const VkPhysicalDeviceLimits& l = p.limits;
+  c.max_storage_buffer_range = l.maxStorageBufferRange;
+  c.max_texel_buffer_elements = l.maxTexelBufferElements;
+  c.max_push_constants_size = l.maxPushConstantsSize;
+  c.max_shared_memory = l.maxComputeSharedMemorySize;
+  c.max_workgroup_invocations = l.maxComputeWorkGroupInvocations;
+  for (int i = 0; i < 3; ++i) {
+    c.max_workgroup_count[i] = l.maxComputeWorkGroupCount[i];
+    c.max_workgroup_size[i] = l.maxComputeWorkGroupSize[i];
+  }
+  c.min_storage_buffer_offset_alignment = l.minStorageBufferOffsetAlignment;
+  c.min_texel_buffer_offset_alignment = l.minTexelBufferOffsetAlignment;
+  c.timestamp_period_ns = l.timestampPeriod;
+  c.subgroup_size = subgroup.subgroupSize;
+  c.subgroup_ops = subgroup.supportedOperations;
+
+  VkPhysicalDeviceVulkan12Features f12{VK_STRUCTURE_TYPE_PHYSICAL_DEVICE_VULKAN_1_2_FEATURES};
+  VkPhysicalDeviceVulkan11Features f11{VK_STRUCTURE_TYPE_PHYSICAL_DEVICE_VULKAN_1_1_FEATURES};
+  f11.pNext = p.apiVersion >= VK_API_VERSION_1_2 ? &f12 : nullptr;
+  VkPhysicalDeviceFeatures2 features{VK_STRUCTURE_TYPE_PHYSICAL_DEVICE_FEATURES_2};
+  features.pNext = &f11;
+  vkGetPhysicalDeviceFeatures2(pd, &features);
+  c.storage_buffer_16bit = f11.storageBuffer16BitAccess;
+  c.shader_float16 = f12.shaderFloat16;
+  c.shader_int8 = f12.shaderInt8;
+
+  VkPhysicalDeviceMemoryProperties mem;
+  vkGetPhysicalDeviceMemoryProperties(pd, &mem);
+  for (uint32_t i = 0; i < mem.memoryHeapCount; ++i)
+    if (mem.memoryHeaps[i].flags & VK_MEMORY_HEAP_DEVICE_LOCAL_BIT) c.device_local_bytes += mem.memoryHeaps[i].size;
+
+  uint32_t nq = 0;
+  vkGetPhysicalDeviceQueueFamilyProperties(pd, &nq, nullptr);
+  std::vector<VkQueueFamilyProperties> q(nq);
+  vkGetPhysicalDeviceQueueFamilyProperties(pd, &nq, q.data());
+  for (const auto& f : q)
+    if (f.queueFlags & VK_QUEUE_COMPUTE_BIT) {
+      c.timestamp_valid_bits = f.timestampValidBits;
+      break;
+    }
+  c.timestamps = c.timestamp_valid_bits > 0 && l.timestampPeriod > 0;
+  c.quirks = quirks_for(c);
+  return c;
+}
+
+int type_rank(VkPhysicalDeviceType t) {
+  switch (t) {
+    case VK_PHYSICAL_DEVICE_TYPE_DISCRETE_GPU: return 4;
+    case VK_PHYSICAL_DEVICE_TYPE_INTEGRATED_GPU: return 3;
+    case VK_PHYSICAL_DEVICE_TYPE_VIRTUAL_GPU: return 2;
+    case VK_PHYSICAL_DEVICE_TYPE_CPU: return 1;
+    default: return 0;
+  }
+}
+
+std::string lower(std::string s) {
+  std::transform(s.begin(), s.end(), s.begin(), [](unsigned char ch) { return std::tolower(ch); });
+  return s;
+}
+
+// Picks the device named by `selector` (an index or a case-insensitive name substring), or the best
+// one: discrete > integrated > virtual > CPU, lavapipe being the CPU fallback.
+size_t select_device(const std::vector<DeviceCaps>& devices, const std::string& selector) {
+  if (devices.empty()) throw Error(kNoDevice);
+  if (!selector.empty()) {
+    char* end = nullptr;
+    unsigned long index = std::strtoul(selector.c_str(), &end, 10);
+    if (end && *end == '\0') {
+      if (index >= devices.size())
+        throw Error("VKPOSE_DEVICE=" + selector + ": only " + std::to_string(devices.size()) +
+                    " Vulkan device(s) present");
+      return index;
+    }
+    for (size_t i = 0; i < devices.size(); ++i)
+      if (lower(devices[i].name).find(lower(selector)) != std::string::npos) return i;
+    std::string names;
+    for (const auto& d : devices) names += " '" + d.name + "'";
+    throw Error("VKPOSE_DEVICE=" + selector + " matches no Vulkan device; present:" + names);
+  }
+  size_t best = 0;
+  for (size_t i = 1; i < devices.size(); ++i)
+    if (type_rank(devices[i].type) > type_rank(devices[best].type)) best = i;
+  return best;
+}
+
+std::vector<VkPhysicalDevice> physical_devices(VkInstance instance) {
+  uint32_t count = 0;
+  vkEnumeratePhysicalDevices(instance, &count, nullptr);
+  std::vector<VkPhysicalDevice> pds(count);
+  if (count) vk_check(vkEnumeratePhysicalDevices(instance, &count, pds.data()), "vkEnumeratePhysicalDevices");
+  return pds;
+}
+
+}  // namespace
+
+const char* DeviceCaps::type_name() const {
+  switch (type) {
+    case VK_PHYSICAL_DEVICE_TYPE_DISCRETE_GPU: return "discrete GPU";
+    case VK_PHYSICAL_DEVICE_TYPE_INTEGRATED_GPU: return "integrated GPU";
+    case VK_PHYSICAL_DEVICE_TYPE_VIRTUAL_GPU: return "virtual GPU";
+    case VK_PHYSICAL_DEVICE_TYPE_CPU: return "CPU";
+    default: return "other";
+  }
+}
+
+std::string DeviceCaps::api_version_string() const {
+  return std::to_string(VK_API_VERSION_MAJOR(api_version)) + "." +
+         std::to_string(VK_API_VERSION_MINOR(api_version)) + "." +
+         std::to_string(VK_API_VERSION_PATCH(api_version));
+}
+
+std::string DeviceCaps::summary() const {
+  std::ostringstream s;
+  auto yes = [](bool b) { return b ? "yes" : "no"; };
+  s << "device " << index << ": " << name << " (" << type_name() << ")\n"
+    << "  Vulkan " << api_version_string() << ", driver " << driver_name << " " << driver_info
+    << " (id " << int(driver_id) << ")\n"
+    << "  device-local memory: " << (device_local_bytes >> 20) << " MiB\n"
+    << "  max storage buffer range: " << (max_storage_buffer_range >> 20) << " MiB, max texel buffer elements: "
+    << max_texel_buffer_elements << "\n"
+    << "  workgroup: " << max_workgroup_invocations << " invocations, shared memory " << max_shared_memory
+    << " B, push constants " << max_push_constants_size << " B\n"
+    << "  subgroup size " << subgroup_size << ", ops:" << ((subgroup_ops & VK_SUBGROUP_FEATURE_BASIC_BIT) ? " basic" : "")
+    << ((subgroup_ops & VK_SUBGROUP_FEATURE_VOTE_BIT) ? " vote" : "")
+    << ((subgroup_ops & VK_SUBGROUP_FEATURE_ARITHMETIC_BIT) ? " arithmetic" : "")
+    << ((subgroup_ops & VK_SUBGROUP_FEATURE_BALLOT_BIT) ? " ballot" : "")
+    << ((subgroup_ops & VK_SUBGROUP_FEATURE_SHUFFLE_BIT) ? " shuffle" : "") << "\n"
+    << "  16-bit storage: " << yes(storage_buffer_16bit) << ", fp16 arithmetic: " << yes(shader_float16)
+    << ", int8: " << yes(shader_int8) << "\n"
+    << "  timestamps: " << yes(timestamps);
+  if (timestamps) s << " (period " << timestamp_period_ns << " ns, " << timestamp_valid_bits << " bits)";
+  s << "\n  quirks:";
+  if (quirks.cpu_device) s << " cpu_device";
+  if (quirks.shared_memory_slow) s << " shared_memory_slow";
+  if (quirks.ssbo_loads_slow) s << " ssbo_loads_slow";
+  if (quirks.subgroup_broadcast_slow) s << " subgroup_broadcast_slow";
+  if (quirks.no_fma_contraction) s << " no_fma_contraction";
+  s << "\n";
+  return s.str();
+}
+
+ContextOptions ContextOptions::from_environment() {
+  ContextOptions o;
+  const char* v = std::getenv("VKPOSE_VALIDATION");
+  o.validation = v && std::string(v) != "0" && std::string(v) != "";
+  if (const char* d = std::getenv("VKPOSE_DEVICE")) o.device_selector = d;
+  return o;
+}
+
+std::vector<DeviceCaps> Context::enumerate_devices(const ContextOptions& options) {
+  VkInstance instance = create_instance(false, nullptr);
+  std::vector<DeviceCaps> out;
+  auto pds = physical_devices(instance);
+  for (uint32_t i = 0; i < pds.size(); ++i) out.push_back(read_caps(pds[i], i));
+  vkDestroyInstance(instance, nullptr);
+  return out;
+}
+
+Context::Context(const ContextOptions& options) : validation_(options.validation) {
+  instance_ = create_instance(validation_, this);
+  try {
+    if (validation_) {
+      auto create = reinterpret_cast<PFN_vkCreateDebugUtilsMessengerEXT>(
+          vkGetInstanceProcAddr(instance_, "vkCreateDebugUtilsMessengerEXT"));
+      VkDebugUtilsMessengerCreateInfoEXT info = messenger_info(this);
+      vk_check(create(instance_, &info, nullptr, &messenger_), "vkCreateDebugUtilsMessengerEXT");
+    }
+    auto pds = physical_devices(instance_);
+    std::vector<DeviceCaps> all;
+    for (uint32_t i = 0; i < pds.size(); ++i) all.push_back(read_caps(pds[i], i));
+    size_t chosen = select_device(all, options.device_selector);
+    physical_device_ = pds[chosen];
+    caps_ = all[chosen];
+
+    uint32_t nq = 0;
+    vkGetPhysicalDeviceQueueFamilyProperties(physical_device_, &nq, nullptr);
+    std::vector<VkQueueFamilyProperties> families(nq);
+    vkGetPhysicalDeviceQueueFamilyProperties(physical_device_, &nq, families.data());
+    bool found = false;
+    for (uint32_t i = 0; i < nq && !found; ++i)
+      if (families[i].queueFlags & VK_QUEUE_COMPUTE_BIT) queue_family_ = i, found = true;
+    if (!found) throw Error("Vulkan device '" + caps_.name + "' has no compute queue");
+
+    float priority = 1.f;
+    VkDeviceQueueCreateInfo qinfo{VK_STRUCTURE_TYPE_DEVICE_QUEUE_CREATE_INFO};
+    qinfo.queueFamilyIndex = queue_family_;
+    qinfo.queueCount = 1;
+    qinfo.pQueuePriorities = &priority;
+    // Enable exactly the optional features the capability record found.
+    VkPhysicalDeviceVulkan12Features f12{VK_STRUCTURE_TYPE_PHYSICAL_DEVICE_VULKAN_1_2_FEATURES};
+    f12.shaderFloat16 = caps_.shader_float16;
+    f12.shaderInt8 = caps_.shader_int8;
+    VkPhysicalDeviceVulkan11Features f11{VK_STRUCTURE_TYPE_PHYSICAL_DEVICE_VULKAN_1_1_FEATURES};
+    f11.storageBuffer16BitAccess = caps_.storage_buffer_16bit;
+    f11.pNext = caps_.api_version >= VK_API_VERSION_1_2 ? &f12 : nullptr;
+    VkPhysicalDeviceFeatures2 features{VK_STRUCTURE_TYPE_PHYSICAL_DEVICE_FEATURES_2};
+    features.pNext = &f11;
+    VkDeviceCreateInfo dinfo{VK_STRUCTURE_TYPE_DEVICE_CREATE_INFO};
+    dinfo.pNext = &features;
+    dinfo.queueCreateInfoCount = 1;
+    dinfo.pQueueCreateInfos = &qinfo;
+    vk_check(vkCreateDevice(physical_device_, &dinfo, nullptr, &device_), "vkCreateDevice(" + caps_.name + ")");
+    vkGetDeviceQueue(device_, queue_family_, 0, &queue_);
+    allocator_ = std::make_unique<Allocator>(*this);
+    pipelines_ = std::make_unique<PipelineStore>(*this);
+  } catch (...) {
+    release();
+    throw;
+  }
+}
+
+Context::~Context() { release(); }
+
+void Context::release() {
+  pipelines_.reset();
+  allocator_.reset();
+  if (device_) vkDestroyDevice(device_, nullptr);
+  device_ = VK_NULL_HANDLE;
+  if (messenger_) {
+    auto destroy = reinterpret_cast<PFN_vkDestroyDebugUtilsMessengerEXT>(
+        vkGetInstanceProcAddr(instance_, "vkDestroyDebugUtilsMessengerEXT"));
+    destroy(instance_, messenger_, nullptr);
+    messenger_ = VK_NULL_HANDLE;
+  }
+  if (instance_) vkDestroyInstance(instance_, nullptr);
+  instance_ = VK_NULL_HANDLE;
+}
+
+std::vector<std::string> Context::take_validation_messages() {
+  std::lock_guard<std::mutex> lock(messages_mutex_);
+  return std::exchange(messages_, {});
+}
+
+void Context::report_validation_message(std::string message) {
+  std::lock_guard<std::mutex> lock(messages_mutex_);
+  messages_.push_back(std::move(message));
+}
+
+}  // namespace vkpose

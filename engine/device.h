@@ -1,0 +1,113 @@
+// Vulkan instance and device selection, and the capability record read once at start-up.
+#pragma once
+#include <cstdint>
+#include <memory>
+#include <mutex>
+#include <string>
+#include <vector>
+
+#include <vulkan/vulkan.h>
+
+namespace vkpose {
+
+class Allocator;
+class PipelineStore;
+
+// Named driver behaviours that change how kernels are chosen. Set from the driver id once.
+struct Quirks {
+  bool cpu_device = false;              // a software implementation (lavapipe, SwiftShader)
+  bool shared_memory_slow = false;      // per-lane loops for shared memory: avoid tiling through it
+  bool ssbo_loads_slow = false;         // prefer uniform texel buffers for GEMM operands
+  bool subgroup_broadcast_slow = false; // broadcast is a loop over lanes
+  bool no_fma_contraction = false;      // fma() becomes mul + add
+};
+
+struct DeviceCaps {
+  uint32_t index = 0;  // position in vkEnumeratePhysicalDevices
+  std::string name;
+  VkPhysicalDeviceType type = VK_PHYSICAL_DEVICE_TYPE_OTHER;
+  uint32_t api_version = 0;
+  uint32_t vendor_id = 0, device_id = 0, driver_version = 0;
+  VkDriverId driver_id = VkDriverId(0);
+  std::string driver_name, driver_info;
+  uint8_t pipeline_cache_uuid[VK_UUID_SIZE] = {};
+
+  uint64_t max_storage_buffer_range = 0;
+  uint64_t max_texel_buffer_elements = 0;
+  uint32_t max_push_constants_size = 0;
+  uint32_t max_shared_memory = 0;
+  uint32_t max_workgroup_invocations = 0;
+  uint32_t max_workgroup_count[3] = {};
+  uint32_t max_workgroup_size[3] = {};
+  uint64_t min_storage_buffer_offset_alignment = 0;
+  uint64_t min_texel_buffer_offset_alignment = 0;
+  uint64_t device_local_bytes = 0;
+
+  uint32_t subgroup_size = 0;
+  VkSubgroupFeatureFlags subgroup_ops = 0;
+  bool storage_buffer_16bit = false;
+  bool shader_float16 = false;
+  bool shader_int8 = false;
+  bool timestamps = false;
+  float timestamp_period_ns = 0.f;
+  uint32_t timestamp_valid_bits = 0;
+
+  Quirks quirks;
+
+  const char* type_name() const;
+  std::string api_version_string() const;
+  std::string summary() const;  // the multi-line description printed by `vkpose info`
+};
+
+struct ContextOptions {
+  // Read from the environment by default: VKPOSE_VALIDATION=1, VKPOSE_DEVICE=<index|name>.
+  bool validation = false;
+  std::string device_selector;
+  static ContextOptions from_environment();
+};
+
+// Owns the instance, the chosen device, its compute queue and the engine-wide services
+// (memory allocator, pipeline store). Everything else borrows a Context.
+class Context {
+ public:
+  explicit Context(const ContextOptions& options = ContextOptions::from_environment());
+  ~Context();
+  Context(const Context&) = delete;
+  Context& operator=(const Context&) = delete;
+
+  VkInstance instance() const { return instance_; }
+  VkPhysicalDevice physical_device() const { return physical_device_; }
+  VkDevice device() const { return device_; }
+  VkQueue queue() const { return queue_; }
+  uint32_t queue_family() const { return queue_family_; }
+  const DeviceCaps& caps() const { return caps_; }
+  bool validation_enabled() const { return validation_; }
+
+  Allocator& allocator() { return *allocator_; }
+  PipelineStore& pipelines() { return *pipelines_; }
+
+  // Validation-layer messages (warnings and errors) received since the last call.
+  std::vector<std::string> take_validation_messages();
+  void report_validation_message(std::string message);
+
+  // Lists every physical device the loader sees, for `vkpose info --all`.
+  static std::vector<DeviceCaps> enumerate_devices(const ContextOptions& options);
+
+ private:
+  void release();  // idempotent; also used when the constructor fails half-way
+
+  VkInstance instance_ = VK_NULL_HANDLE;
+  VkDebugUtilsMessengerEXT messenger_ = VK_NULL_HANDLE;
+  VkPhysicalDevice physical_device_ = VK_NULL_HANDLE;
+  VkDevice device_ = VK_NULL_HANDLE;
+  VkQueue queue_ = VK_NULL_HANDLE;
+  uint32_t queue_family_ = 0;
+  bool validation_ = false;
+  DeviceCaps caps_;
+  std::unique_ptr<Allocator> allocator_;
+  std::unique_ptr<PipelineStore> pipelines_;
+  std::mutex messages_mutex_;
+  std::vector<std::string> messages_;
+};
+
+}  // namespace vkpose

@@ -1,0 +1,50 @@
+#include "engine/error.h"
+
+namespace vkpose {
+
+VulkanError::VulkanError(VkResult result, const std::string& what)
+    : Error(what + " (" + vk_result_name(result) + ")"), result_(result) {}
+
+const char* vk_result_name(VkResult result) {
+  switch (result) {
+#define VKPOSE_CASE(x) \
+  case x:              \
+    return #x;
+    VKPOSE_CASE(VK_SUCCESS)
+    VKPOSE_CASE(VK_NOT_READY)
+    VKPOSE_CASE(VK_TIMEOUT)
+    VKPOSE_CASE(VK_INCOMPLETE)
+    VKPOSE_CASE(VK_ERROR_OUT_OF_HOST_MEMORY)
+    VKPOSE_CASE(VK_ERROR_OUT_OF_DEVICE_MEMORY)
+    VKPOSE_CASE(VK_ERROR_INITIALIZATION_FAILED)
+    VKPOSE_CASE(VK_ERROR_DEVICE_LOST)
+    VKPOSE_CASE(VK_ERROR_MEMORY_MAP_FAILED)
+    VKPOSE_CASE(VK_ERROR_LAYER_NOT_PRESENT)
+    VKPOSE_CASE(VK_ERROR_EXTENSION_NOT_PRESENT)
+    VKPOSE_CASE(VK_ERROR_FEATURE_NOT_PRESENT)
+    VKPOSE_CASE(VK_ERROR_INCOMPATIBLE_DRIVER)
+    VKPOSE_CASE(VK_ERROR_TOO_MANY_OBJECTS)
+    VKPOSE_CASE(VK_ERROR_FORMAT_NOT_SUPPORTED)
+    VKPOSE_CASE(VK_ERROR_FRAGMENTED_POOL)
+    VKPOSE_CASE(VK_ERROR_OUT_OF_POOL_MEMORY)
+    VKPOSE_CASE(VK_ERROR_UNKNOWN)
+#undef VKPOSE_CASE
+    default:
+      return "VkResult(unknown)";
+  }
+}
+
+void vk_check(VkResult result, const std::string& context) {
+  if (result == VK_SUCCESS) return;
+  switch (result) {
+    case VK_ERROR_OUT_OF_DEVICE_MEMORY:
+    case VK_ERROR_OUT_OF_HOST_MEMORY:
+      throw OutOfDeviceMemory(result, context);
+    case VK_ERROR_DEVICE_LOST:
+      throw DeviceLost(result, context);
+    default:
+      throw VulkanError(result, context);
+  }
+}
+
+}  // namespace vkpose

@@ -1,0 +1,306 @@
+#include "engine/graph.h"
+
+#include <algorithm>
+#include <cstring>
+#include <queue>
+
+#include "engine/device.h"
+#include "engine/error.h"
+
+namespace vkpose {
+namespace {
+uint64_t align_up(uint64_t v, uint64_t a) { return (v + a - 1) / a * a; }
+
+struct Lifetime {
+  uint32_t tensor;
+  uint64_t bytes;
+  int first, last;
+  uint64_t offset = 0;
+};
+
+// Greedy-by-size placement: the largest tensors are placed first, each at the lowest offset
+// that does not overlap any placed tensor alive at the same time. Returns the arena size.
+uint64_t place(std::vector<Lifetime>& items) {
+  std::vector<size_t> order(items.size());
+  for (size_t i = 0; i < order.size(); ++i) order[i] = i;
+  std::stable_sort(order.begin(), order.end(), [&](size_t a, size_t b) { return items[a].bytes > items[b].bytes; });
+  std::vector<size_t> placed;
+  uint64_t arena = 0;
+  for (size_t i : order) {
+    Lifetime& t = items[i];
+    std::vector<std::pair<uint64_t, uint64_t>> busy;
+    for (size_t j : placed) {
+      const Lifetime& o = items[j];
+      if (o.first <= t.last && t.first <= o.last) busy.push_back({o.offset, o.offset + o.bytes});
+    }
+    std::sort(busy.begin(), busy.end());
+    uint64_t offset = 0;
+    for (auto [b, e] : busy) {
+      if (offset + t.bytes <= b) break;
+      offset = std::max(offset, e);
+    }
+    t.offset = offset;
+    arena = std::max(arena, offset + t.bytes);
+    placed.push_back(i);
+  }
+  return arena;
+}
+}  // namespace
+
+Graph::Graph(Context& context, std::string name) : context_(context), name_(std::move(name)) {}
+Graph::~Graph() = default;
+
+Tensor Graph::new_tensor(TensorInfo info) {
+  if (info.desc.numel() <= 0)
+    throw Error("graph '" + name_ + "': tensor '" + info.name + "' has empty shape " + info.desc.str());
+  tensors_.push_back(std::move(info));
+  return Tensor{uint32_t(tensors_.size() - 1)};
+}
+
+const Graph::TensorInfo& Graph::info(Tensor t) const {
+  if (!t.valid() || t.id >= tensors_.size()) throw Error("graph '" + name_ + "': invalid tensor handle");
+  return tensors_[t.id];
+}
+
+const TensorDesc& Graph::desc(Tensor t) const { return info(t).desc; }
+
+Tensor Graph::input(const std::string& name, const TensorDesc& desc) {
+  for (const auto& t : tensors_)
+    if (t.kind == Kind::Input && t.name == name) throw Error("graph '" + name_ + "': duplicate input '" + name + "'");
+  return new_tensor({desc, Kind::Input, name, -1, {}});
+}
+
+Tensor Graph::constant(const std::string& name, const TensorDesc& desc, const void* data) {
+  TensorInfo t{desc, Kind::Constant, name, -1, {}};
+  t.data.resize(desc.bytes());
+  std::memcpy(t.data.data(), data, t.data.size());
+  return new_tensor(std::move(t));
+}
+
+Tensor Graph::constant(const std::string& name, const Shape& shape, const std::vector<float>& data) {
+  TensorDesc d{DType::F32, shape};
+  if (int64_t(data.size()) != d.numel())
+    throw Error("graph '" + name_ + "': constant '" + name + "' has " + std::to_string(data.size()) +
+                " values for shape " + shape_str(shape));
+  return constant(name, d, data.data());
+}
+
+std::vector<Tensor> Graph::add(std::unique_ptr<Op> op, const std::vector<Tensor>& inputs, const std::string& name) {
+  Node node;
+  node.label = op->kind() + (name.empty() ? "" : " '" + name + "'");
+  node.scope = scope_;
+  std::vector<TensorDesc> in;
+  for (Tensor t : inputs) {
+    in.push_back(desc(t));
+    node.inputs.push_back(t.id);
+  }
+  std::vector<TensorDesc> out;
+  try {
+    out = op->infer(in);  // static shape inference: mismatches fail here, before any GPU work
+  } catch (const Error& e) {
+    throw Error("graph '" + name_ + "'" + (scope_.empty() ? "" : " [" + scope_ + "]") + ", node " +
+                std::to_string(nodes_.size()) + ": " + e.what());
+  }
+  std::vector<Tensor> result;
+  for (size_t i = 0; i < out.size(); ++i) {
+    Tensor t = new_tensor({out[i], Kind::Intermediate, node.label + ":" + std::to_string(i), int(nodes_.size()), {}});
+    node.outputs.push_back(t.id);
+    result.push_back(t);
+  }
+  node.op = std::move(op);
+  nodes_.push_back(std::move(node));
+  return result;
+}
+
+Tensor Graph::add1(std::unique_ptr<Op> op, const std::vector<Tensor>& inputs, const std::string& name) {
+  auto out = add(std::move(op), inputs, name);
+  if (out.size() != 1) throw Error("graph '" + name_ + "': op has " + std::to_string(out.size()) + " outputs, expected 1");
+  return out[0];
+}
+
+void Graph::output(const std::string& name, Tensor t) {
+  info(t);
+  for (const auto& o : outputs_)
+    if (o.first == name) throw Error("graph '" + name_ + "': duplicate output '" + name + "'");
+  outputs_.push_back({name, t.id});
+}
+
+std::unique_ptr<Program> Graph::compile(const CompileOptions& options) {
+  if (outputs_.empty()) throw Error("graph '" + name_ + "' has no outputs");
+  std::unique_ptr<Program> prog(new Program(context_));
+  Allocator& alloc = context_.allocator();
+  const uint64_t align = alloc.alignment();
+
+  // 1. Live nodes (those an output depends on), in topological order; among ready nodes the one
+  //    added first goes first, which keeps the model author's order where it is valid.
+  std::vector<bool> live(nodes_.size(), false);
+  std::vector<int> stack;
+  for (const auto& o : outputs_)
+    if (tensors_[o.second].producer >= 0) stack.push_back(tensors_[o.second].producer);
+  while (!stack.empty()) {
+    int n = stack.back();
+    stack.pop_back();
+    if (live[n]) continue;
+    live[n] = true;
+    for (uint32_t t : nodes_[n].inputs)
+      if (tensors_[t].producer >= 0) stack.push_back(tensors_[t].producer);
+  }
+  std::vector<int> waiting(nodes_.size(), 0);
+  std::vector<std::vector<int>> consumers(nodes_.size());
+  for (size_t n = 0; n < nodes_.size(); ++n) {
+    if (!live[n]) continue;
+    for (uint32_t t : nodes_[n].inputs)
+      if (int p = tensors_[t].producer; p >= 0) {
+        ++waiting[n];
+        consumers[p].push_back(int(n));
+      }
+  }
+  std::priority_queue<int, std::vector<int>, std::greater<int>> ready;
+  for (size_t n = 0; n < nodes_.size(); ++n)
+    if (live[n] && waiting[n] == 0) ready.push(int(n));
+  std::vector<int> order;
+  while (!ready.empty()) {
+    int n = ready.top();
+    ready.pop();
+    order.push_back(n);
+    for (int c : consumers[n])
+      if (--waiting[c] == 0) ready.push(c);
+  }
+
+  // 2. Memory plan for intermediates; graph outputs get buffers of their own.
+  std::vector<int> step(nodes_.size(), -1);
+  for (size_t s = 0; s < order.size(); ++s) step[order[s]] = int(s);
+  std::vector<bool> is_output(tensors_.size(), false);
+  for (const auto& o : outputs_) is_output[o.second] = true;
+  std::vector<Lifetime> lifetimes;
+  std::vector<int> lifetime_of(tensors_.size(), -1);
+  for (int n : order)
+    for (uint32_t t : nodes_[n].outputs)
+      if (!is_output[t]) {
+        lifetime_of[t] = int(lifetimes.size());
+        lifetimes.push_back({t, align_up(tensors_[t].desc.bytes(), align), step[n], step[n]});
+      }
+  for (int n : order)
+    for (uint32_t t : nodes_[n].inputs)
+      if (lifetime_of[t] >= 0) lifetimes[lifetime_of[t]].last = std::max(lifetimes[lifetime_of[t]].last, step[n]);
+  for (const auto& l : lifetimes) prog->memory_.intermediate_bytes += l.bytes;
+  prog->memory_.arena_bytes = place(lifetimes);
+  if (prog->memory_.arena_bytes)
+    prog->arena_ = alloc.allocate(prog->memory_.arena_bytes, MemoryKind::Device, "activations of '" + name_ + "'");
+
+  // 3. Constants: device buffers filled through one staging upload.
+  std::vector<BufferRegion> region(tensors_.size());
+  std::vector<uint32_t> used_constants;
+  std::vector<bool> used(tensors_.size(), false);
+  for (int n : order)
+    for (uint32_t t : nodes_[n].inputs) used[t] = true;
+  for (const auto& o : outputs_) used[o.second] = true;
+  uint64_t staging_bytes = 0;
+  for (uint32_t t = 0; t < tensors_.size(); ++t)
+    if (tensors_[t].kind == Kind::Constant && used[t]) {
+      used_constants.push_back(t);
+      staging_bytes += align_up(tensors_[t].desc.bytes(), align);
+    }
+  if (!used_constants.empty()) {
+    Buffer staging = alloc.allocate(staging_bytes, MemoryKind::Staging, "weight upload for '" + name_ + "'");
+    CommandList upload(context_, name_ + " weight upload", false);
+    uint64_t at = 0;
+    for (uint32_t t : used_constants) {
+      const TensorInfo& ti = tensors_[t];
+      prog->constants_.push_back(alloc.allocate(ti.desc.bytes(), MemoryKind::Device, "weight '" + ti.name + "'"));
+      region[t] = prog->constants_.back().region();
+      BufferRegion src = staging.region().sub(at, ti.desc.bytes());
+      std::memcpy(src.mapped, ti.data.data(), ti.data.size());
+      upload.copy(src, region[t], "weight '" + ti.name + "'");
+      prog->memory_.constant_bytes += ti.desc.bytes();
+      at += align_up(ti.desc.bytes(), align);
+    }
+    upload.run();
+  }
+
+  // 4. Inputs and outputs: device buffers plus persistent host-visible staging.
+  for (uint32_t t = 0; t < tensors_.size(); ++t)
+    if (tensors_[t].kind == Kind::Input) {
+      Program::Io io{tensors_[t].desc,
+                     alloc.allocate(tensors_[t].desc.bytes(), MemoryKind::Device, "input '" + tensors_[t].name + "'"),
+                     alloc.allocate(tensors_[t].desc.bytes(), MemoryKind::Staging, "input '" + tensors_[t].name + "'")};
+      region[t] = io.device.region();
+      prog->memory_.io_bytes += tensors_[t].desc.bytes();
+      prog->inputs_.emplace(tensors_[t].name, std::move(io));
+    }
+  for (const auto& [name, t] : outputs_) {
+    Program::Io io{tensors_[t].desc, {},
+                   alloc.allocate(tensors_[t].desc.bytes(), MemoryKind::Staging, "output '" + name + "'")};
+    if (tensors_[t].kind == Kind::Intermediate) {
+      io.device = alloc.allocate(tensors_[t].desc.bytes(), MemoryKind::Device, "output '" + name + "'");
+      region[t] = io.device.region();
+      prog->memory_.io_bytes += tensors_[t].desc.bytes();
+    }
+    prog->outputs_.emplace(name, std::move(io));
+  }
+  for (const auto& l : lifetimes) region[l.tensor] = prog->arena_.region().sub(l.offset, tensors_[l.tensor].desc.bytes());
+
+  // 5. Record once: upload inputs, every node, read back outputs.
+  prog->commands_ = std::make_unique<CommandList>(context_, name_, options.profile);
+  CommandList& cmd = *prog->commands_;
+  for (auto& [name, io] : prog->inputs_) cmd.copy(io.staging.region(), io.device.region(), "input '" + name + "'");
+  for (int n : order) {
+    const Node& node = nodes_[n];
+    RecordContext rc{context_, cmd, node.label, node.op->kind(), node.scope, {}, {}, {}, {}};
+    for (uint32_t t : node.inputs) {
+      rc.in_desc.push_back(tensors_[t].desc);
+      rc.in.push_back(region[t]);
+    }
+    for (uint32_t t : node.outputs) {
+      rc.out_desc.push_back(tensors_[t].desc);
+      rc.out.push_back(region[t]);
+    }
+    try {
+      node.op->record(rc);
+    } catch (const Error& e) {
+      throw Error("graph '" + name_ + "', " + node.label + ": " + e.what());
+    }
+    prog->schedule_.push_back(node.label);
+  }
+  for (const auto& [name, t] : outputs_) cmd.copy(region[t], prog->outputs_.at(name).staging.region(), "output '" + name + "'");
+  cmd.finish();
+  prog->memory_.device_peak_bytes = alloc.stats(MemoryKind::Device).peak;
+  return prog;
+}
+
+Program::~Program() = default;
+
+void Program::write_input(const std::string& name, const void* data, size_t bytes) {
+  auto it = inputs_.find(name);
+  if (it == inputs_.end()) throw Error("no graph input named '" + name + "'");
+  if (bytes != it->second.desc.bytes())
+    throw Error("input '" + name + "' expects " + it->second.desc.str() + " (" + std::to_string(it->second.desc.bytes()) +
+                " bytes), got " + std::to_string(bytes) + " bytes");
+  std::memcpy(it->second.staging.mapped(), data, bytes);
+}
+
+void Program::run() { commands_->run(); }
+
+const TensorDesc& Program::output_desc(const std::string& name) const {
+  auto it = outputs_.find(name);
+  if (it == outputs_.end()) throw Error("no graph output named '" + name + "'");
+  return it->second.desc;
+}
+
+void Program::read_output(const std::string& name, void* data, size_t bytes) const {
+  const TensorDesc& d = output_desc(name);
+  if (bytes != d.bytes())
+    throw Error("output '" + name + "' is " + d.str() + " (" + std::to_string(d.bytes()) + " bytes), asked for " +
+                std::to_string(bytes) + " bytes");
+  std::memcpy(data, outputs_.at(name).staging.mapped(), bytes);
+}
+
+std::vector<float> Program::output_f32(const std::string& name) const {
+  const TensorDesc& d = output_desc(name);
+  if (d.dtype != DType::F32) throw Error("output '" + name + "' is " + d.str() + ", not f32");
+  std::vector<float> v(size_t(d.numel()));
+  read_output(name, v.data(), v.size() * 4);
+  return v;
+}
+
+}  // namespace vkpose

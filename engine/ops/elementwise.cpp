@@ -1,0 +1,42 @@
+#include "engine/ops/elementwise.h"
+
+namespace vkpose {
+namespace {
+constexpr int kLocal = 64, kVec4sPerInvocation = 4;
+
+struct ElementwisePush {
+  int32_t n4;
+  float alpha;
+};
+
+void record_elementwise(RecordContext& ctx, int op, const Epilogue& e, const BufferRegion& y) {
+  const int64_t n4 = (ctx.out_desc[0].numel() + 3) / 4;
+  const Pipeline& pipe = ctx.pipeline({"elementwise",
+                                       {BindingType::Storage, BindingType::Storage, BindingType::Storage},
+                                       sizeof(ElementwisePush),
+                                       {kLocal, op, int(e.act), kVec4sPerInvocation}});
+  const BufferRegion x = ctx.in[0].padded(16);
+  std::vector<Binding> b = {{x, Access::Read}, {y.padded(16), Access::Read}, {ctx.out[0].padded(16), Access::Write}};
+  ctx.dispatch(pipe, b, ElementwisePush{int32_t(n4), e.alpha}, {div_up(n4, kLocal * kVec4sPerInvocation), 1, 1},
+               double(ctx.out_desc[0].numel()));
+}
+}  // namespace
+
+std::vector<TensorDesc> Add::infer(const std::vector<TensorDesc>& in) const {
+  expect_inputs(kind(), in, 2);
+  expect_dtype(kind(), in, 0, DType::F32);
+  if (!(in[0] == in[1])) shape_error(kind(), "operands must have the same dtype and shape", in);
+  return {in[0]};
+}
+
+void Add::record(RecordContext& ctx) const { record_elementwise(ctx, 0, {}, ctx.in[1]); }
+
+std::vector<TensorDesc> Activate::infer(const std::vector<TensorDesc>& in) const {
+  expect_inputs(kind(), in, 1);
+  expect_dtype(kind(), in, 0, DType::F32);
+  return {in[0]};
+}
+
+void Activate::record(RecordContext& ctx) const { record_elementwise(ctx, 1, e_, ctx.in[0]); }
+
+}  // namespace vkpose

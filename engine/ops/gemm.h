@@ -1,0 +1,59 @@
+// Matrix multiply and convolution, both lowered to the implicit-GEMM kernel shaders/gemm.comp.
+#pragma once
+#include <string>
+
+#include "engine/op.h"
+
+namespace vkpose {
+
+struct DeviceCaps;
+
+enum class Activation : int { None = 0, Relu = 1, LeakyRelu = 2, Gelu = 3 };
+const char* activation_name(Activation a);
+
+struct Epilogue {
+  Activation act = Activation::None;
+  float alpha = 0.2f;  // LeakyReLU slope
+};
+
+// Register tile of the GEMM kernel. Per device: on lavapipe big unrolled tiles read through
+// texel buffers win by 10x (docs/lavapipe-performance.md), on GPUs smaller tiles keep occupancy.
+// VKPOSE_GEMM_TILE=TMxTN4xXCxLOCALxUNROLL overrides it (for tuning with tools/bench).
+struct GemmTiling {
+  int tm = 16, tn4 = 4, xc = 8, local = 64, unroll = 2;
+  static GemmTiling for_device(const DeviceCaps& caps);
+  std::string str() const;
+};
+
+// out[M, N] = act(A[M, K] * B[K, N] + bias[N]). A may have any rank >= 2 (rows = all leading
+// dimensions); inputs {A, B} or {A, B, bias}.
+class MatMul : public Op {
+ public:
+  explicit MatMul(Epilogue epilogue = {}) : epilogue_(epilogue) {}
+  std::string kind() const override { return "matmul"; }
+  std::vector<TensorDesc> infer(const std::vector<TensorDesc>& in) const override;
+  void record(RecordContext& ctx) const override;
+
+ private:
+  Epilogue epilogue_;
+};
+
+struct ConvParams {
+  int stride = 1, pad = 0;
+};
+
+// Channels-last 2-D convolution: x [H, W, Cin], w [KH, KW, Cin, Cout], bias [Cout] (optional)
+// -> [OH, OW, Cout], OH = (H + 2 pad - KH) / stride + 1.
+class Conv2d : public Op {
+ public:
+  Conv2d(ConvParams params, Epilogue epilogue = {}) : params_(params), epilogue_(epilogue) {}
+  std::string kind() const override;
+  std::vector<TensorDesc> infer(const std::vector<TensorDesc>& in) const override;
+  void record(RecordContext& ctx) const override;
+
+ private:
+  ConvParams params_;
+  Epilogue epilogue_;
+};
+
+}  // namespace vkpose

@@ -1,0 +1,18 @@
+// Graph builders: what model code calls. Each adds one node and returns its output.
+#pragma once
+#include "engine/graph.h"
+#include "engine/ops/elementwise.h"
+#include "engine/ops/gemm.h"
+#include "engine/ops/norm.h"
+
+namespace vkpose::ops {
+
+Tensor matmul(Graph& g, Tensor a, Tensor b, Tensor bias = {}, Epilogue e = {}, const std::string& name = "");
+Tensor conv2d(Graph& g, Tensor x, Tensor w, Tensor bias = {}, ConvParams p = {}, Epilogue e = {},
+              const std::string& name = "");
+Tensor add(Graph& g, Tensor x, Tensor y, const std::string& name = "");
+Tensor activate(Graph& g, Tensor x, Epilogue e, const std::string& name = "");
+Tensor layer_norm(Graph& g, Tensor x, Tensor gamma, Tensor beta, float eps = 1e-5f, const std::string& name = "");
+Tensor softmax(Graph& g, Tensor x, const std::string& name = "");
+
+}  // namespace vkpose::ops

@@ -1,0 +1,188 @@
+#include "engine/pipeline.h"
+
+#include <cstdio>
+#include <cstdlib>
+#include <cstring>
+#include <filesystem>
+#include <fstream>
+#include <tuple>
+
+#include <unistd.h>
+
+#include "engine/device.h"
+#include "engine/error.h"
+#include "engine/shader_registry.h"
+
+namespace vkpose {
+namespace {
+
+// Our prefix in front of the driver's cache blob: it rejects files written by another device or
+// driver version and truncated or corrupted files before the driver ever sees them.
+struct CacheFileHeader {
+  char magic[4] = {'V', 'K', 'P', 'C'};
+  uint32_t vendor_id = 0, device_id = 0, driver_version = 0;
+  uint8_t uuid[VK_UUID_SIZE] = {};
+  uint64_t data_bytes = 0;
+  uint64_t checksum = 0;  // FNV-1a over the data
+};
+
+uint64_t fnv1a(const uint8_t* p, size_t n) {
+  uint64_t h = 1469598103934665603ull;
+  for (size_t i = 0; i < n; ++i) h = (h ^ p[i]) * 1099511628211ull;
+  return h;
+}
+
+CacheFileHeader header_for(const DeviceCaps& c) {
+  CacheFileHeader h;
+  h.vendor_id = c.vendor_id;
+  h.device_id = c.device_id;
+  h.driver_version = c.driver_version;
+  std::memcpy(h.uuid, c.pipeline_cache_uuid, VK_UUID_SIZE);
+  return h;
+}
+
+std::string default_cache_path(const DeviceCaps& c) {
+  const char* off = std::getenv("VKPOSE_NO_PIPELINE_CACHE");
+  if (off && std::string(off) != "0") return "";
+  std::filesystem::path dir;
+  if (const char* x = std::getenv("XDG_CACHE_HOME"); x && *x) dir = x;
+  else if (const char* home = std::getenv("HOME"); home && *home) dir = std::filesystem::path(home) / ".cache";
+  else return "";
+  char name[64];
+  std::snprintf(name, sizeof name, "pipelines-%04x-%04x.bin", c.vendor_id, c.device_id);
+  return (dir / "vkpose" / name).string();
+}
+
+}  // namespace
+
+bool PipelineDesc::operator<(const PipelineDesc& o) const {
+  return std::tie(shader, bindings, push_constant_bytes, spec) <
+         std::tie(o.shader, o.bindings, o.push_constant_bytes, o.spec);
+}
+
+PipelineStore::PipelineStore(Context& context) : context_(context) {
+  cache_path_ = default_cache_path(context.caps());
+  std::vector<uint8_t> initial = load_cache_file();
+  cache_loaded_ = !initial.empty();
+  VkPipelineCacheCreateInfo info{VK_STRUCTURE_TYPE_PIPELINE_CACHE_CREATE_INFO};
+  info.initialDataSize = initial.size();
+  info.pInitialData = initial.empty() ? nullptr : initial.data();
+  vk_check(vkCreatePipelineCache(context.device(), &info, nullptr, &cache_), "vkCreatePipelineCache");
+}
+
+PipelineStore::~PipelineStore() {
+  if (created_any_) {
+    try {
+      save_cache_file();
+    } catch (...) {
+      // A cache that cannot be written only costs start-up time next run.
+    }
+  }
+  VkDevice dev = context_.device();
+  for (auto& [desc, p] : pipelines_) {
+    vkDestroyPipeline(dev, p->pipeline, nullptr);
+    vkDestroyPipelineLayout(dev, p->layout, nullptr);
+    vkDestroyDescriptorSetLayout(dev, p->set_layout, nullptr);
+  }
+  vkDestroyPipelineCache(dev, cache_, nullptr);
+}
+
+std::vector<uint8_t> PipelineStore::load_cache_file() const {
+  if (cache_path_.empty()) return {};
+  std::ifstream f(cache_path_, std::ios::binary);
+  if (!f) return {};
+  CacheFileHeader want = header_for(context_.caps()), got;
+  if (!f.read(reinterpret_cast<char*>(&got), sizeof got)) return {};
+  if (std::memcmp(got.magic, want.magic, 4) || got.vendor_id != want.vendor_id || got.device_id != want.device_id ||
+      got.driver_version != want.driver_version || std::memcmp(got.uuid, want.uuid, VK_UUID_SIZE) ||
+      got.data_bytes > (256u << 20))
+    return {};
+  std::vector<uint8_t> data(got.data_bytes);
+  if (!f.read(reinterpret_cast<char*>(data.data()), std::streamsize(data.size()))) return {};
+  if (fnv1a(data.data(), data.size()) != got.checksum) return {};
+  return data;
+}
+
+void PipelineStore::save_cache_file() const {
+  if (cache_path_.empty()) return;
+  size_t n = 0;
+  vk_check(vkGetPipelineCacheData(context_.device(), cache_, &n, nullptr), "vkGetPipelineCacheData");
+  std::vector<uint8_t> data(n);
+  vk_check(vkGetPipelineCacheData(context_.device(), cache_, &n, data.data()), "vkGetPipelineCacheData");
+  data.resize(n);
+  CacheFileHeader h = header_for(context_.caps());
+  h.data_bytes = data.size();
+  h.checksum = fnv1a(data.data(), data.size());
+  std::filesystem::create_directories(std::filesystem::path(cache_path_).parent_path());
+  // Write then rename, so concurrent processes never read a half-written file.
+  std::string tmp = cache_path_ + ".tmp" + std::to_string(::getpid());
+  {
+    std::ofstream f(tmp, std::ios::binary | std::ios::trunc);
+    f.write(reinterpret_cast<const char*>(&h), sizeof h);
+    f.write(reinterpret_cast<const char*>(data.data()), std::streamsize(data.size()));
+    if (!f) return;
+  }
+  std::filesystem::rename(tmp, cache_path_);
+}
+
+const Pipeline& PipelineStore::get(const PipelineDesc& desc) {
+  if (auto it = pipelines_.find(desc); it != pipelines_.end()) return *it->second;
+  if (desc.spec.empty() || desc.spec[0] <= 0)
+    throw Error("pipeline '" + desc.shader + "': specialization constant 0 (workgroup size) not set");
+  if (desc.push_constant_bytes > 128 || desc.push_constant_bytes > context_.caps().max_push_constants_size)
+    throw Error("pipeline '" + desc.shader + "': push constants exceed the device limit");
+  if (uint32_t(desc.spec[0]) > context_.caps().max_workgroup_invocations)
+    throw Error("pipeline '" + desc.shader + "': workgroup size " + std::to_string(desc.spec[0]) +
+                " exceeds the device limit");
+  const ShaderModuleData& spirv = find_shader(desc.shader);
+  VkDevice dev = context_.device();
+  auto p = std::make_unique<Pipeline>();
+  p->desc = desc;
+
+  std::vector<VkDescriptorSetLayoutBinding> bindings;
+  for (uint32_t i = 0; i < desc.bindings.size(); ++i) {
+    VkDescriptorSetLayoutBinding b{};
+    b.binding = i;
+    b.descriptorCount = 1;
+    b.stageFlags = VK_SHADER_STAGE_COMPUTE_BIT;
+    b.descriptorType = desc.bindings[i] == BindingType::Storage ? VK_DESCRIPTOR_TYPE_STORAGE_BUFFER
+                                                                : VK_DESCRIPTOR_TYPE_UNIFORM_TEXEL_BUFFER;
+    bindings.push_back(b);
+  }
+  VkDescriptorSetLayoutCreateInfo sinfo{VK_STRUCTURE_TYPE_DESCRIPTOR_SET_LAYOUT_CREATE_INFO};
+  sinfo.bindingCount = uint32_t(bindings.size());
+  sinfo.pBindings = bindings.data();
+  vk_check(vkCreateDescriptorSetLayout(dev, &sinfo, nullptr, &p->set_layout), "descriptor set layout for " + desc.shader);
+
+  VkPushConstantRange range{VK_SHADER_STAGE_COMPUTE_BIT, 0, desc.push_constant_bytes};
+  VkPipelineLayoutCreateInfo linfo{VK_STRUCTURE_TYPE_PIPELINE_LAYOUT_CREATE_INFO};
+  linfo.setLayoutCount = 1;
+  linfo.pSetLayouts = &p->set_layout;
+  linfo.pushConstantRangeCount = desc.push_constant_bytes ? 1 : 0;
+  linfo.pPushConstantRanges = &range;
+  vk_check(vkCreatePipelineLayout(dev, &linfo, nullptr, &p->layout), "pipeline layout for " + desc.shader);
+
+  VkShaderModuleCreateInfo minfo{VK_STRUCTURE_TYPE_SHADER_MODULE_CREATE_INFO};
+  minfo.codeSize = spirv.word_count * 4;
+  minfo.pCode = spirv.words;
+  VkShaderModule module = VK_NULL_HANDLE;
+  vk_check(vkCreateShaderModule(dev, &minfo, nullptr, &module), "shader module " + desc.shader);
+
+  std::vector<VkSpecializationMapEntry> entries;
+  for (uint32_t i = 0; i < desc.spec.size(); ++i) entries.push_back({i, i * 4, 4});
+  VkSpecializationInfo spec{uint32_t(entries.size()), entries.data(), desc.spec.size() * 4, desc.spec.data()};
+  VkComputePipelineCreateInfo cinfo{VK_STRUCTURE_TYPE_COMPUTE_PIPELINE_CREATE_INFO};
+  cinfo.stage = {VK_STRUCTURE_TYPE_PIPELINE_SHADER_STAGE_CREATE_INFO};
+  cinfo.stage.stage = VK_SHADER_STAGE_COMPUTE_BIT;
+  cinfo.stage.module = module;
+  cinfo.stage.pName = "main";
+  cinfo.stage.pSpecializationInfo = &spec;
+  cinfo.layout = p->layout;
+  VkResult r = vkCreateComputePipelines(dev, cache_, 1, &cinfo, nullptr, &p->pipeline);
+  vkDestroyShaderModule(dev, module, nullptr);
+  vk_check(r, "compute pipeline " + desc.shader);
+  created_any_ = true;
+  return *pipelines_.emplace(desc, std::move(p)).first->second;
+}
+
+}  // namespace vkpose

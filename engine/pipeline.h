@@ -1,0 +1,64 @@
+// Compute pipelines created from the embedded SPIR-V, memoised per (shader, specialization), and
+// a VkPipelineCache persisted under $XDG_CACHE_HOME/vkpose (off with VKPOSE_NO_PIPELINE_CACHE=1).
+#pragma once
+#include <cstdint>
+#include <map>
+#include <memory>
+#include <string>
+#include <vector>
+
+#include <vulkan/vulkan.h>
+
+namespace vkpose {
+
+class Context;
+
+enum class BindingType : uint8_t {
+  Storage,       // readonly or writeonly SSBO
+  UniformTexel,  // samplerBuffer: the fastest read path on lavapipe
+};
+
+// Convention shared by every shader: specialization constant 0 is the workgroup size x
+// (`layout(local_size_x_id = 0) in;`), the shader's own parameters follow from id 1.
+struct PipelineDesc {
+  std::string shader;
+  std::vector<BindingType> bindings;  // binding i of set 0
+  uint32_t push_constant_bytes = 0;
+  std::vector<int32_t> spec;
+  bool operator<(const PipelineDesc& o) const;
+};
+
+struct Pipeline {
+  PipelineDesc desc;
+  VkDescriptorSetLayout set_layout = VK_NULL_HANDLE;
+  VkPipelineLayout layout = VK_NULL_HANDLE;
+  VkPipeline pipeline = VK_NULL_HANDLE;
+  uint32_t local_size_x() const { return uint32_t(desc.spec.at(0)); }
+};
+
+class PipelineStore {
+ public:
+  explicit PipelineStore(Context& context);
+  ~PipelineStore();  // writes the pipeline cache back when it grew
+  PipelineStore(const PipelineStore&) = delete;
+  PipelineStore& operator=(const PipelineStore&) = delete;
+
+  const Pipeline& get(const PipelineDesc& desc);
+  size_t size() const { return pipelines_.size(); }
+  // Where the cache lives ("" when disabled), and whether a valid one was loaded.
+  const std::string& cache_path() const { return cache_path_; }
+  bool cache_loaded() const { return cache_loaded_; }
+
+ private:
+  std::vector<uint8_t> load_cache_file() const;
+  void save_cache_file() const;
+
+  Context& context_;
+  VkPipelineCache cache_ = VK_NULL_HANDLE;
+  std::string cache_path_;
+  bool cache_loaded_ = false;
+  bool created_any_ = false;
+  std::map<PipelineDesc, std::unique_ptr<Pipeline>> pipelines_;
+};
+
+}  // namespace vkpose

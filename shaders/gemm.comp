@@ -1,0 +1,138 @@
+#version 450
+// C[M, N] = act(A'[M, K] * B[K, N] + bias), where A' is the implicit im2col of a channels-last
+// image, so one kernel serves dense GEMM (a 1x1 "convolution" over M pixels of K channels) and
+// KxK convolutions with any stride and padding. Nothing is materialised: each k-step reads
+// 4 channels of one tap straight from the image.
+//
+// Each invocation owns TM rows x TN4 vec4 columns of C. Both operands are read through uniform
+// texel buffers (RGBA32F, 4 values per fetch), the cheapest read on lavapipe; the row operand
+// is the same for the XC invocations that share rows, the column operand is per invocation.
+// Tile shapes are specialization constants chosen per device (engine/ops/gemm.cpp).
+#extension GL_EXT_control_flow_attributes : require
+#extension GL_GOOGLE_include_directive : require
+#include "activation.glsl"
+
+layout(local_size_x_id = 0) in;
+layout(constant_id = 1) const int TM = 16;
+layout(constant_id = 2) const int TN4 = 4;
+layout(constant_id = 3) const int XC = 8;          // invocations along N per workgroup
+layout(constant_id = 4) const int UNROLL = 2;      // k-steps per loop iteration
+layout(constant_id = 5) const bool VEC_A = true;   // Cin, a_stride, a_offset multiples of 4
+layout(constant_id = 6) const bool VEC_B = true;   // N and ldb multiples of 4
+layout(constant_id = 7) const bool VEC_C = true;   // N, ldc and c_offset multiples of 4
+layout(constant_id = 8) const bool HAS_BIAS = false;
+layout(constant_id = 9) const int ACT = ACT_NONE;
+
+layout(binding = 0) uniform samplerBuffer a4;  // the image, RGBA32F view
+layout(binding = 1) uniform samplerBuffer a1;  // the same, R32F view (unaligned shapes)
+layout(binding = 2) uniform samplerBuffer b4;  // B [K, N], RGBA32F view
+layout(binding = 3) uniform samplerBuffer b1;  // the same, R32F view
+layout(binding = 4) readonly buffer Bias { float bias[]; };
+layout(binding = 5) writeonly buffer C4 { vec4 c4[]; };
+layout(binding = 6) writeonly buffer C1 { float c1[]; };  // the same buffer as C4
+
+layout(push_constant) uniform Params {
+  int M, N, K;
+  int cin;              // channels per tap; K = kh * kw * cin
+  int h, w, ow;         // input image height/width, output width (M = oh * ow)
+  int kh, kw, stride, pad;
+  int a_stride;         // elements between consecutive pixels of the image (>= cin)
+  int a_offset;         // element offset of channel 0
+  int ldb;
+  int ldc, c_offset;    // C row stride and column offset: lets a GEMM write a channel slice
+  float alpha;          // LeakyReLU slope
+} p;
+
+vec4 acc[TM * TN4];
+int row_base[TM];    // element index of channel 0 of the current tap, per row
+float row_valid[TM]; // 0 where the tap falls into the zero padding
+int row_y[TM], row_x[TM];
+vec4 bk[4 * TN4];
+int col0;
+
+vec4 load_a(int m, int ci) {
+  int e = row_base[m] + ci;
+  if (VEC_A) return texelFetch(a4, e >> 2) * row_valid[m];
+  vec4 v;
+  [[unroll]] for (int j = 0; j < 4; ++j) v[j] = ci + j < p.cin ? texelFetch(a1, e + j).r : 0.0;
+  return v * row_valid[m];
+}
+
+vec4 load_b(int k, int col) {
+  k = min(k, p.K - 1);  // rows past K only meet zero A values; keep the read in bounds
+  if (VEC_B) return texelFetch(b4, (k * p.ldb + min(col, p.N - 4)) >> 2);  // columns past N: unused
+  vec4 v;
+  [[unroll]] for (int j = 0; j < 4; ++j) v[j] = texelFetch(b1, k * p.ldb + min(col + j, p.N - 1)).r;
+  return v;
+}
+
+void k_step(int kb, int ci) {
+  [[unroll]] for (int j = 0; j < 4; ++j)
+    [[unroll]] for (int n = 0; n < TN4; ++n) bk[j * TN4 + n] = load_b(kb + ci + j, col0 + 4 * n);
+  [[unroll]] for (int m = 0; m < TM; ++m) {
+    vec4 a = load_a(m, ci);
+    [[unroll]] for (int n = 0; n < TN4; ++n) {
+      vec4 s = acc[m * TN4 + n];
+      s += a.x * bk[n];
+      s += a.y * bk[TN4 + n];
+      s += a.z * bk[2 * TN4 + n];
+      s += a.w * bk[3 * TN4 + n];
+      acc[m * TN4 + n] = s;
+    }
+  }
+}
+
+void main() {
+  const int yc = int(gl_WorkGroupSize.x) / XC;
+  const int lid = int(gl_LocalInvocationID.x);
+  const int row0 = (int(gl_WorkGroupID.y) * yc + lid / XC) * TM;
+  col0 = (int(gl_WorkGroupID.x) * XC + lid % XC) * TN4 * 4;
+  if (row0 >= p.M || col0 >= p.N) return;
+
+  [[unroll]] for (int m = 0; m < TM; ++m) {
+    int r = min(row0 + m, p.M - 1);  // rows past M compute a copy of the last row, never stored
+    row_y[m] = (r / p.ow) * p.stride - p.pad;
+    row_x[m] = (r % p.ow) * p.stride - p.pad;
+  }
+  [[unroll]] for (int i = 0; i < TM * TN4; ++i) acc[i] = vec4(0.0);
+
+  const int cin4 = (p.cin + 3) / 4;
+  for (int ky = 0; ky < p.kh; ++ky) {
+    for (int kx = 0; kx < p.kw; ++kx) {
+      [[unroll]] for (int m = 0; m < TM; ++m) {
+        int y = row_y[m] + ky, x = row_x[m] + kx;
+        bool inside = y >= 0 && y < p.h && x >= 0 && x < p.w;
+        row_valid[m] = inside ? 1.0 : 0.0;
+        row_base[m] = p.a_offset + (clamp(y, 0, p.h - 1) * p.w + clamp(x, 0, p.w - 1)) * p.a_stride;
+      }
+      const int kb = (ky * p.kw + kx) * p.cin;
+      int c = 0;
+      for (; c + UNROLL <= cin4; c += UNROLL)
+        [[unroll]] for (int u = 0; u < UNROLL; ++u) k_step(kb, 4 * (c + u));
+      for (; c < cin4; ++c) k_step(kb, 4 * c);
+    }
+  }
+
+  [[unroll]] for (int m = 0; m < TM; ++m) {
+    const int r = row0 + m;
+    if (r >= p.M) break;
+    [[unroll]] for (int n = 0; n < TN4; ++n) {
+      const int col = col0 + 4 * n;
+      if (col >= p.N) break;
+      vec4 v = acc[m * TN4 + n];
+      if (HAS_BIAS) {
+        vec4 bv;
+        [[unroll]] for (int j = 0; j < 4; ++j) bv[j] = bias[min(col + j, p.N - 1)];
+        v += bv;
+      }
+      v = activate(v, ACT, p.alpha);
+      const int e = p.c_offset + r * p.ldc + col;
+      if (VEC_C) {
+        c4[e >> 2] = v;
+      } else {
+        [[unroll]] for (int j = 0; j < 4; ++j)
+          if (col + j < p.N) c1[e + j] = v[j];
+      }
+    }
+  }
+}

@@ -1,0 +1,163 @@
+// MatMul and Conv2d (shaders/gemm.comp) against the double-precision references, on shapes that
+// are not multiples of the tile, unaligned channel counts and degenerate sizes.
+#include <cmath>
+
+#include "engine/error.h"
+#include "engine/graph.h"
+#include "engine/ops/ops.h"
+#include "tests/reference_ops.h"
+#include "tests/vk_test.h"
+
+namespace vkpose::test {
+namespace {
+
+// fp32 accumulation error is bounded by a small multiple of eps * sum |a b|.
+std::vector<double> gemm_tolerance(const std::vector<double>& abs_sum) {
+  std::vector<double> tol(abs_sum.size());
+  for (size_t i = 0; i < tol.size(); ++i) tol[i] = 4e-6 * abs_sum[i] + 1e-6;
+  return tol;
+}
+
+void expect_within(const std::vector<float>& got, const std::vector<double>& want, const std::vector<double>& tol,
+                   const std::string& what) {
+  ASSERT_EQ(got.size(), want.size());
+  size_t bad = 0, worst = 0;
+  double worst_ratio = 0;
+  for (size_t i = 0; i < got.size(); ++i) {
+    double r = std::abs(got[i] - want[i]) / tol[i];
+    if (!(r <= 1.0)) {
+      ++bad;
+      if (!(r <= worst_ratio)) worst_ratio = r, worst = i;
+    }
+  }
+  EXPECT_EQ(bad, 0u) << what << ": worst element " << worst << " got " << got[worst] << " want " << want[worst];
+}
+
+double apply(Activation act, double v) {
+  switch (act) {
+    case Activation::Relu: return ref_relu(v);
+    case Activation::LeakyRelu: return ref_leaky_relu(v, 0.2);
+    case Activation::Gelu: return ref_gelu(v);
+    default: return v;
+  }
+}
+
+struct GemmCase {
+  int64_t M, N, K;
+  bool bias;
+  Activation act;
+};
+
+class MatMulTest : public VkTest, public ::testing::WithParamInterface<GemmCase> {};
+
+TEST_P(MatMulTest, MatchesReference) {
+  const GemmCase c = GetParam();
+  auto a = random_floats(size_t(c.M * c.K), 1), b = random_floats(size_t(c.K * c.N), 2), bias = random_floats(size_t(c.N), 3);
+  Graph g(ctx(), "matmul");
+  Tensor ta = g.input("a", {DType::F32, {c.M, c.K}});
+  Tensor tb = g.input("b", {DType::F32, {c.K, c.N}});
+  Tensor tbias = c.bias ? g.constant("bias", {c.N}, bias) : Tensor{};
+  g.output("c", ops::matmul(g, ta, tb, tbias, {c.act, 0.2f}));
+  auto prog = g.compile();
+  prog->write_input("a", a);
+  prog->write_input("b", b);
+  prog->run();
+  std::vector<double> abs_sum;
+  auto want = ref_matmul(a, b, c.bias ? &bias : nullptr, c.M, c.N, c.K, &abs_sum);
+  for (double& v : want) v = apply(c.act, v);
+  expect_within(prog->output_f32("c"), want, gemm_tolerance(abs_sum), "matmul");
+}
+
+INSTANTIATE_TEST_SUITE_P(
+    Shapes, MatMulTest,
+    ::testing::Values(GemmCase{97, 61, 131, false, Activation::None},   // nothing aligned, not tile multiples
+                      GemmCase{97, 61, 131, true, Activation::Relu},
+                      GemmCase{1, 1, 1, false, Activation::None},       // degenerate
+                      GemmCase{5, 7, 1, true, Activation::LeakyRelu},   // K = 1
+                      GemmCase{1, 300, 64, true, Activation::Gelu},     // one row
+                      GemmCase{300, 1, 64, false, Activation::None},    // one column
+                      GemmCase{129, 132, 96, true, Activation::Gelu},   // aligned K and N, ragged tiles
+                      GemmCase{256, 256, 260, false, Activation::None}, // exact tiles, K not a multiple of 8
+                      GemmCase{130, 20, 48, true, Activation::LeakyRelu}));
+
+TEST_F(VkTest, MatMulFlattensLeadingDimensions) {
+  auto a = random_floats(3 * 5 * 8, 4), b = random_floats(8 * 12, 5);
+  Graph g(ctx(), "matmul3d");
+  Tensor ta = g.input("a", {DType::F32, {3, 5, 8}});
+  Tensor out = ops::matmul(g, ta, g.constant("b", {8, 12}, b));
+  EXPECT_EQ(g.desc(out).shape, (Shape{3, 5, 12}));
+  g.output("c", out);
+  auto prog = g.compile();
+  prog->write_input("a", a);
+  prog->run();
+  std::vector<double> abs_sum;
+  auto want = ref_matmul(a, b, nullptr, 15, 12, 8, &abs_sum);
+  expect_within(prog->output_f32("c"), want, gemm_tolerance(abs_sum), "matmul rank 3");
+}
+
+TEST_F(VkTest, MatMulShapeMismatchNamesOpAndShapes) {
+  Graph g(ctx(), "bad");
+  Tensor a = g.input("a", {DType::F32, {97, 131}});
+  Tensor b = g.input("b", {DType::F32, {130, 61}});
+  try {
+    ops::matmul(g, a, b);
+    FAIL() << "no error";
+  } catch (const Error& e) {
+    std::string m = e.what();
+    EXPECT_NE(m.find("matmul"), std::string::npos) << m;
+    EXPECT_NE(m.find("f32[97,131]"), std::string::npos) << m;
+    EXPECT_NE(m.find("f32[130,61]"), std::string::npos) << m;
+  }
+}
+
+struct ConvCase {
+  int64_t H, W, Cin, Cout, KH, KW;
+  int stride, pad;
+  bool bias;
+  Activation act;
+};
+
+class Conv2dTest : public VkTest, public ::testing::WithParamInterface<ConvCase> {};
+
+TEST_P(Conv2dTest, MatchesReference) {
+  const ConvCase c = GetParam();
+  auto x = random_floats(size_t(c.H * c.W * c.Cin), 11);
+  auto w = random_floats(size_t(c.KH * c.KW * c.Cin * c.Cout), 12);
+  auto bias = random_floats(size_t(c.Cout), 13);
+  Graph g(ctx(), "conv");
+  Tensor tx = g.input("x", {DType::F32, {c.H, c.W, c.Cin}});
+  Tensor tw = g.constant("w", {c.KH, c.KW, c.Cin, c.Cout}, w);
+  Tensor tb = c.bias ? g.constant("bias", {c.Cout}, bias) : Tensor{};
+  g.output("y", ops::conv2d(g, tx, tw, tb, {c.stride, c.pad}, {c.act, 0.2f}));
+  auto prog = g.compile();
+  prog->write_input("x", x);
+  prog->run();
+  int64_t oh, ow;
+  std::vector<double> abs_sum;
+  auto want = ref_conv2d(x, w, c.bias ? &bias : nullptr, c.H, c.W, c.Cin, c.KH, c.KW, c.Cout, c.stride, c.pad, &oh, &ow,
+                         &abs_sum);
+  for (double& v : want) v = apply(c.act, v);
+  EXPECT_EQ(prog->output_desc("y").shape, (Shape{oh, ow, c.Cout}));
+  expect_within(prog->output_f32("y"), want, gemm_tolerance(abs_sum), "conv2d");
+}
+
+INSTANTIATE_TEST_SUITE_P(
+    Shapes, Conv2dTest,
+    ::testing::Values(ConvCase{13, 17, 8, 12, 3, 3, 1, 1, true, Activation::Relu},   // 3x3 pad 1, aligned channels
+                      ConvCase{13, 17, 3, 5, 3, 3, 1, 1, true, Activation::None},    // unaligned channels
+                      ConvCase{7, 9, 96, 20, 1, 1, 1, 0, true, Activation::Relu},    // 1x1
+                      ConvCase{18, 22, 3, 8, 4, 4, 4, 0, true, Activation::None},    // patch embedding 4x4/4, ragged
+                      ConvCase{1, 1, 1, 1, 1, 1, 1, 0, false, Activation::None},     // degenerate
+                      ConvCase{1, 1, 4, 6, 3, 3, 1, 1, true, Activation::Relu},      // 3x3 over one pixel
+                      ConvCase{11, 6, 16, 36, 3, 3, 2, 1, false, Activation::None},  // stride 2
+                      ConvCase{5, 131, 12, 9, 3, 3, 1, 1, true, Activation::Relu})); // wide, odd Cout
+
+TEST_F(VkTest, Conv2dChannelMismatchIsAnError) {
+  Graph g(ctx(), "bad");
+  Tensor x = g.input("x", {DType::F32, {8, 8, 16}});
+  Tensor w = g.input("w", {DType::F32, {3, 3, 8, 4}});
+  EXPECT_THROW(ops::conv2d(g, x, w, {}, {1, 1}), Error);
+}
+
+}  // namespace
+}  // namespace vkpose::test
