@@ -184,10 +184,11 @@ def ycb_keypoints(name):
 
 
 def ycb_diameter_m(name):
+    """max pairwise distance of points.xyz (all pairs, Gram-matrix form)."""
     p = np.loadtxt(data_path("ycbv", "models", name, "points.xyz"))
-    # exact max pairwise distance over the hull-ish extreme points (all pairs on 2621 points)
-    d2 = ((p[:, None, :] - p[None, :, :]) ** 2).sum(-1)
-    return float(np.sqrt(d2.max()))
+    sq = (p * p).sum(1)
+    d2 = sq[:, None] + sq[None, :] - 2.0 * (p @ p.T)
+    return float(np.sqrt(max(d2.max(), 0.0)))
 
 
 def save_png_u16(path, img):
