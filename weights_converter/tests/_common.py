@@ -1,0 +1,35 @@
+"""Shared helpers for the weights_converter tests (not a test itself)."""
+import os
+import sys
+
+HERE = os.path.dirname(os.path.abspath(__file__))
+WC = os.path.dirname(HERE)
+REPO = os.path.dirname(WC)
+TINY = os.path.join(REPO, "tests", "data", "tiny")
+DOCS = os.path.normpath(os.path.join(REPO, "..", "shared", "docs"))
+if WC not in sys.path:
+    sys.path.insert(0, WC)
+
+
+def official_key_list(name):
+    """[(key, shape list, dtype)] from shared/docs/official_state_dict_<name>.txt"""
+    path = os.path.join(DOCS, "official_state_dict_%s.txt" % name)
+    out = []
+    with open(path) as f:
+        for line in f:
+            if not line.strip() or line.startswith("#"):
+                continue
+            k, sh, dt = line.split()
+            out.append((k, [int(x) for x in sh.strip("[]").split(",") if x], dt))
+    return out
+
+
+def golden_inputs(g):
+    import numpy as np
+    import torch
+    d = {}
+    for k, v in g.items():
+        if k.startswith("pre.") and (k.startswith("pre.cld") or k == "pre.choose"):
+            d[k[4:]] = torch.from_numpy(v.astype(np.int64)) if v.dtype.kind in "iu" else torch.from_numpy(v)
+    d["nrm_angles"] = torch.from_numpy(g["pre.nrm_angles"].astype(np.float32))
+    return d
