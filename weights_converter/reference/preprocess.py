@@ -140,8 +140,8 @@ def scale_pseudo(angles):
         V = ch < 255
         if V.any():
             lo, hi = ch[V].min(), ch[V].max()
-            factor = np.float64(254) / np.float64(np.float32(hi - lo))   # numpy-1.x float64 scalar
-            with np.errstate(divide="ignore", invalid="ignore"):
+            with np.errstate(divide="ignore", invalid="ignore"):      # hi == lo: unguarded in the official code
+                factor = np.float64(254) / np.float64(np.float32(hi - lo))   # numpy-1.x float64 scalar
                 ch[V] = (ch[V] - lo) * np.float32(factor)               # float32 array math
     with np.errstate(invalid="ignore"):
         return a.astype(np.uint8)
