@@ -49,6 +49,13 @@ gtest_discover_tests(vkpose_tests
   PROPERTIES ENVIRONMENT "VKPOSE_VALIDATION=1;VKPOSE_NO_PIPELINE_CACHE=1"
   DISCOVERY_TIMEOUT 60)
 
+# The command line: device report, and the message when no Vulkan driver is installed.
+add_test(NAME cli.info COMMAND vkpose info)
+set_tests_properties(cli.info PROPERTIES PASS_REGULAR_EXPRESSION "selected device")
+add_test(NAME cli.no_vulkan_device COMMAND vkpose info)
+set_tests_properties(cli.no_vulkan_device PROPERTIES ENVIRONMENT "VK_ICD_FILENAMES=/nonexistent/icd.json"
+                     PASS_REGULAR_EXPRESSION "no Vulkan device found.*mesa-vulkan-drivers")
+
 file(GLOB VKPOSE_PY_TESTS CONFIGURE_DEPENDS weights_converter/tests/test_*.py)
 foreach(py_test ${VKPOSE_PY_TESTS})
   get_filename_component(py_name ${py_test} NAME_WE)
@@ -60,5 +67,7 @@ endforeach()
 file(GLOB VKPOSE_BENCH_SOURCES CONFIGURE_DEPENDS tools/bench/*.cpp)
 add_executable(bench ${VKPOSE_BENCH_SOURCES})
 set_target_properties(bench PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/tools)
-target_link_libraries(bench PRIVATE vkpose_core benchmark::benchmark)
-target_compile_options(bench PRIVATE -march=native)  # Eigen baseline at full native speed
+find_package(OpenMP REQUIRED)
+target_link_libraries(bench PRIVATE vkpose_core benchmark::benchmark OpenMP::OpenMP_CXX)
+# The Eigen baseline at full native speed, multi-threaded like lavapipe.
+target_compile_options(bench PRIVATE -march=native -Wno-maybe-uninitialized)  # Eigen AVX-512 false positives

@@ -95,6 +95,7 @@ class Program {
   Profile profile() const { return commands_->profile(); }
   const MemoryPlanStats& memory() const { return memory_; }
   size_t dispatch_count() const { return commands_->dispatch_count(); }
+  uint64_t barrier_count() const { return commands_->barrier_count(); }
   const std::vector<std::string>& schedule() const { return schedule_; }  // node labels in order
 
  private:

@@ -1,0 +1,237 @@
+// The runtime itself: validation hook, device selection, pipeline cache, out-of-memory errors,
+// the graph's schedule, memory plan, automatic barriers, replay and profiler.
+#include <cstdlib>
+#include <filesystem>
+#include <fstream>
+
+#include "engine/error.h"
+#include "engine/graph.h"
+#include "engine/ops/ops.h"
+#include "engine/pipeline.h"
+#include "tests/vk_test.h"
+
+namespace vkpose::test {
+namespace {
+
+namespace fs = std::filesystem;
+
+TEST_F(VkTest, ValidationLayerReportsMisuse) {
+  // A buffer with no usage flags is invalid usage: the layer must report it, which is what
+  // makes every other test fail on a validation message.
+  VkBufferCreateInfo info{VK_STRUCTURE_TYPE_BUFFER_CREATE_INFO};
+  info.size = 64;
+  info.usage = 0;
+  VkBuffer buffer = VK_NULL_HANDLE;
+  vkCreateBuffer(ctx().device(), &info, nullptr, &buffer);
+  if (buffer) vkDestroyBuffer(ctx().device(), buffer, nullptr);
+  auto messages = ctx().take_validation_messages();
+  ASSERT_FALSE(messages.empty());
+  EXPECT_NE(messages[0].find("usage"), std::string::npos) << messages[0];
+}
+
+TEST_F(VkTest, DeviceSelectionByNameAndIndex) {
+  ContextOptions by_name;
+  by_name.device_selector = "LLVMPIPE";  // case-insensitive substring
+  if (ctx().caps().driver_id == VK_DRIVER_ID_MESA_LLVMPIPE) {
+    Context c(by_name);
+    EXPECT_EQ(c.caps().driver_id, VK_DRIVER_ID_MESA_LLVMPIPE);
+  }
+  ContextOptions by_index;
+  by_index.device_selector = std::to_string(ctx().caps().index);
+  EXPECT_EQ(Context(by_index).caps().name, ctx().caps().name);
+
+  ContextOptions missing;
+  missing.device_selector = "no-such-gpu";
+  try {
+    Context c(missing);
+    FAIL() << "selected a device that does not exist";
+  } catch (const Error& e) {
+    EXPECT_NE(std::string(e.what()).find("no-such-gpu"), std::string::npos) << e.what();
+    EXPECT_NE(std::string(e.what()).find(ctx().caps().name), std::string::npos) << e.what();
+  }
+  ContextOptions out_of_range;
+  out_of_range.device_selector = "999";
+  EXPECT_THROW(Context{out_of_range}, Error);
+}
+
+TEST_F(VkTest, CapabilityRecordIsFilled) {
+  const DeviceCaps& c = ctx().caps();
+  EXPECT_FALSE(c.name.empty());
+  EXPECT_GE(c.api_version, VK_API_VERSION_1_1);
+  EXPECT_GT(c.max_storage_buffer_range, 0u);
+  EXPECT_GT(c.subgroup_size, 0u);
+  EXPECT_GE(c.max_push_constants_size, 128u);
+  if (c.driver_id == VK_DRIVER_ID_MESA_LLVMPIPE) {
+    EXPECT_TRUE(c.quirks.cpu_device);
+    EXPECT_TRUE(c.quirks.ssbo_loads_slow);
+  }
+  EXPECT_NE(c.summary().find(c.name), std::string::npos);
+}
+
+// Builds one small pipeline in a fresh context whose cache lives in `dir`.
+bool build_with_cache(const fs::path& dir) {
+  setenv("XDG_CACHE_HOME", dir.c_str(), 1);
+  unsetenv("VKPOSE_NO_PIPELINE_CACHE");
+  bool loaded;
+  {
+    Context c;
+    loaded = c.pipelines().cache_loaded();
+    c.pipelines().get({"softmax", {BindingType::Storage, BindingType::Storage}, 8, {64}});
+    for (const auto& m : c.take_validation_messages()) ADD_FAILURE() << m;
+  }
+  setenv("VKPOSE_NO_PIPELINE_CACHE", "1", 1);
+  return loaded;
+}
+
+TEST_F(VkTest, PipelineCacheIsPersistedAndHeaderChecked) {
+  fs::path dir = fs::temp_directory_path() / ("vkpose-cache-test-" + std::to_string(getpid()));
+  fs::remove_all(dir);
+  EXPECT_FALSE(build_with_cache(dir));  // nothing there yet
+  fs::path file;
+  for (const auto& e : fs::directory_iterator(dir / "vkpose"))  // Mesa keeps its own cache beside it
+    if (e.is_regular_file()) file = e.path();
+  ASSERT_FALSE(file.empty()) << "no cache file written under " << dir;
+  EXPECT_TRUE(build_with_cache(dir));  // written by the first context, accepted by the second
+
+  {  // a flipped byte in the payload fails the checksum: ignored, not fed to the driver
+    std::fstream f(file, std::ios::in | std::ios::out | std::ios::binary);
+    f.seekg(0, std::ios::end);
+    auto size = f.tellg();
+    ASSERT_GT(size, 60);
+    f.seekp(size - std::streamoff(1));
+    char ch = 0x5a;
+    f.write(&ch, 1);
+  }
+  EXPECT_FALSE(build_with_cache(dir));
+  fs::resize_file(file, 20);  // truncated
+  EXPECT_FALSE(build_with_cache(dir));
+  fs::remove_all(dir);
+}
+
+TEST_F(VkTest, OutOfDeviceMemoryNamesTheBuffer) {
+  Graph g(ctx(), "too big");
+  Tensor x = g.input("frame", {DType::F32, {1024, 1024}});
+  g.output("y", ops::activate(g, x, {Activation::Relu}));
+  ctx().allocator().set_device_budget(ctx().allocator().stats(MemoryKind::Device).in_use + (1 << 20));
+  try {
+    g.compile();
+    ctx().allocator().set_device_budget(0);
+    FAIL() << "no out-of-memory error";
+  } catch (const OutOfDeviceMemory& e) {
+    ctx().allocator().set_device_budget(0);
+    EXPECT_NE(std::string(e.what()).find("frame"), std::string::npos) << e.what();
+  }
+}
+
+TEST_F(VkTest, MemoryPlanReusesDeadIntermediates) {
+  const int64_t n = 1 << 16;
+  auto x = random_floats(n, 51);
+  Graph g(ctx(), "chain");
+  Tensor t = g.input("x", {DType::F32, {n}});
+  for (int i = 0; i < 6; ++i) t = ops::activate(g, t, {Activation::LeakyRelu, 0.5f});
+  g.output("y", t);
+  auto prog = g.compile();
+  // Five intermediates of 256 KiB, at most two alive at once.
+  EXPECT_EQ(prog->memory().intermediate_bytes, 5u * n * 4);
+  EXPECT_EQ(prog->memory().arena_bytes, 2u * n * 4);
+  prog->write_input("x", x);
+  prog->run();
+  auto y = prog->output_f32("y");
+  std::vector<double> want(x.begin(), x.end());
+  for (double& v : want)
+    for (int i = 0; i < 6; ++i) v = v >= 0 ? v : 0.5 * v;
+  expect_near_all(y, want, 1e-7, 1e-6, "chain");
+}
+
+TEST_F(VkTest, ScheduleDropsDeadNodesAndKeepsDependencies) {
+  Graph g(ctx(), "dag");
+  Tensor x = g.input("x", {DType::F32, {7, 9}});
+  Tensor unused = ops::activate(g, x, {Activation::Gelu}, "dead");
+  (void)unused;
+  Tensor a = ops::activate(g, x, {Activation::Relu}, "a");
+  Tensor b = ops::add(g, a, x, "b");
+  g.output("b", b);
+  auto prog = g.compile();
+  ASSERT_EQ(prog->schedule().size(), 2u);
+  EXPECT_NE(prog->schedule()[0].find("'a'"), std::string::npos);
+  EXPECT_NE(prog->schedule()[1].find("'b'"), std::string::npos);
+}
+
+TEST_F(VkTest, BarriersOnlyWhereDataFlows) {
+  auto run = [&](bool dependent) {
+    Graph g(ctx(), "barriers");
+    Tensor x = g.input("x", {DType::F32, {4096}});
+    Tensor y = g.input("y", {DType::F32, {4096}});
+    Tensor a = ops::activate(g, x, {Activation::Relu});
+    Tensor b = ops::activate(g, dependent ? a : y, {Activation::Relu});
+    g.output("a", a);
+    g.output("b", b);
+    return g.compile()->barrier_count();
+  };
+  // Independent: one barrier after the input uploads, one before the read-backs, one for host.
+  const uint64_t independent = run(false), dependent = run(true);
+  EXPECT_EQ(dependent, independent + 1);
+}
+
+TEST_F(VkTest, RecordedOnceReplayedWithNewInputs) {
+  Graph g(ctx(), "replay");
+  Tensor x = g.input("x", {DType::F32, {33, 20}});
+  Tensor w = g.constant("w", {20, 12}, random_floats(240, 61));
+  g.output("y", ops::matmul(g, x, w, {}, {Activation::Relu}));
+  auto prog = g.compile();
+  std::vector<float> first;
+  for (uint32_t seed : {62u, 63u, 62u}) {
+    prog->write_input("x", random_floats(33 * 20, seed));
+    prog->run();
+    auto y = prog->output_f32("y");
+    if (seed == 62u && first.empty()) first = y;
+    else if (seed == 62u) EXPECT_EQ(y, first);
+    else EXPECT_NE(y, first);
+  }
+}
+
+TEST_F(VkTest, InputAndOutputSizesAreChecked) {
+  Graph g(ctx(), "io");
+  Tensor x = g.input("depth", {DType::F32, {4, 5}});
+  g.output("y", ops::activate(g, x, {Activation::Relu}));
+  auto prog = g.compile();
+  try {
+    prog->write_input("depth", std::vector<float>(19));
+    FAIL();
+  } catch (const Error& e) {
+    EXPECT_NE(std::string(e.what()).find("depth"), std::string::npos);
+    EXPECT_NE(std::string(e.what()).find("f32[4,5]"), std::string::npos) << e.what();
+  }
+  EXPECT_THROW(prog->write_input("nope", std::vector<float>(20)), Error);
+  std::vector<float> wrong(3);
+  EXPECT_THROW(prog->read_output("y", wrong.data(), 12), Error);
+}
+
+TEST_F(VkTest, ProfilerAggregatesPerOp) {
+  if (!ctx().caps().timestamps) GTEST_SKIP() << "device has no timestamps";
+  Graph g(ctx(), "profiled");
+  Tensor x = g.input("x", {DType::F32, {64, 32}});
+  Tensor w = g.constant("w", {32, 16}, random_floats(512, 71));
+  g.set_scope("stage1");
+  Tensor y = ops::matmul(g, x, w);
+  g.set_scope("stage2");
+  g.output("y", ops::activate(g, ops::activate(g, y, {Activation::Relu}), {Activation::Relu}));
+  auto prog = g.compile({.profile = true});
+  prog->write_input("x", random_floats(64 * 32, 72));
+  prog->run();
+  Profile p = prog->profile();
+  ASSERT_EQ(p.dispatches.size(), 3u);
+  EXPECT_EQ(p.dispatches[0].name, "matmul");
+  EXPECT_DOUBLE_EQ(p.dispatches[0].flops, 2.0 * 64 * 16 * 32);
+  auto by_name = p.by_name();
+  ASSERT_EQ(by_name.size(), 2u);
+  auto by_scope = p.by_scope();
+  ASSERT_EQ(by_scope.size(), 2u);
+  for (const auto& d : p.dispatches) EXPECT_GE(d.ms, 0.0);
+  std::string table = p.table();
+  EXPECT_NE(table.find("matmul"), std::string::npos);
+  EXPECT_NE(table.find("GFLOP/s"), std::string::npos);
+}
+
+}  // namespace
+}  // namespace vkpose::test
