@@ -7,13 +7,14 @@ set(CMAKE_EXPORT_COMPILE_COMMANDS ON)
 if(NOT CMAKE_BUILD_TYPE)
   set(CMAKE_BUILD_TYPE Release)
 endif()
-add_compile_options(-Wall -Wextra -Wno-unused-parameter -Wno-missing-field-initializers)
+add_compile_options(-Wall -Wextra -Wno-unused-parameter -Wno-missing-field-initializers -Wno-restrict)
 
 find_package(Vulkan REQUIRED)
 find_package(Eigen3 3.3 REQUIRED NO_MODULE)
 find_package(GTest REQUIRED)
 find_package(benchmark REQUIRED)
 find_package(Threads REQUIRED)
+find_package(OpenCV REQUIRED COMPONENTS core imgproc imgcodecs)
 find_program(GLSLANG_VALIDATOR glslangValidator REQUIRED)
 find_program(SPIRV_VAL spirv-val REQUIRED)
 set(VKPOSE_PYTHON /usr/bin/python3 CACHE FILEPATH "Python with Debian's torch and numpy")
@@ -27,10 +28,11 @@ target_include_directories(vkpose_engine PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
 target_link_libraries(vkpose_engine PUBLIC Vulkan::Vulkan Threads::Threads)
 
 # ---- models and the pose pipeline ----------------------------------------------------------
-file(GLOB VKPOSE_CORE_SOURCES CONFIGURE_DEPENDS models/*.cpp src/*.cpp)
+file(GLOB_RECURSE VKPOSE_CORE_SOURCES CONFIGURE_DEPENDS models/*.cpp src/*.cpp)
 list(FILTER VKPOSE_CORE_SOURCES EXCLUDE REGEX ".*/src/main\\.cpp$")
 add_library(vkpose_core STATIC ${VKPOSE_CORE_SOURCES})
-target_link_libraries(vkpose_core PUBLIC vkpose_engine Eigen3::Eigen)
+target_link_libraries(vkpose_core PUBLIC vkpose_engine Eigen3::Eigen ${OpenCV_LIBS})
+target_include_directories(vkpose_core PUBLIC ${OpenCV_INCLUDE_DIRS})
 
 add_executable(vkpose src/main.cpp)
 target_link_libraries(vkpose PRIVATE vkpose_core)
@@ -38,7 +40,7 @@ target_link_libraries(vkpose PRIVATE vkpose_core)
 # ---- tests (every test, C++ and Python, is registered with CTest) -------------------------
 enable_testing()
 include(GoogleTest)
-file(GLOB VKPOSE_TEST_SOURCES CONFIGURE_DEPENDS tests/*.cpp)
+file(GLOB_RECURSE VKPOSE_TEST_SOURCES CONFIGURE_DEPENDS tests/*.cpp)
 add_executable(vkpose_tests ${VKPOSE_TEST_SOURCES})
 target_link_libraries(vkpose_tests PRIVATE vkpose_core GTest::gtest)
 target_compile_definitions(vkpose_tests PRIVATE
@@ -52,6 +54,10 @@ gtest_discover_tests(vkpose_tests
 # The command line: device report, and the message when no Vulkan driver is installed.
 add_test(NAME cli.info COMMAND vkpose info)
 set_tests_properties(cli.info PROPERTIES PASS_REGULAR_EXPRESSION "selected device")
+add_test(NAME cli.info_model COMMAND vkpose info --model ${CMAKE_CURRENT_SOURCE_DIR}/tests/data/tiny/model.vkpw)
+set_tests_properties(cli.info_model PROPERTIES PASS_REGULAR_EXPRESSION "config 'tiny'.*parameters")
+add_test(NAME cli.info_bad_model COMMAND vkpose info --model ${CMAKE_CURRENT_SOURCE_DIR}/README.md)
+set_tests_properties(cli.info_bad_model PROPERTIES PASS_REGULAR_EXPRESSION "README.md: header length")
 add_test(NAME cli.no_vulkan_device COMMAND vkpose info)
 set_tests_properties(cli.no_vulkan_device PROPERTIES ENVIRONMENT "VK_ICD_FILENAMES=/nonexistent/icd.json"
                      PASS_REGULAR_EXPRESSION "no Vulkan device found.*mesa-vulkan-drivers")
@@ -61,6 +67,18 @@ foreach(py_test ${VKPOSE_PY_TESTS})
   get_filename_component(py_name ${py_test} NAME_WE)
   add_test(NAME python.${py_name} COMMAND ${VKPOSE_PYTHON} ${py_test}
            WORKING_DIRECTORY ${CMAKE_CURRENT_SOURCE_DIR})
+endforeach()
+
+# ---- tools: every tools/<name>/ with C++ sources (but bench) is one executable build/tools/<name>
+file(GLOB VKPOSE_TOOL_DIRS LIST_DIRECTORIES true ${CMAKE_CURRENT_SOURCE_DIR}/tools/*)
+foreach(dir ${VKPOSE_TOOL_DIRS})
+  get_filename_component(tool ${dir} NAME)
+  file(GLOB tool_sources CONFIGURE_DEPENDS ${dir}/*.cpp)
+  if(IS_DIRECTORY ${dir} AND tool_sources AND NOT tool STREQUAL "bench")
+    add_executable(${tool} ${tool_sources})
+    set_target_properties(${tool} PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/tools)
+    target_link_libraries(${tool} PRIVATE vkpose_core)
+  endif()
 endforeach()
 
 # ---- benchmarks ---------------------------------------------------------------------------

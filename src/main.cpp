@@ -9,20 +9,26 @@
 #include "engine/error.h"
 #include "engine/ops/gemm.h"
 #include "engine/pipeline.h"
+#include "src/model_weights.h"
 
 namespace {
 
 const char* kUsage =
     "usage: vkpose <command> [options]\n"
-    "  info [--all]    the Vulkan device vkpose would use and its capabilities (--all: every device)\n"
+    "  info [--all] [--model M.vkpw]\n"
+    "                  the Vulkan device vkpose would use and its capabilities (--all: every\n"
+    "                  device); with --model, a summary of that weights file\n"
     "environment: VKPOSE_DEVICE=<index|name substring>, VKPOSE_VALIDATION=1, VKPOSE_NO_PIPELINE_CACHE=1\n";
 
 int cmd_info(const std::vector<std::string>& args) {
   bool all = false;
-  for (const auto& a : args) {
-    if (a == "--all") all = true;
-    else throw vkpose::Error("info: unknown option '" + a + "'");
+  std::string model;
+  for (size_t i = 0; i < args.size(); ++i) {
+    if (args[i] == "--all") all = true;
+    else if (args[i] == "--model" && i + 1 < args.size()) model = args[++i];
+    else throw vkpose::Error("unknown option '" + args[i] + "'");
   }
+  if (!model.empty()) std::printf("%s", vkpose::ModelWeights::load(model).summary().c_str());
   if (all) {
     for (const auto& caps : vkpose::Context::enumerate_devices(vkpose::ContextOptions::from_environment()))
       std::printf("%s\n", caps.summary().c_str());

@@ -1,0 +1,82 @@
+// A converted SwinDePose checkpoint (.vkpw): its configuration, its objects and its tensors,
+// validated against the tensor list the configuration implies before anything is uploaded.
+#pragma once
+#include <array>
+#include <map>
+#include <memory>
+#include <string>
+#include <vector>
+
+#include "src/tensor_file.h"
+
+namespace vkpose {
+
+struct ModelConfig {
+  std::string name, dataset;
+  int img_h = 480, img_w = 640;
+  // Swin-T
+  int in_chans = 3, patch_size = 4, embed_dim = 96, window_size = 7;
+  std::vector<int> depths, num_heads;
+  int mlp_ratio = 4;
+  float ln_eps = 1e-5f, shift_mask_value = -100.f;
+  // UPerHead
+  int uper_channels = 256;
+  std::vector<int> uper_pool_scales;
+  // RandLA-Net
+  int randla_in_c = 9, randla_fc0_out = 8, randla_k = 16;
+  std::vector<int> randla_d_out, randla_sub_ratio;
+  float randla_bn_eps = 1e-6f, randla_leaky_slope = 0.2f;
+  // heads
+  int head_hidden = 128, n_points = 19200, n_kps = 8, n_classes = 2;
+  // pre/post-processing
+  double depth_to_m = 0.001, fill_max_depth = 3.0, meanshift_bw = 0.04;
+  int normal_kernel = 5, normal_dist_thr = 2000, normal_diff_thr = 20, min_valid_points = 400, meanshift_max_iter = 300;
+
+  int stages() const { return int(depths.size()); }
+  int stage_dim(int i) const { return embed_dim << i; }
+  int point_feature_dim() const { return 2 * randla_d_out.at(0); }  // RandLA output channels
+  int fused_dim() const { return uper_channels + point_feature_dim(); }
+};
+
+struct ObjectInfo {
+  std::string name;
+  int id = 0, class_index = 0;
+  std::vector<std::array<double, 3>> keypoints;  // n_kps, metres, object frame
+  std::array<double, 3> center{};
+  double diameter = 0;
+  bool symmetric = false;
+};
+
+class ModelWeights {
+ public:
+  // Opens, parses and validates; every error names the file and the tensor or key.
+  static ModelWeights load(const std::string& path);
+
+  const ModelConfig& config() const { return config_; }
+  const std::vector<ObjectInfo>& objects() const { return objects_; }
+  const std::vector<std::string>& class_names() const { return class_names_; }
+  const std::string& path() const { return file_->path(); }
+  const std::string& source_sha256() const { return sha256_; }
+  // The tensor, checked against its expected shape at load time.
+  const FileTensor& tensor(const std::string& name) const { return file_->get(name); }
+  std::vector<float> f32(const std::string& name) const { return tensor(name).to_f32(); }
+  size_t tensor_count() const { return file_->tensors().size(); }
+  uint64_t parameter_count() const;
+  std::string summary() const;
+
+ private:
+  std::shared_ptr<const TensorFile> file_;
+  ModelConfig config_;
+  std::vector<ObjectInfo> objects_;
+  std::vector<std::string> class_names_;
+  std::string sha256_;
+};
+
+// Every tensor a converted file of this configuration holds, with its shape (the layouts of
+// weights_converter/NOTES.md: linear/1x1 weights [in, out], kxk conv weights [kh, kw, in, out],
+// BatchNorm folded into conv weight + bias).
+std::map<std::string, Shape> expected_tensors(const ModelConfig& c);
+
+ModelConfig parse_model_config(const std::string& json, const std::string& source);
+
+}  // namespace vkpose

@@ -1,0 +1,229 @@
+#include "src/tensor_file.h"
+
+#include <algorithm>
+#include <cmath>
+#include <cstring>
+
+#include <fcntl.h>
+#include <sys/mman.h>
+#include <sys/stat.h>
+#include <unistd.h>
+
+#include "engine/error.h"
+#include "src/json.h"
+
+namespace vkpose {
+namespace {
+
+struct DTypeInfo {
+  FileDType type;
+  const char* name;
+  size_t size;
+};
+constexpr DTypeInfo kDTypes[] = {
+    {FileDType::F64, "F64", 8}, {FileDType::F32, "F32", 4}, {FileDType::F16, "F16", 2}, {FileDType::I64, "I64", 8},
+    {FileDType::I32, "I32", 4}, {FileDType::I16, "I16", 2}, {FileDType::I8, "I8", 1},   {FileDType::U64, "U64", 8},
+    {FileDType::U32, "U32", 4}, {FileDType::U16, "U16", 2}, {FileDType::U8, "U8", 1},   {FileDType::BOOL, "BOOL", 1},
+};
+constexpr uint64_t kMaxHeader = 100u << 20;
+
+float half_to_float(uint16_t h) {
+  uint32_t sign = uint32_t(h & 0x8000) << 16, exp = (h >> 10) & 0x1f, mant = h & 0x3ff, bits;
+  if (exp == 0) {
+    if (mant == 0) bits = sign;
+    else {  // subnormal
+      exp = 127 - 15 + 1;
+      while (!(mant & 0x400)) mant <<= 1, --exp;
+      bits = sign | (exp << 23) | ((mant & 0x3ff) << 13);
+    }
+  } else if (exp == 31) {
+    bits = sign | 0x7f800000u | (mant << 13);
+  } else {
+    bits = sign | ((exp - 15 + 127) << 23) | (mant << 13);
+  }
+  float f;
+  std::memcpy(&f, &bits, 4);
+  return f;
+}
+
+template <class T>
+T load(const uint8_t* p, int64_t i) {
+  T v;
+  std::memcpy(&v, p + i * int64_t(sizeof(T)), sizeof(T));
+  return v;
+}
+
+}  // namespace
+
+const char* file_dtype_name(FileDType t) {
+  for (const auto& d : kDTypes)
+    if (d.type == t) return d.name;
+  return "?";
+}
+
+size_t file_dtype_size(FileDType t) {
+  for (const auto& d : kDTypes)
+    if (d.type == t) return d.size;
+  return 0;
+}
+
+std::string FileTensor::describe() const { return std::string(file_dtype_name(dtype)) + shape_str(shape); }
+
+std::vector<float> FileTensor::to_f32() const {
+  const int64_t n = numel();
+  std::vector<float> out(static_cast<size_t>(n));
+  for (int64_t i = 0; i < n; ++i) {
+    switch (dtype) {
+      case FileDType::F32: out[i] = load<float>(data, i); break;
+      case FileDType::F64: out[i] = float(load<double>(data, i)); break;
+      case FileDType::F16: out[i] = half_to_float(load<uint16_t>(data, i)); break;
+      case FileDType::I64: out[i] = float(load<int64_t>(data, i)); break;
+      case FileDType::I32: out[i] = float(load<int32_t>(data, i)); break;
+      case FileDType::I16: out[i] = float(load<int16_t>(data, i)); break;
+      case FileDType::I8: out[i] = float(load<int8_t>(data, i)); break;
+      case FileDType::U64: out[i] = float(load<uint64_t>(data, i)); break;
+      case FileDType::U32: out[i] = float(load<uint32_t>(data, i)); break;
+      case FileDType::U16: out[i] = float(load<uint16_t>(data, i)); break;
+      case FileDType::U8: case FileDType::BOOL: out[i] = float(data[i]); break;
+    }
+  }
+  return out;
+}
+
+std::vector<int32_t> FileTensor::to_i32() const {
+  const int64_t n = numel();
+  std::vector<int32_t> out(static_cast<size_t>(n));
+  for (int64_t i = 0; i < n; ++i) {
+    int64_t v;
+    switch (dtype) {
+      case FileDType::I64: v = load<int64_t>(data, i); break;
+      case FileDType::I32: v = load<int32_t>(data, i); break;
+      case FileDType::I16: v = load<int16_t>(data, i); break;
+      case FileDType::I8: v = load<int8_t>(data, i); break;
+      case FileDType::U32: v = load<uint32_t>(data, i); break;
+      case FileDType::U16: v = load<uint16_t>(data, i); break;
+      case FileDType::U8: case FileDType::BOOL: v = data[i]; break;
+      default: throw Error(file + ": tensor '" + name + "' is " + describe() + ", not an integer tensor");
+    }
+    if (v < INT32_MIN || v > INT32_MAX) throw Error(file + ": tensor '" + name + "' has a value outside int32");
+    out[i] = int32_t(v);
+  }
+  return out;
+}
+
+void FileTensor::expect(FileDType want, const Shape& want_shape) const {
+  if (dtype != want || shape != want_shape)
+    throw Error(file + ": tensor '" + name + "' is " + describe() + ", expected " + file_dtype_name(want) +
+                shape_str(want_shape));
+}
+
+void FileTensor::expect_shape(const Shape& want_shape) const {
+  if (shape != want_shape)
+    throw Error(file + ": tensor '" + name + "' has shape " + shape_str(shape) + ", expected " + shape_str(want_shape));
+}
+
+std::shared_ptr<const TensorFile> TensorFile::open(const std::string& path) {
+  std::shared_ptr<TensorFile> f(new TensorFile);
+  f->path_ = path;
+  int fd = ::open(path.c_str(), O_RDONLY);
+  if (fd < 0) throw Error(path + ": cannot open file (" + std::strerror(errno) + ")");
+  struct stat st;
+  if (fstat(fd, &st) != 0 || !S_ISREG(st.st_mode)) {
+    ::close(fd);
+    throw Error(path + ": not a regular file");
+  }
+  f->map_bytes_ = size_t(st.st_size);
+  if (f->map_bytes_ < 8) {
+    ::close(fd);
+    throw Error(path + ": truncated file (" + std::to_string(f->map_bytes_) + " bytes; not a weights/tensor file)");
+  }
+  f->map_ = mmap(nullptr, f->map_bytes_, PROT_READ, MAP_PRIVATE, fd, 0);
+  ::close(fd);
+  if (f->map_ == MAP_FAILED) {
+    f->map_ = nullptr;
+    throw Error(path + ": cannot map file");
+  }
+  const uint8_t* base = static_cast<const uint8_t*>(f->map_);
+  uint64_t header_len;
+  std::memcpy(&header_len, base, 8);
+  if (header_len > kMaxHeader || 8 + header_len > f->map_bytes_)
+    throw Error(path + ": header length " + std::to_string(header_len) + " does not fit the " +
+                std::to_string(f->map_bytes_) + "-byte file (truncated or not a safetensors/.vkpw file)");
+  const std::string header(reinterpret_cast<const char*>(base + 8), size_t(header_len));
+  Json j = Json::parse(header, path + " header");
+  if (!j.is_object()) throw Error(path + ": header is not a JSON object");
+  const uint8_t* blob = base + 8 + header_len;
+  const uint64_t blob_bytes = f->map_bytes_ - 8 - header_len;
+  for (const auto& [name, entry] : j.object()) {
+    if (name == "__metadata__") {
+      for (const auto& [k, v] : entry.object(path + ": __metadata__")) f->metadata_[k] = v.string(path + ": metadata '" + k + "'");
+      continue;
+    }
+    const std::string what = path + ": tensor '" + name + "'";
+    FileTensor t;
+    t.name = name;
+    t.file = path;
+    const std::string& dt = entry.at("dtype").string(what + " dtype");
+    auto d = std::find_if(std::begin(kDTypes), std::end(kDTypes), [&](const DTypeInfo& i) { return dt == i.name; });
+    if (d == std::end(kDTypes)) throw Error(what + ": unknown dtype '" + dt + "'");
+    t.dtype = d->type;
+    for (const Json& s : entry.at("shape").array(what + " shape")) {
+      int64_t v = s.integer(what + " shape");
+      if (v < 0) throw Error(what + ": negative dimension");
+      t.shape.push_back(v);
+    }
+    const Json& offs = entry.at("data_offsets");
+    if (offs.size() != 2) throw Error(what + ": data_offsets must be [begin, end]");
+    const int64_t b = offs[0].integer(what + " data_offsets"), e = offs[1].integer(what + " data_offsets");
+    if (b < 0 || e < b || uint64_t(e) > blob_bytes)
+      throw Error(what + ": byte range [" + std::to_string(b) + ", " + std::to_string(e) + ") lies outside the " +
+                  std::to_string(blob_bytes) + "-byte data section (truncated file?)");
+    const uint64_t want = uint64_t(t.numel()) * d->size;
+    if (uint64_t(e - b) != want)
+      throw Error(what + ": " + t.describe() + " needs " + std::to_string(want) + " bytes, its range holds " +
+                  std::to_string(e - b));
+    t.data = blob + b;
+    t.bytes = size_t(e - b);
+    f->tensors_.push_back(std::move(t));
+  }
+  // No two tensors may share bytes.
+  std::vector<size_t> order(f->tensors_.size());
+  for (size_t i = 0; i < order.size(); ++i) order[i] = i;
+  std::sort(order.begin(), order.end(), [&](size_t a, size_t b) { return f->tensors_[a].data < f->tensors_[b].data; });
+  for (size_t i = 1; i < order.size(); ++i) {
+    const FileTensor &p = f->tensors_[order[i - 1]], &q = f->tensors_[order[i]];
+    if (p.bytes && q.bytes && p.data + p.bytes > q.data)
+      throw Error(path + ": tensors '" + p.name + "' and '" + q.name + "' overlap");
+  }
+  for (size_t i = 0; i < f->tensors_.size(); ++i) f->index_[f->tensors_[i].name] = i;
+  return f;
+}
+
+TensorFile::~TensorFile() {
+  if (map_) munmap(map_, map_bytes_);
+}
+
+const FileTensor& TensorFile::get(const std::string& name) const {
+  auto it = index_.find(name);
+  if (it == index_.end()) throw Error(path_ + ": no tensor named '" + name + "'");
+  return tensors_[it->second];
+}
+
+const std::string& TensorFile::metadata(const std::string& key) const {
+  auto it = metadata_.find(key);
+  if (it == metadata_.end()) throw Error(path_ + ": metadata has no '" + key + "' (not a vkpose file?)");
+  return it->second;
+}
+
+void TensorFile::check_finite() const {
+  for (const FileTensor& t : tensors_) {
+    if (t.dtype != FileDType::F32 && t.dtype != FileDType::F16 && t.dtype != FileDType::F64) continue;
+    const std::vector<float> v = t.to_f32();
+    for (size_t i = 0; i < v.size(); ++i)
+      if (!std::isfinite(v[i]))
+        throw Error(path_ + ": tensor '" + t.name + "' holds " + (std::isnan(v[i]) ? "NaN" : "Inf") + " at element " +
+                    std::to_string(i));
+  }
+}
+
+}  // namespace vkpose

@@ -1,0 +1,61 @@
+// Reader of safetensors-compatible files: vkpose weights (.vkpw) and golden dumps. The file is
+// memory-mapped and validated as a whole before anything uses it: header length, header JSON,
+// every tensor's dtype, shape and byte range (inside the file, no overlaps). Every error names
+// the file and, where there is one, the tensor.
+#pragma once
+#include <cstdint>
+#include <map>
+#include <memory>
+#include <string>
+#include <vector>
+
+#include "engine/tensor.h"
+
+namespace vkpose {
+
+enum class FileDType { F64, F32, F16, I64, I32, I16, I8, U64, U32, U16, U8, BOOL };
+const char* file_dtype_name(FileDType t);
+size_t file_dtype_size(FileDType t);
+
+struct FileTensor {
+  std::string name;
+  FileDType dtype = FileDType::F32;
+  Shape shape;
+  const uint8_t* data = nullptr;
+  size_t bytes = 0;
+  std::string file;  // for errors
+
+  int64_t numel() const { return vkpose::numel(shape); }
+  std::string describe() const;  // "F32[96,3,4,4]"
+  std::vector<float> to_f32() const;    // any float or integer dtype, converted
+  std::vector<int32_t> to_i32() const;  // integer dtypes; range-checked
+  // Throws naming the tensor unless dtype and shape are exactly these.
+  void expect(FileDType dtype, const Shape& shape) const;
+  void expect_shape(const Shape& shape) const;
+};
+
+class TensorFile {
+ public:
+  static std::shared_ptr<const TensorFile> open(const std::string& path);
+  ~TensorFile();
+
+  const std::string& path() const { return path_; }
+  bool has(const std::string& name) const { return index_.count(name) > 0; }
+  const FileTensor& get(const std::string& name) const;  // throws naming the file and the tensor
+  const std::vector<FileTensor>& tensors() const { return tensors_; }
+  const std::map<std::string, std::string>& metadata() const { return metadata_; }
+  const std::string& metadata(const std::string& key) const;  // throws when absent
+  // Throws naming the first float tensor holding a NaN or an infinity.
+  void check_finite() const;
+
+ private:
+  TensorFile() = default;
+  std::string path_;
+  void* map_ = nullptr;
+  size_t map_bytes_ = 0;
+  std::vector<FileTensor> tensors_;
+  std::map<std::string, size_t> index_;
+  std::map<std::string, std::string> metadata_;
+};
+
+}  // namespace vkpose
