@@ -43,12 +43,20 @@ include(GoogleTest)
 file(GLOB_RECURSE VKPOSE_TEST_SOURCES CONFIGURE_DEPENDS tests/*.cpp)
 add_executable(vkpose_tests ${VKPOSE_TEST_SOURCES})
 target_link_libraries(vkpose_tests PRIVATE vkpose_core GTest::gtest)
+set(VKPOSE_GOLDEN_LM_DIR ${CMAKE_BINARY_DIR}/golden/lm)
 target_compile_definitions(vkpose_tests PRIVATE
   VKPOSE_TEST_DATA_DIR="${CMAKE_CURRENT_SOURCE_DIR}/tests/data"
+  VKPOSE_GOLDEN_LM_DIR="${VKPOSE_GOLDEN_LM_DIR}"
   VKPOSE_SHARED_DIR="${CMAKE_CURRENT_SOURCE_DIR}/../shared")
+# The full-size LineMod golden set (random 38 M-parameter weights, 480x640 frame) is too big to
+# commit: the reference generates it first (about 30 s), then the parity tests read it.
+add_test(NAME golden.lm COMMAND ${VKPOSE_PYTHON} weights_converter/make_golden.py
+         --config lm --seed 7 --out ${VKPOSE_GOLDEN_LM_DIR}
+         WORKING_DIRECTORY ${CMAKE_CURRENT_SOURCE_DIR})
+set_tests_properties(golden.lm PROPERTIES FIXTURES_SETUP golden_lm TIMEOUT 600)
 # Every C++ test runs under the Khronos validation layer; any message fails the test.
 gtest_discover_tests(vkpose_tests
-  PROPERTIES ENVIRONMENT "VKPOSE_VALIDATION=1;VKPOSE_NO_PIPELINE_CACHE=1"
+  PROPERTIES ENVIRONMENT "VKPOSE_VALIDATION=1;VKPOSE_NO_PIPELINE_CACHE=1" FIXTURES_REQUIRED golden_lm
   DISCOVERY_TIMEOUT 60)
 
 # The command line: device report, and the message when no Vulkan driver is installed.
