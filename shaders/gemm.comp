@@ -1,5 +1,5 @@
 #version 450
-// C[M, N] = act(A'[M, K] * B[K, N] + bias), where A' is the implicit im2col of a channels-last
+// C[M, N] = act(A'[M, K] * B[K, N] + bias) + R, where A' is the implicit im2col of a channels-last
 // image, so one kernel serves dense GEMM (a 1x1 "convolution" over M pixels of K channels) and
 // KxK convolutions with any stride and padding. Nothing is materialised: each k-step reads
 // 4 channels of one tap straight from the image.
@@ -22,6 +22,7 @@ layout(constant_id = 6) const bool VEC_B = true;   // N and ldb multiples of 4
 layout(constant_id = 7) const bool VEC_C = true;   // N, ldc and c_offset multiples of 4
 layout(constant_id = 8) const bool HAS_BIAS = false;
 layout(constant_id = 9) const int ACT = ACT_NONE;
+layout(constant_id = 10) const bool HAS_RESIDUAL = false;  // R [M, N], same layout as C
 
 layout(binding = 0) uniform samplerBuffer a4;  // the image, RGBA32F view
 layout(binding = 1) uniform samplerBuffer a1;  // the same, R32F view (unaligned shapes)
@@ -30,6 +31,7 @@ layout(binding = 3) uniform samplerBuffer b1;  // the same, R32F view
 layout(binding = 4) readonly buffer Bias { float bias[]; };
 layout(binding = 5) writeonly buffer C4 { vec4 c4[]; };
 layout(binding = 6) writeonly buffer C1 { float c1[]; };  // the same buffer as C4
+layout(binding = 7) readonly buffer R1 { float r1[]; };
 
 layout(push_constant) uniform Params {
   int M, N, K;
@@ -126,6 +128,11 @@ void main() {
         v += bv;
       }
       v = activate(v, ACT, p.alpha);
+      if (HAS_RESIDUAL) {
+        vec4 rv;
+        [[unroll]] for (int j = 0; j < 4; ++j) rv[j] = r1[r * p.N + min(col + j, p.N - 1)];
+        v += rv;
+      }
       const int e = p.c_offset + r * p.ldc + col;
       if (VEC_C) {
         c4[e >> 2] = v;

@@ -25,8 +25,8 @@ std::vector<double> ref_matmul(const std::vector<float>& a, const std::vector<fl
 
 std::vector<double> ref_conv2d(const std::vector<float>& x, const std::vector<float>& w, const std::vector<float>* bias,
                                int64_t H, int64_t W, int64_t Cin, int64_t KH, int64_t KW, int64_t Cout, int stride,
-                               int pad, int64_t* OH, int64_t* OW, std::vector<double>* abs_sum) {
-  const int64_t oh = (H + 2 * pad - KH) / stride + 1, ow = (W + 2 * pad - KW) / stride + 1;
+                               int pad, int pad_end, int64_t* OH, int64_t* OW, std::vector<double>* abs_sum) {
+  const int64_t oh = (H + pad + pad_end - KH) / stride + 1, ow = (W + pad + pad_end - KW) / stride + 1;
   *OH = oh, *OW = ow;
   std::vector<double> y(size_t(oh * ow * Cout), 0.0);
   if (abs_sum) abs_sum->assign(y.size(), 0.0);

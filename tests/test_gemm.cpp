@@ -46,6 +46,7 @@ struct GemmCase {
   int64_t M, N, K;
   bool bias;
   Activation act;
+  bool residual = false;
 };
 
 class MatMulTest : public VkTest, public ::testing::WithParamInterface<GemmCase> {};
@@ -57,14 +58,19 @@ TEST_P(MatMulTest, MatchesReference) {
   Tensor ta = g.input("a", {DType::F32, {c.M, c.K}});
   Tensor tb = g.input("b", {DType::F32, {c.K, c.N}});
   Tensor tbias = c.bias ? g.constant("bias", {c.N}, bias) : Tensor{};
-  g.output("c", ops::matmul(g, ta, tb, tbias, {c.act, 0.2f}));
+  auto res = random_floats(size_t(c.M * c.N), 4);
+  Tensor tres = c.residual ? g.constant("residual", {c.M, c.N}, res) : Tensor{};
+  g.output("c", ops::matmul(g, ta, tb, tbias, {c.act, 0.2f}, "", tres));
   auto prog = g.compile();
   prog->write_input("a", a);
   prog->write_input("b", b);
   prog->run();
   std::vector<double> abs_sum;
   auto want = ref_matmul(a, b, c.bias ? &bias : nullptr, c.M, c.N, c.K, &abs_sum);
-  for (double& v : want) v = apply(c.act, v);
+  for (size_t i = 0; i < want.size(); ++i) {
+    want[i] = apply(c.act, want[i]);
+    if (c.residual) want[i] += res[i], abs_sum[i] += std::abs(res[i]);
+  }
   expect_within(prog->output_f32("c"), want, gemm_tolerance(abs_sum), "matmul");
 }
 
@@ -78,7 +84,9 @@ INSTANTIATE_TEST_SUITE_P(
                       GemmCase{300, 1, 64, false, Activation::None},    // one column
                       GemmCase{129, 132, 96, true, Activation::Gelu},   // aligned K and N, ragged tiles
                       GemmCase{256, 256, 260, false, Activation::None}, // exact tiles, K not a multiple of 8
-                      GemmCase{130, 20, 48, true, Activation::LeakyRelu}));
+                      GemmCase{130, 20, 48, true, Activation::LeakyRelu},
+                      GemmCase{97, 61, 131, true, Activation::Gelu, true},  // fused residual, ragged
+                      GemmCase{70, 96, 384, true, Activation::None, true})); // fused residual, aligned
 
 TEST_F(VkTest, MatMulFlattensLeadingDimensions) {
   auto a = random_floats(3 * 5 * 8, 4), b = random_floats(8 * 12, 5);
@@ -115,6 +123,7 @@ struct ConvCase {
   int stride, pad;
   bool bias;
   Activation act;
+  int pad_end = -1;  // -1: same as pad
 };
 
 class Conv2dTest : public VkTest, public ::testing::WithParamInterface<ConvCase> {};
@@ -128,14 +137,15 @@ TEST_P(Conv2dTest, MatchesReference) {
   Tensor tx = g.input("x", {DType::F32, {c.H, c.W, c.Cin}});
   Tensor tw = g.constant("w", {c.KH, c.KW, c.Cin, c.Cout}, w);
   Tensor tb = c.bias ? g.constant("bias", {c.Cout}, bias) : Tensor{};
-  g.output("y", ops::conv2d(g, tx, tw, tb, {c.stride, c.pad}, {c.act, 0.2f}));
+  const int pad_end = c.pad_end < 0 ? c.pad : c.pad_end;
+  g.output("y", ops::conv2d(g, tx, tw, tb, {c.stride, c.pad, pad_end}, {c.act, 0.2f}));
   auto prog = g.compile();
   prog->write_input("x", x);
   prog->run();
   int64_t oh, ow;
   std::vector<double> abs_sum;
-  auto want = ref_conv2d(x, w, c.bias ? &bias : nullptr, c.H, c.W, c.Cin, c.KH, c.KW, c.Cout, c.stride, c.pad, &oh, &ow,
-                         &abs_sum);
+  auto want = ref_conv2d(x, w, c.bias ? &bias : nullptr, c.H, c.W, c.Cin, c.KH, c.KW, c.Cout, c.stride, c.pad, pad_end,
+                         &oh, &ow, &abs_sum);
   for (double& v : want) v = apply(c.act, v);
   EXPECT_EQ(prog->output_desc("y").shape, (Shape{oh, ow, c.Cout}));
   expect_within(prog->output_f32("y"), want, gemm_tolerance(abs_sum), "conv2d");
@@ -150,13 +160,14 @@ INSTANTIATE_TEST_SUITE_P(
                       ConvCase{1, 1, 1, 1, 1, 1, 1, 0, false, Activation::None},     // degenerate
                       ConvCase{1, 1, 4, 6, 3, 3, 1, 1, true, Activation::Relu},      // 3x3 over one pixel
                       ConvCase{11, 6, 16, 36, 3, 3, 2, 1, false, Activation::None},  // stride 2
-                      ConvCase{5, 131, 12, 9, 3, 3, 1, 1, true, Activation::Relu})); // wide, odd Cout
+                      ConvCase{5, 131, 12, 9, 3, 3, 1, 1, true, Activation::Relu},   // wide, odd Cout
+                      ConvCase{19, 21, 3, 8, 4, 4, 4, 0, true, Activation::None, 3}));  // patch embed, corner pad
 
 TEST_F(VkTest, Conv2dChannelMismatchIsAnError) {
   Graph g(ctx(), "bad");
   Tensor x = g.input("x", {DType::F32, {8, 8, 16}});
   Tensor w = g.input("w", {DType::F32, {3, 3, 8, 4}});
-  EXPECT_THROW(ops::conv2d(g, x, w, {}, {1, 1}), Error);
+  EXPECT_THROW(ops::conv2d(g, x, w, {}, ConvParams::same(1, 1)), Error);
 }
 
 }  // namespace

@@ -25,28 +25,34 @@ struct GemmTiling {
   std::string str() const;
 };
 
-// out[M, N] = act(A[M, K] * B[K, N] + bias[N]). A may have any rank >= 2 (rows = all leading
-// dimensions); inputs {A, B} or {A, B, bias}.
+// out[M, N] = act(A[M, K] * B[K, N] + bias[N]) + residual[M, N]. A may have any rank >= 2
+// (rows = all leading dimensions); inputs {A, B, [bias], [residual]}.
 class MatMul : public Op {
  public:
-  explicit MatMul(Epilogue epilogue = {}) : epilogue_(epilogue) {}
+  MatMul(Epilogue epilogue, bool has_bias, bool has_residual)
+      : epilogue_(epilogue), has_bias_(has_bias), has_residual_(has_residual) {}
   std::string kind() const override { return "matmul"; }
   std::vector<TensorDesc> infer(const std::vector<TensorDesc>& in) const override;
   void record(RecordContext& ctx) const override;
 
  private:
   Epilogue epilogue_;
+  bool has_bias_, has_residual_;
 };
 
 struct ConvParams {
-  int stride = 1, pad = 0;
+  int stride = 1;
+  int pad = 0;      // zero padding at the top and left
+  int pad_end = 0;  // zero padding at the bottom and right
+  static ConvParams same(int stride, int pad) { return {stride, pad, pad}; }
 };
 
-// Channels-last 2-D convolution: x [H, W, Cin], w [KH, KW, Cin, Cout], bias [Cout] (optional)
-// -> [OH, OW, Cout], OH = (H + 2 pad - KH) / stride + 1.
+// Channels-last 2-D convolution: x [H, W, Cin], w [KH, KW, Cin, Cout], optional bias [Cout] and
+// residual [OH, OW, Cout] -> [OH, OW, Cout], OH = (H + pad + pad_end - KH) / stride + 1.
 class Conv2d : public Op {
  public:
-  Conv2d(ConvParams params, Epilogue epilogue = {}) : params_(params), epilogue_(epilogue) {}
+  Conv2d(ConvParams params, Epilogue epilogue, bool has_bias, bool has_residual)
+      : params_(params), epilogue_(epilogue), has_bias_(has_bias), has_residual_(has_residual) {}
   std::string kind() const override;
   std::vector<TensorDesc> infer(const std::vector<TensorDesc>& in) const override;
   void record(RecordContext& ctx) const override;
@@ -54,6 +60,7 @@ class Conv2d : public Op {
  private:
   ConvParams params_;
   Epilogue epilogue_;
+  bool has_bias_, has_residual_;
 };
 
 }  // namespace vkpose

@@ -4,19 +4,21 @@
 
 namespace vkpose::ops {
 namespace {
-std::vector<Tensor> with_bias(Tensor a, Tensor b, Tensor bias) {
+std::vector<Tensor> operands(Tensor a, Tensor b, Tensor bias, Tensor residual) {
   std::vector<Tensor> in = {a, b};
   if (bias.valid()) in.push_back(bias);
+  if (residual.valid()) in.push_back(residual);
   return in;
 }
 }  // namespace
 
-Tensor matmul(Graph& g, Tensor a, Tensor b, Tensor bias, Epilogue e, const std::string& name) {
-  return g.add1(std::make_unique<MatMul>(e), with_bias(a, b, bias), name);
+Tensor matmul(Graph& g, Tensor a, Tensor b, Tensor bias, Epilogue e, const std::string& name, Tensor residual) {
+  return g.add1(std::make_unique<MatMul>(e, bias.valid(), residual.valid()), operands(a, b, bias, residual), name);
 }
 
-Tensor conv2d(Graph& g, Tensor x, Tensor w, Tensor bias, ConvParams p, Epilogue e, const std::string& name) {
-  return g.add1(std::make_unique<Conv2d>(p, e), with_bias(x, w, bias), name);
+Tensor conv2d(Graph& g, Tensor x, Tensor w, Tensor bias, ConvParams p, Epilogue e, const std::string& name,
+              Tensor residual) {
+  return g.add1(std::make_unique<Conv2d>(p, e, bias.valid(), residual.valid()), operands(x, w, bias, residual), name);
 }
 
 Tensor add(Graph& g, Tensor x, Tensor y, const std::string& name) { return g.add1(std::make_unique<Add>(), {x, y}, name); }

@@ -7,9 +7,11 @@
 
 namespace vkpose::ops {
 
-Tensor matmul(Graph& g, Tensor a, Tensor b, Tensor bias = {}, Epilogue e = {}, const std::string& name = "");
+// Optional operands are left invalid (`Tensor{}`) when absent; `residual` is added last.
+Tensor matmul(Graph& g, Tensor a, Tensor b, Tensor bias = {}, Epilogue e = {}, const std::string& name = "",
+              Tensor residual = {});
 Tensor conv2d(Graph& g, Tensor x, Tensor w, Tensor bias = {}, ConvParams p = {}, Epilogue e = {},
-              const std::string& name = "");
+              const std::string& name = "", Tensor residual = {});
 Tensor add(Graph& g, Tensor x, Tensor y, const std::string& name = "");
 Tensor activate(Graph& g, Tensor x, Epilogue e, const std::string& name = "");
 Tensor layer_norm(Graph& g, Tensor x, Tensor gamma, Tensor beta, float eps = 1e-5f, const std::string& name = "");

@@ -52,7 +52,7 @@ void vk_conv(benchmark::State& state, int64_t H, int64_t W, int64_t Cin, int64_t
   Tensor x = g.input("x", {DType::F32, {H, W, Cin}});
   Tensor w = g.constant("w", {k, k, Cin, Cout}, random_floats(size_t(k * k * Cin * Cout), 2));
   Tensor b = g.constant("b", {Cout}, random_floats(size_t(Cout), 3));
-  g.output("y", ops::conv2d(g, x, w, b, {1, k / 2}, {Activation::Relu}));
+  g.output("y", ops::conv2d(g, x, w, b, ConvParams::same(1, k / 2), {Activation::Relu}));
   auto prog = g.compile({.profile = true});
   prog->write_input("x", random_floats(size_t(H * W * Cin), 1));
   time_program(state, *prog, 2.0 * H * W * Cout * k * k * Cin);
