@@ -1,0 +1,53 @@
+#include "engine/ops/softmax_pool.h"
+
+#include <memory>
+
+#include "engine/ops/grid.h"
+
+namespace vkpose {
+namespace {
+constexpr int kLocal = 64, kMaxK = 64;
+
+struct SoftmaxPoolPush {
+  int32_t rows, channels;
+};
+}  // namespace
+
+std::vector<TensorDesc> SoftmaxPool::infer(const std::vector<TensorDesc>& in) const {
+  expect_inputs(kind(), in, 2);
+  expect_dtype(kind(), in, 0, DType::F32);
+  expect_dtype(kind(), in, 1, DType::F32);
+  if (in[0].rank() != 3 || !(in[0] == in[1])) shape_error(kind(), "x and scores must both be [R, K, C]", in);
+  if (in[0].dim(1) < 1 || in[0].dim(1) > kMaxK) shape_error(kind(), "K must be in 1..64", in);
+  if (in[0].numel() >= (int64_t(1) << 31)) shape_error(kind(), "too large for 32-bit indexing", in);
+  return {{DType::F32, {in[0].dim(0), in[0].dim(2)}}};
+}
+
+void SoftmaxPool::record(RecordContext& ctx) const {
+  const TensorDesc& x = ctx.in_desc[0];
+  const int64_t rows = x.dim(0), k = x.dim(1), c = x.dim(2);
+  const Pipeline& pipe = ctx.pipeline({"softmax_pool",
+                                       {BindingType::UniformTexel, BindingType::UniformTexel, BindingType::UniformTexel,
+                                        BindingType::UniformTexel, BindingType::Storage, BindingType::Storage},
+                                       sizeof(SoftmaxPoolPush),
+                                       {kLocal, int(k), c % 4 == 0}});
+  const BufferRegion y = ctx.out[0].padded(16);
+  std::vector<Binding> b = {
+      {ctx.in[0], Access::Read, BindingType::UniformTexel, VK_FORMAT_R32G32B32A32_SFLOAT},
+      {ctx.in[0], Access::Read, BindingType::UniformTexel, VK_FORMAT_R32_SFLOAT},
+      {ctx.in[1], Access::Read, BindingType::UniformTexel, VK_FORMAT_R32G32B32A32_SFLOAT},
+      {ctx.in[1], Access::Read, BindingType::UniformTexel, VK_FORMAT_R32_SFLOAT},
+      {y, Access::Write},
+      {y, Access::Write},
+  };
+  ctx.dispatch(pipe, b, SoftmaxPoolPush{int32_t(rows), int32_t(c)}, grid_1d(rows * ((c + 3) / 4), kLocal),
+               5.0 * rows * k * c);
+}
+
+namespace ops {
+Tensor softmax_pool(Graph& g, Tensor x, Tensor scores, const std::string& name) {
+  return g.add1(std::make_unique<SoftmaxPool>(), {x, scores}, name);
+}
+}  // namespace ops
+
+}  // namespace vkpose

@@ -1,0 +1,62 @@
+#version 450
+// Softmax-weighted pooling over K neighbours, independently per row and channel:
+//   y[r, c] = sum_k x[r, k, c] * exp(s[r, k, c] - m) / sum_k exp(s[r, k, c] - m),  m = max_k s[r, k, c]
+// One row and 4 channels per invocation, K unrolled (the weights stay in registers).
+#extension GL_EXT_control_flow_attributes : require
+#extension GL_GOOGLE_include_directive : require
+#include "grid.glsl"
+
+layout(local_size_x_id = 0) in;
+layout(constant_id = 1) const int K = 16;
+layout(constant_id = 2) const bool VEC4 = true;  // C multiple of 4
+
+layout(binding = 0) uniform samplerBuffer x4;  // x [rows, K, C], RGBA32F view
+layout(binding = 1) uniform samplerBuffer x1;  // the same, R32F view
+layout(binding = 2) uniform samplerBuffer s4;  // scores [rows, K, C]
+layout(binding = 3) uniform samplerBuffer s1;
+layout(binding = 4) writeonly buffer Y4 { vec4 y4[]; };
+layout(binding = 5) writeonly buffer Y1 { float y1[]; };  // the same buffer as Y4
+
+layout(push_constant) uniform Params {
+  int rows, channels;
+} p;
+
+vec4 load(bool scores, int e, int c) {
+  if (VEC4) return scores ? texelFetch(s4, e >> 2) : texelFetch(x4, e >> 2);
+  vec4 v;
+  [[unroll]] for (int j = 0; j < 4; ++j) {
+    int i = e + min(j, p.channels - 1 - c);
+    v[j] = scores ? texelFetch(s1, i).r : texelFetch(x1, i).r;
+  }
+  return v;
+}
+
+void main() {
+  const int c4s = (p.channels + 3) / 4;
+  const int g = flat_invocation_index();
+  const int r = g / c4s;
+  if (r >= p.rows) return;
+  const int c = (g % c4s) * 4;
+  const int base = r * K * p.channels + c;
+
+  vec4 w[K];
+  vec4 m = vec4(-3.402823466e38);
+  [[unroll]] for (int k = 0; k < K; ++k) {
+    w[k] = load(true, base + k * p.channels, c);
+    m = max(m, w[k]);
+  }
+  vec4 sum = vec4(0.0), acc = vec4(0.0);
+  [[unroll]] for (int k = 0; k < K; ++k) {
+    vec4 e = exp(w[k] - m);
+    sum += e;
+    acc += e * load(false, base + k * p.channels, c);
+  }
+  const vec4 y = acc / sum;
+  const int o = r * p.channels + c;
+  if (VEC4) {
+    y4[o >> 2] = y;
+  } else {
+    [[unroll]] for (int j = 0; j < 4; ++j)
+      if (c + j < p.channels) y1[o + j] = y[j];
+  }
+}
