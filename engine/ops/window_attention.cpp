@@ -1,0 +1,61 @@
+#include "engine/ops/window_attention.h"
+
+#include <cmath>
+
+#include "engine/device.h"
+
+namespace vkpose {
+namespace {
+constexpr int kLocal = 64;
+
+struct WindowAttentionPush {
+  int32_t h, w, hp, wp, ws, shift, windows_x, heads, c4, groups, total;
+  float scale, mask_value;
+};
+
+// Queries per invocation: on lavapipe k/v fetches dominate, so share them across a window row;
+// GPUs want more, lighter invocations.
+int queries_per_invocation(const DeviceCaps& caps, int ws) { return caps.quirks.ssbo_loads_slow ? ws : 1; }
+}  // namespace
+
+std::vector<TensorDesc> WindowAttention::infer(const std::vector<TensorDesc>& in) const {
+  expect_inputs(kind(), in, 3);
+  for (size_t i = 0; i < 3; ++i) expect_dtype(kind(), in, i, DType::F32);
+  if (in[0].rank() != 3 || in[0].dim(2) % 3) shape_error(kind(), "qkv must be [h, w, 3C]", in);
+  const int64_t c = in[0].dim(2) / 3, span = 2 * p_.window - 1;
+  if (p_.heads <= 0 || c % (4 * p_.heads))
+    shape_error(kind(), "C=" + std::to_string(c) + " must split into " + std::to_string(p_.heads) +
+                            " heads of a multiple of 4 channels", in);
+  if (p_.window <= 0 || p_.shift < 0 || p_.shift >= p_.window) shape_error(kind(), "need window > shift >= 0", in);
+  if (in[1].shape != Shape{3 * c}) shape_error(kind(), "qkv_bias must be [3C]", in);
+  if (in[2].shape != Shape{span * span, p_.heads})
+    shape_error(kind(), "relative position bias table must be [" + std::to_string(span * span) + ", heads]", in);
+  return {{DType::F32, {in[0].dim(0), in[0].dim(1), c}}};
+}
+
+void WindowAttention::record(RecordContext& ctx) const {
+  const TensorDesc& x = ctx.in_desc[0];
+  const int h = int(x.dim(0)), w = int(x.dim(1)), c = int(x.dim(2) / 3), ws = p_.window;
+  const int hp = (h + ws - 1) / ws * ws, wp = (w + ws - 1) / ws * ws;
+  const int hd = c / p_.heads;
+  const int tq = queries_per_invocation(ctx.context.caps(), ws);
+  const int groups = (ws * ws + tq - 1) / tq;
+  const int windows = (hp / ws) * (wp / ws);
+  const int total = windows * p_.heads * groups;
+  const Pipeline& pipe = ctx.pipeline({"window_attention",
+                                       {BindingType::UniformTexel, BindingType::UniformTexel, BindingType::UniformTexel,
+                                        BindingType::Storage},
+                                       sizeof(WindowAttentionPush),
+                                       {kLocal, hd / 4, tq}});
+  std::vector<Binding> b = {{ctx.in[0], Access::Read, BindingType::UniformTexel, VK_FORMAT_R32G32B32A32_SFLOAT},
+                            {ctx.in[1], Access::Read, BindingType::UniformTexel, VK_FORMAT_R32G32B32A32_SFLOAT},
+                            {ctx.in[2], Access::Read, BindingType::UniformTexel, VK_FORMAT_R32_SFLOAT},
+                            {ctx.out[0], Access::Write}};
+  WindowAttentionPush push{h, w, hp, wp, ws, p_.shift, wp / ws, p_.heads, c / 4, groups, total,
+                           1.f / std::sqrt(float(hd)), p_.mask_value};
+  // q.k and p.v: 4 * hd flops per (query, key) pair.
+  const double flops = 4.0 * windows * p_.heads * double(ws * ws) * (ws * ws) * hd;
+  ctx.dispatch(pipe, b, push, {div_up(total, kLocal), 1, 1}, flops);
+}
+
+}  // namespace vkpose

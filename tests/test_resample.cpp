@@ -1,0 +1,142 @@
+// Bilinear resize / sampling, adaptive average pooling and the PatchMerging gather against plain
+// C++ references of PyTorch's definitions, on odd sizes and unaligned channel counts.
+#include <cmath>
+#include <random>
+
+#include "engine/error.h"
+#include "engine/graph.h"
+#include "engine/ops/resample.h"
+#include "tests/vk_test.h"
+
+namespace vkpose::test {
+namespace {
+
+// F.interpolate(mode="bilinear", align_corners=False) with an explicit output size.
+std::vector<double> ref_resize(const std::vector<float>& x, int h, int w, int c, int oh, int ow) {
+  std::vector<double> y(size_t(oh) * ow * c);
+  auto src = [](double scale, int d) { return std::max(scale * (d + 0.5) - 0.5, 0.0); };
+  for (int oy = 0; oy < oh; ++oy)
+    for (int ox = 0; ox < ow; ++ox) {
+      double sy = src(double(h) / oh, oy), sx = src(double(w) / ow, ox);
+      int y0 = int(sy), x0 = int(sx), y1 = std::min(y0 + 1, h - 1), x1 = std::min(x0 + 1, w - 1);
+      double ly = sy - y0, lx = sx - x0;
+      for (int k = 0; k < c; ++k) {
+        auto at = [&](int yy, int xx) { return double(x[(size_t(yy) * w + xx) * c + k]); };
+        y[(size_t(oy) * ow + ox) * c + k] =
+            (1 - ly) * ((1 - lx) * at(y0, x0) + lx * at(y0, x1)) + ly * ((1 - lx) * at(y1, x0) + lx * at(y1, x1));
+      }
+    }
+  return y;
+}
+
+struct Size {
+  int h, w, c, oh, ow;
+};
+
+class ResizeTest : public VkTest, public ::testing::WithParamInterface<Size> {};
+
+TEST_P(ResizeTest, MatchesPyTorchDefinition) {
+  const Size s = GetParam();
+  auto x = random_floats(size_t(s.h) * s.w * s.c, 91);
+  auto add = random_floats(size_t(s.oh) * s.ow * s.c, 92);
+  const bool with_addend = s.c % 4 == 0;
+  Graph g(ctx(), "resize");
+  Tensor tx = g.input("x", {DType::F32, {s.h, s.w, s.c}});
+  Tensor ta = with_addend ? g.constant("a", {s.oh, s.ow, s.c}, add) : Tensor{};
+  g.output("y", ops::resize_bilinear(g, tx, s.oh, s.ow, ta));
+  auto prog = g.compile();
+  prog->write_input("x", x);
+  prog->run();
+  auto want = ref_resize(x, s.h, s.w, s.c, s.oh, s.ow);
+  if (with_addend)
+    for (size_t i = 0; i < want.size(); ++i) want[i] += add[i];
+  expect_near_all(prog->output_f32("y"), want, 1e-6, 1e-6, "resize");
+}
+
+INSTANTIATE_TEST_SUITE_P(Sizes, ResizeTest,
+                         ::testing::Values(Size{7, 9, 5, 15, 20}, Size{15, 20, 8, 30, 40}, Size{1, 1, 4, 3, 3},
+                                           Size{20, 15, 3, 7, 4}, Size{6, 6, 12, 15, 20}));
+
+TEST_F(VkTest, SampleAtPixelsEqualsTheFullResizeAtThosePixels) {
+  const int h = 30, w = 40, c = 12, oh = 120, ow = 160;
+  auto x = random_floats(size_t(h) * w * c, 93);
+  std::vector<int32_t> pixels = {0, ow - 1, (oh - 1) * ow, oh * ow - 1, 5 * ow + 3};
+  std::mt19937 rng(94);
+  while (pixels.size() < 97) pixels.push_back(int32_t(rng() % (oh * ow)));
+  Graph g(ctx(), "sample");
+  Tensor tx = g.input("x", {DType::F32, {h, w, c}});
+  Tensor tp = g.input("pixels", {DType::I32, {int64_t(pixels.size())}});
+  g.output("y", ops::sample_at_pixels(g, tx, tp, oh, ow));
+  auto prog = g.compile();
+  prog->write_input("x", x);
+  prog->write_input("pixels", pixels);
+  prog->run();
+  auto full = ref_resize(x, h, w, c, oh, ow);
+  std::vector<double> want;
+  for (int32_t p : pixels)
+    for (int k = 0; k < c; ++k) want.push_back(full[size_t(p) * c + k]);
+  expect_near_all(prog->output_f32("y"), want, 1e-6, 1e-6, "sample_at_pixels");
+}
+
+TEST_F(VkTest, AdaptiveAvgPoolMatchesPyTorchBins) {
+  const int h = 15, w = 20, c = 6;
+  auto x = random_floats(size_t(h) * w * c, 95);
+  for (int s : {1, 2, 3, 6}) {
+    Graph g(ctx(), "pool");
+    Tensor tx = g.input("x", {DType::F32, {h, w, c}});
+    g.output("y", ops::adaptive_avg_pool(g, tx, s, s));
+    auto prog = g.compile();
+    prog->write_input("x", x);
+    prog->run();
+    std::vector<double> want;
+    for (int i = 0; i < s; ++i)
+      for (int j = 0; j < s; ++j)
+        for (int k = 0; k < c; ++k) {
+          int y0 = i * h / s, y1 = ((i + 1) * h + s - 1) / s, x0 = j * w / s, x1 = ((j + 1) * w + s - 1) / s;
+          double sum = 0;
+          for (int yy = y0; yy < y1; ++yy)
+            for (int xx = x0; xx < x1; ++xx) sum += x[(size_t(yy) * w + xx) * c + k];
+          want.push_back(sum / ((y1 - y0) * (x1 - x0)));
+        }
+    expect_near_all(prog->output_f32("y"), want, 1e-6, 1e-6, "adaptive_avg_pool " + std::to_string(s));
+  }
+}
+
+TEST_F(VkTest, PatchMergeUsesMmsegChannelOrderAndZeroPads) {
+  for (auto [h, w, c] : {std::tuple{5, 7, 6}, std::tuple{4, 4, 4}, std::tuple{1, 1, 1}}) {
+    auto x = random_floats(size_t(h) * w * c, 96);
+    Graph g(ctx(), "merge");
+    Tensor tx = g.input("x", {DType::F32, {h, w, c}});
+    Tensor y = ops::patch_merge(g, tx);
+    const int oh = (h + 1) / 2, ow = (w + 1) / 2;
+    ASSERT_EQ(g.desc(y).shape, (Shape{oh, ow, 4 * c}));
+    g.output("y", y);
+    auto prog = g.compile();
+    prog->write_input("x", x);
+    prog->run();
+    std::vector<double> want(size_t(oh) * ow * 4 * c);
+    for (int i = 0; i < oh; ++i)
+      for (int j = 0; j < ow; ++j)
+        for (int k = 0; k < c; ++k)
+          for (int di = 0; di < 2; ++di)
+            for (int dj = 0; dj < 2; ++dj) {
+              int yy = 2 * i + di, xx = 2 * j + dj;
+              want[(size_t(i) * ow + j) * 4 * c + 4 * k + 2 * di + dj] =
+                  (yy < h && xx < w) ? x[(size_t(yy) * w + xx) * c + k] : 0.0;
+            }
+    expect_near_all(prog->output_f32("y"), want, 0, 0, "patch_merge");
+  }
+}
+
+TEST_F(VkTest, ResampleOpsRejectBadShapes) {
+  Graph g(ctx(), "bad");
+  Tensor flat = g.input("flat", {DType::F32, {10, 3}});
+  Tensor img = g.input("img", {DType::F32, {4, 4, 3}});
+  Tensor fpix = g.input("fpix", {DType::F32, {5}});
+  EXPECT_THROW(ops::resize_bilinear(g, flat, 8, 8), Error);
+  EXPECT_THROW(ops::sample_at_pixels(g, img, fpix, 16, 16), Error);
+  EXPECT_THROW(ops::adaptive_avg_pool(g, img, 5, 5), Error);
+}
+
+}  // namespace
+}  // namespace vkpose::test
