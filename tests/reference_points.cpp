@@ -1,7 +1,10 @@
 #include "tests/reference_points.h"
 
+#include <gtest/gtest.h>
+
 #include <algorithm>
 #include <cmath>
+#include <cstdio>
 #include <random>
 
 namespace vkpose::test {
@@ -75,6 +78,36 @@ std::vector<int32_t> random_indices(size_t n, int32_t upper, uint32_t seed) {
   std::vector<int32_t> v(n);
   for (int32_t& i : v) i = d(rng);
   return v;
+}
+
+}  // namespace vkpose::test
+
+namespace vkpose::test {
+
+std::vector<double> channels_last(const std::vector<float>& cn, int64_t C, int64_t N) {
+  std::vector<double> out(size_t(C * N));
+  for (int64_t c = 0; c < C; ++c)
+    for (int64_t n = 0; n < N; ++n) out[n * C + c] = cn[c * N + n];
+  return out;
+}
+
+double expect_rms_close(const std::vector<float>& got, const std::vector<double>& want, double rel,
+                        const std::string& what) {
+  EXPECT_EQ(got.size(), want.size()) << what;
+  if (got.size() != want.size() || want.empty()) return INFINITY;
+  double ss = 0, worst = 0;
+  size_t at = 0;
+  for (size_t i = 0; i < want.size(); ++i) {
+    ss += want[i] * want[i];
+    const double e = std::abs(double(got[i]) - want[i]);
+    if (!(e <= worst)) worst = e, at = i;  // NaN becomes the worst
+  }
+  const double rms = std::sqrt(ss / double(want.size()));
+  const double ratio = worst / rms;
+  EXPECT_LE(ratio, rel) << what << ": max-abs error " << worst << " at " << at << " (got " << got[at] << ", want "
+                        << want[at] << "), RMS " << rms;
+  std::printf("  %-28s max-abs %.3g  RMS %.3g  ratio %.2e\n", what.c_str(), worst, rms, ratio);
+  return ratio;
 }
 
 }  // namespace vkpose::test

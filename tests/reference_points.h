@@ -3,6 +3,7 @@
 #pragma once
 #include <cstddef>
 #include <cstdint>
+#include <string>
 #include <vector>
 
 namespace vkpose::test {
@@ -24,5 +25,16 @@ std::vector<double> ref_relative_position(const std::vector<float>& xyz, const s
 std::vector<double> ref_softmax_pool(const std::vector<float>& x, const std::vector<float>& s, int64_t rows, int64_t K,
                                      int64_t C);
 std::vector<int32_t> random_indices(size_t n, int32_t upper, uint32_t seed);  // uniform in [0, upper)
+
+}  // namespace vkpose::test
+
+namespace vkpose::test {
+
+// Golden tensors are in PyTorch layout [1, C, N, (1)]: the engine's [N, C] is its transpose.
+std::vector<double> channels_last(const std::vector<float>& cn, int64_t C, int64_t N);
+// Parity against a golden tensor: fails unless max|got - want| <= rel * RMS(want); returns
+// max|err| / RMS(want) for reporting.
+double expect_rms_close(const std::vector<float>& got, const std::vector<double>& want, double rel,
+                        const std::string& what);
 
 }  // namespace vkpose::test

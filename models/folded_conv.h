@@ -1,0 +1,20 @@
+// The point-wise convolution of RandLA-Net and the heads as the converter stores it: a 1x1
+// conv with its BatchNorm folded in, i.e. y = act(x W + b) with W [in, out] and b [out]
+// (weights_converter/NOTES.md). Nothing about BatchNorm remains at run time.
+#pragma once
+#include <string>
+#include <vector>
+
+#include "engine/graph.h"
+#include "engine/ops/gemm.h"
+#include "src/model_weights.h"
+
+namespace vkpose {
+
+// A weights-file tensor as a graph constant (any float dtype, converted to f32), with its name.
+Tensor weight_constant(Graph& g, const ModelWeights& w, const std::string& name);
+
+// act(x <prefix>.weight + <prefix>.bias) over the last dimension of x [..., in] -> [..., out].
+Tensor add_folded_conv(Graph& g, const ModelWeights& w, Tensor x, const std::string& prefix, Epilogue e = {});
+
+}  // namespace vkpose

@@ -1,0 +1,41 @@
+// RandLA-Net, the point branch of SwinDePose (spec §4; weights_converter/reference/model.py),
+// as an engine graph over channels-last point features [points, channels]:
+//
+//   fc0 -> 4 x { dilated residual block (local spatial encoding + 2 attentive poolings over the
+//   K neighbours, shortcut, LeakyReLU) -> neighbour max-pool to the next level }
+//   -> 4 decoders { nearest interpolation to the finer level, concat [skip, interpolated], conv }
+//
+// BatchNorm is folded into the convolutions by the converter. The neighbourhood indices come
+// from outside (the KNN stage); levels are nested prefixes of the level-0 points.
+#pragma once
+#include <string>
+#include <vector>
+
+#include "engine/graph.h"
+#include "src/model_weights.h"
+
+namespace vkpose {
+
+// The inputs of one level i (N_i points, K = randla_k neighbours), as in spec §3.4.
+struct PointLevel {
+  Tensor xyz;     // [N_i, 3] f32: the first N_i points of level 0
+  Tensor nei;     // [N_i, K] i32: the K nearest level-i points of each level-i point (self first)
+  Tensor sub;     // [N_{i+1}, K] i32: level-i neighbourhoods max-pooled into the level-(i+1) points
+  Tensor interp;  // [N_i, 1] i32: the nearest level-(i+1) point of each level-i point
+};
+
+// The named stages (for parity tests and profiling); only what a graph output uses is computed.
+struct RandlaTensors {
+  Tensor fc0;                      // [N, fc0_out]
+  std::vector<Tensor> enc;         // enc[i] [N_i, 2 d_i]: dilated residual block i
+  std::vector<Tensor> pool;        // pool[i] [N_{i+1}, 2 d_i]: its neighbour max-pool
+  std::vector<Tensor> dec;         // dec[j] [N_{L-1-j}, c_j]: decoder j (finest last)
+  Tensor features() const { return dec.back(); }  // [N, 2 d_0]: the point features
+};
+
+// cld [N, randla_in_c] f32: the 9 point channels (xyz, angle codes, normal) in the official
+// order; `levels` one entry per RandLA level (randla_d_out.size()). Throws an Error naming the
+// level and tensor when a shape does not fit the configuration or the other levels.
+RandlaTensors add_randla_net(Graph& g, const ModelWeights& w, Tensor cld, const std::vector<PointLevel>& levels);
+
+}  // namespace vkpose
