@@ -79,9 +79,9 @@ TEST_F(VkTest, SampleAtPixelsEqualsTheFullResizeAtThosePixels) {
 }
 
 TEST_F(VkTest, AdaptiveAvgPoolMatchesPyTorchBins) {
-  const int h = 15, w = 20, c = 6;
-  auto x = random_floats(size_t(h) * w * c, 95);
-  for (int s : {1, 2, 3, 6}) {
+  for (auto [h, w, c, s] : {std::tuple{15, 20, 6, 1}, std::tuple{15, 20, 6, 2}, std::tuple{15, 20, 6, 3},
+                            std::tuple{15, 20, 6, 6}, std::tuple{4, 5, 3, 6}}) {  // last: output larger than input
+    auto x = random_floats(size_t(h) * w * c, 95);
     Graph g(ctx(), "pool");
     Tensor tx = g.input("x", {DType::F32, {h, w, c}});
     g.output("y", ops::adaptive_avg_pool(g, tx, s, s));
@@ -135,7 +135,7 @@ TEST_F(VkTest, ResampleOpsRejectBadShapes) {
   Tensor fpix = g.input("fpix", {DType::F32, {5}});
   EXPECT_THROW(ops::resize_bilinear(g, flat, 8, 8), Error);
   EXPECT_THROW(ops::sample_at_pixels(g, img, fpix, 16, 16), Error);
-  EXPECT_THROW(ops::adaptive_avg_pool(g, img, 5, 5), Error);
+  EXPECT_THROW(ops::adaptive_avg_pool(g, img, 0, 5), Error);
 }
 
 }  // namespace

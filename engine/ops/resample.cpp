@@ -81,8 +81,8 @@ void SampleAtPixels::record(RecordContext& ctx) const { record_bilinear(ctx, oh_
 std::vector<TensorDesc> AdaptiveAvgPool::infer(const std::vector<TensorDesc>& in) const {
   expect_inputs(kind(), in, 1);
   expect_image(kind(), in);
-  if (oh_ <= 0 || ow_ <= 0 || oh_ > in[0].dim(0) || ow_ > in[0].dim(1))
-    shape_error(kind(), "output size must be within 1..input size", in);
+  // Larger outputs than inputs are allowed (PyTorch repeats pixels across overlapping bins).
+  if (oh_ <= 0 || ow_ <= 0) shape_error(kind(), "output size must be positive", in);
   return {{DType::F32, {oh_, ow_, in[0].dim(2)}}};
 }
 

@@ -1,0 +1,20 @@
+// SwinDePose's image branch: Swin-T on the normal-angle image, UPerHead, and the final 4x
+// bilinear upsampling evaluated only at the N sampled pixels.
+#pragma once
+#include <vector>
+
+#include "models/uper_head.h"
+#include "models/weight_tensors.h"
+
+namespace vkpose {
+
+struct ImageBranch {
+  std::vector<Tensor> swin;  // per stage [h_i, w_i, C_i]
+  UperHeadOutputs uper;
+  Tensor point_features;     // [N, uper_channels]
+};
+
+// angle_image [H, W, 3] f32 (0..255), choose [N] i32 row-major pixel indices into H x W.
+ImageBranch add_image_branch(const WeightTensors& weights, Tensor angle_image, Tensor choose);
+
+}  // namespace vkpose

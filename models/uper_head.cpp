@@ -1,0 +1,59 @@
+#include "models/uper_head.h"
+
+#include "engine/ops/gather.h"
+#include "engine/ops/ops.h"
+#include "engine/ops/resample.h"
+
+namespace vkpose {
+namespace {
+
+const Epilogue kRelu{Activation::Relu};
+
+// ConvModule without norm: conv (with bias) + ReLU.
+Tensor conv_module(const WeightTensors& w, Tensor x, const std::string& prefix, bool three_by_three) {
+  Graph& g = w.graph();
+  Tensor weight = w(prefix + ".conv.weight"), bias = w(prefix + ".conv.bias");
+  return three_by_three ? ops::conv2d(g, x, weight, bias, ConvParams::same(1, 1), kRelu)
+                        : ops::matmul(g, x, weight, bias, kRelu);
+}
+
+Tensor resize_to(Graph& g, Tensor x, Tensor like, Tensor addend = {}) {
+  const TensorDesc& d = g.desc(like);
+  return ops::resize_bilinear(g, x, d.dim(0), d.dim(1), addend);
+}
+
+}  // namespace
+
+UperHeadOutputs add_uper_head(const WeightTensors& w, const std::vector<Tensor>& x) {
+  Graph& g = w.graph();
+  const ModelConfig& c = w.weights().config();
+  const size_t levels = x.size();
+  g.set_scope("uper.ppm");
+  // Pyramid pooling on the last stage: pool, 1x1 conv + ReLU, resize back, concatenate.
+  const Tensor top = x.back();
+  std::vector<ops::ConcatPart> ppm = {{top}};
+  for (size_t i = 0; i < c.uper_pool_scales.size(); ++i) {
+    const int s = c.uper_pool_scales[i];
+    Tensor pooled = ops::adaptive_avg_pool(g, top, s, s);
+    ppm.push_back({resize_to(g, conv_module(w, pooled, "psp_head.psp_modules." + std::to_string(i) + ".1", false), top)});
+  }
+  std::vector<Tensor> lateral(levels);
+  lateral[levels - 1] = conv_module(w, ops::concat(g, ppm), "psp_head.bottleneck", true);
+
+  g.set_scope("uper.fpn");
+  for (size_t i = 0; i + 1 < levels; ++i)
+    lateral[i] = conv_module(w, x[i], "psp_head.lateral_convs." + std::to_string(i), false);
+  for (size_t i = levels - 1; i > 0; --i)  // top-down: each level gets the updated coarser one
+    lateral[i - 1] = resize_to(g, lateral[i], lateral[i - 1], lateral[i - 1]);
+  std::vector<ops::ConcatPart> fpn;
+  for (size_t i = 0; i < levels; ++i) {
+    Tensor f = i + 1 < levels ? conv_module(w, lateral[i], "psp_head.fpn_convs." + std::to_string(i), true) : lateral[i];
+    fpn.push_back({i == 0 ? f : resize_to(g, f, lateral[0])});
+  }
+  g.set_scope("uper.fpn_bottleneck");
+  Tensor out = conv_module(w, ops::concat(g, fpn), "psp_head.fpn_bottleneck", true);
+  g.set_scope("");
+  return {lateral[levels - 1], out};
+}
+
+}  // namespace vkpose
