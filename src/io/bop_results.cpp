@@ -1,0 +1,80 @@
+#include "src/io/bop_results.h"
+
+#include <cstdio>
+#include <filesystem>
+#include <fstream>
+#include <sstream>
+
+#include "engine/error.h"
+
+namespace vkpose {
+namespace {
+
+std::vector<double> numbers(const std::string& field, size_t n, const std::string& what) {
+  std::istringstream s(field);
+  std::vector<double> v;
+  double x;
+  while (s >> x) v.push_back(x);
+  if (!s.eof() || v.size() != n)
+    throw Error(what + ": expected " + std::to_string(n) + " space-separated numbers in '" + field + "'");
+  return v;
+}
+
+}  // namespace
+
+std::vector<BopEstimate> read_bop_results(const std::string& path) {
+  std::ifstream in(path);
+  if (!in) throw Error(path + ": cannot open results file");
+  std::vector<BopEstimate> out;
+  std::string line;
+  for (int line_no = 1; std::getline(in, line); ++line_no) {
+    if (!line.empty() && line.back() == '\r') line.pop_back();
+    if (line_no == 1 && line.find("scene_id,im_id,obj_id,score,R,t,time") != std::string::npos) continue;
+    if (line.empty()) continue;
+    const std::string what = path + ":" + std::to_string(line_no);
+    std::vector<std::string> f;
+    std::stringstream ss(line);
+    for (std::string item; std::getline(ss, item, ',');) f.push_back(item);
+    if (f.size() != 7) throw Error(what + ": a line must have 7 comma-separated fields, this has " + std::to_string(f.size()));
+    BopEstimate e;
+    try {
+      e.scene_id = std::stoi(f[0]);
+      e.im_id = std::stoi(f[1]);
+      e.obj_id = std::stoi(f[2]);
+      e.score = std::stod(f[3]);
+      e.time = std::stod(f[6]);
+    } catch (const std::exception&) {
+      throw Error(what + ": scene_id, im_id, obj_id, score and time must be numbers");
+    }
+    auto R = numbers(f[4], 9, what + " R");
+    auto t = numbers(f[5], 3, what + " t");
+    for (int r = 0; r < 3; ++r)
+      for (int c = 0; c < 3; ++c) e.R(r, c) = R[r * 3 + c];
+    e.t = {t[0], t[1], t[2]};
+    out.push_back(e);
+  }
+  return out;
+}
+
+void write_bop_results(const std::string& path, const std::vector<BopEstimate>& estimates) {
+  const std::string tmp = path + ".tmp";
+  {
+    std::ofstream out(tmp);
+    if (!out) throw Error(path + ": cannot write results file");
+    out.precision(17);
+    out << "scene_id,im_id,obj_id,score,R,t,time\n";
+    for (const BopEstimate& e : estimates) {
+      out << e.scene_id << ',' << e.im_id << ',' << e.obj_id << ',' << e.score << ',';
+      for (int i = 0; i < 9; ++i) out << (i ? " " : "") << e.R(i / 3, i % 3);
+      out << ',' << e.t(0) << ' ' << e.t(1) << ' ' << e.t(2) << ',' << e.time << '\n';
+    }
+    if (!out) {
+      out.close();
+      std::remove(tmp.c_str());
+      throw Error(path + ": write failed");
+    }
+  }
+  std::filesystem::rename(tmp, path);
+}
+
+}  // namespace vkpose

@@ -1,0 +1,40 @@
+#include "src/io/depth_image.h"
+
+#include <cstdio>
+#include <filesystem>
+#include <opencv2/imgcodecs.hpp>
+
+#include "engine/error.h"
+
+namespace vkpose {
+
+DepthImage read_depth_png(const std::string& path) {
+  if (!std::filesystem::exists(path)) throw Error(path + ": depth image not found");
+  cv::Mat m = cv::imread(path, cv::IMREAD_UNCHANGED);
+  if (m.empty()) throw Error(path + ": cannot decode the depth image");
+  if (m.channels() != 1)
+    throw Error(path + ": depth image has " + std::to_string(m.channels()) + " channels, expected 1");
+  if (m.depth() != CV_16U) throw Error(path + ": depth image is not 16-bit unsigned (uint16 PNG expected)");
+  DepthImage d;
+  d.width = m.cols;
+  d.height = m.rows;
+  d.data.resize(size_t(m.rows) * m.cols);
+  for (int r = 0; r < m.rows; ++r)
+    for (int c = 0; c < m.cols; ++c) d.data[size_t(r) * m.cols + c] = m.at<uint16_t>(r, c);
+  return d;
+}
+
+void write_depth_png(const std::string& path, const DepthImage& depth) {
+  if (depth.width <= 0 || depth.height <= 0 || depth.data.size() != size_t(depth.width) * depth.height)
+    throw Error(path + ": depth image of " + std::to_string(depth.width) + "x" + std::to_string(depth.height) +
+                " with " + std::to_string(depth.data.size()) + " values");
+  cv::Mat m(depth.height, depth.width, CV_16UC1, const_cast<uint16_t*>(depth.data.data()));
+  const std::string tmp = path + ".tmp.png";
+  if (!cv::imwrite(tmp, m)) {
+    std::remove(tmp.c_str());
+    throw Error(path + ": cannot write the depth image");
+  }
+  std::filesystem::rename(tmp, path);
+}
+
+}  // namespace vkpose
