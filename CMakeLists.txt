@@ -54,6 +54,14 @@ add_test(NAME golden.lm COMMAND ${VKPOSE_PYTHON} weights_converter/make_golden.p
          --config lm --seed 7 --out ${VKPOSE_GOLDEN_LM_DIR}
          WORKING_DIRECTORY ${CMAKE_CURRENT_SOURCE_DIR})
 set_tests_properties(golden.lm PROPERTIES FIXTURES_SETUP golden_lm TIMEOUT 600)
+# Image-branch goldens of the same weights at sizes that are not multiples of the window.
+foreach(size 97x131 200x200)
+  add_test(NAME golden.lm_image_${size} COMMAND ${VKPOSE_PYTHON} weights_converter/image_golden.py
+           ${VKPOSE_GOLDEN_LM_DIR}/model.pth.tar --size ${size} --source ${VKPOSE_GOLDEN_LM_DIR}/golden.safetensors
+           --out ${VKPOSE_GOLDEN_LM_DIR}/image_${size}.safetensors
+           WORKING_DIRECTORY ${CMAKE_CURRENT_SOURCE_DIR})
+  set_tests_properties(golden.lm_image_${size} PROPERTIES FIXTURES_REQUIRED golden_lm FIXTURES_SETUP golden_lm TIMEOUT 300)
+endforeach()
 # Every C++ test runs under the Khronos validation layer; any message fails the test.
 gtest_discover_tests(vkpose_tests
   PROPERTIES ENVIRONMENT "VKPOSE_VALIDATION=1;VKPOSE_NO_PIPELINE_CACHE=1" FIXTURES_REQUIRED golden_lm

@@ -10,9 +10,9 @@ namespace {
 
 constexpr double kTolerance = 1e-3;  // max-abs error <= 1e-3 x RMS of the reference tensor
 
-void check_image_branch(Context& ctx, const std::string& dir) {
+void check_image_branch(Context& ctx, const std::string& dir, const std::string& golden_file = "golden.safetensors") {
   ModelWeights weights = ModelWeights::load(dir + "/model.vkpw");
-  auto golden = TensorFile::open(dir + "/golden.safetensors");
+  auto golden = TensorFile::open(dir + "/" + golden_file);
   const ModelConfig& c = weights.config();
   const FileTensor& angles = golden->get("pre.nrm_angles");  // [1, 3, H, W] u8
   const FileTensor& choose = golden->get("pre.choose");
@@ -43,6 +43,13 @@ void check_image_branch(Context& ctx, const std::string& dir) {
 
 TEST_F(VkTest, ImageBranchMatchesReferenceTiny) { check_image_branch(ctx(), tiny_dir()); }
 TEST_F(VkTest, ImageBranchMatchesReferenceLineMod) { check_image_branch(ctx(), lm_dir()); }
+// Sizes where every stage pads differently (97x131: 25x33, 13x17, 7x9, 4x5 grids).
+TEST_F(VkTest, ImageBranchMatchesReferenceLineMod97x131) {
+  check_image_branch(ctx(), lm_dir(), "image_97x131.safetensors");
+}
+TEST_F(VkTest, ImageBranchMatchesReferenceLineMod200x200) {
+  check_image_branch(ctx(), lm_dir(), "image_200x200.safetensors");
+}
 
 }  // namespace
 }  // namespace vkpose::test
