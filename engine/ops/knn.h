@@ -1,0 +1,40 @@
+// k nearest neighbours of point sets, and row slicing (prefix views) for point hierarchies.
+#pragma once
+#include "engine/graph.h"
+#include "engine/op.h"
+
+namespace vkpose {
+
+// {support f32 [M, 3|4], query f32 [Q, 3|4]} -> i32 [Q, k]: for every query the indices of its k
+// nearest support points (squared Euclidean distance over x, y, z in float32), sorted by
+// increasing distance, equal distances by increasing index. A 4th column (e.g. padding) is
+// ignored; [M, 4] support reads fastest. Needs M >= k.
+class Knn : public Op {
+ public:
+  explicit Knn(int k) : k_(k) {}
+  std::string kind() const override { return "knn"; }
+  std::vector<TensorDesc> infer(const std::vector<TensorDesc>& in) const override;
+  void record(RecordContext& ctx) const override;
+
+ private:
+  int k_;
+};
+
+// x [R, ...] -> its first `rows` rows (a copy; any dtype).
+class SliceRows : public Op {
+ public:
+  explicit SliceRows(int64_t rows) : rows_(rows) {}
+  std::string kind() const override { return "slice_rows"; }
+  std::vector<TensorDesc> infer(const std::vector<TensorDesc>& in) const override;
+  void record(RecordContext& ctx) const override;
+
+ private:
+  int64_t rows_;
+};
+
+namespace ops {
+Tensor knn(Graph& g, Tensor support, Tensor query, int k, const std::string& name = "");
+Tensor slice_rows(Graph& g, Tensor x, int64_t rows, const std::string& name = "");
+}  // namespace ops
+
+}  // namespace vkpose

@@ -1,0 +1,73 @@
+#version 450
+// Exact k nearest neighbours by tiled brute force: each invocation owns Q queries and keeps a
+// sorted top-K (squared distance, index) per query in registers while it streams the support
+// points through a texel buffer (RGBA32F: one fetch per point, the cheapest read on lavapipe;
+// or R32F for [M, 3] rows, three fetches). Support points are visited in index order and
+// inserted only when strictly closer than the current K-th, so equal distances keep the lower
+// index first — the order of a stable sort by (distance, index).
+// d = dx² + dy² + dz² in float32 (`precise`: no fused multiply-add, identical on every device).
+#extension GL_EXT_control_flow_attributes : require
+layout(local_size_x_id = 0) in;
+layout(constant_id = 1) const int K = 16;
+layout(constant_id = 2) const int Q = 2;  // queries per invocation
+layout(constant_id = 3) const int C = 4;  // floats per support row: 4 or 3
+layout(constant_id = 4) const int U = 8;  // support points per loop iteration (unrolled)
+
+layout(binding = 0) uniform samplerBuffer support4;  // C == 4
+layout(binding = 1) uniform samplerBuffer support1;  // C == 3
+layout(binding = 2) readonly buffer Query { float query[]; };
+layout(binding = 3) writeonly buffer Nei { int nei[]; };  // [nq, K]
+
+layout(push_constant) uniform Params {
+  int m;             // support rows (>= K)
+  int nq;            // query rows
+  int query_stride;  // floats per query row (3 or 4)
+} p;
+
+vec3 support_point(int s) {
+  if (C == 4) return texelFetch(support4, s).xyz;
+  return vec3(texelFetch(support1, 3 * s).r, texelFetch(support1, 3 * s + 1).r, texelFetch(support1, 3 * s + 2).r);
+}
+
+void main() {
+  const int q0 = int(gl_GlobalInvocationID.x) * Q;
+  if (q0 >= p.nq) return;
+  vec3 qp[Q];
+  float dist[Q][K];
+  int idx[Q][K];
+  [[unroll]] for (int q = 0; q < Q; ++q) {
+    const int qi = min(q0 + q, p.nq - 1) * p.query_stride;
+    qp[q] = vec3(query[qi], query[qi + 1], query[qi + 2]);
+    [[unroll]] for (int j = 0; j < K; ++j) {
+      dist[q][j] = uintBitsToFloat(0x7F800000u);  // +inf
+      idx[q][j] = 0;
+    }
+  }
+  for (int s0 = 0; s0 < p.m; s0 += U) {
+    [[unroll]] for (int u = 0; u < U; ++u) {
+      const int s = s0 + u;
+      const vec3 sp = support_point(min(s, p.m - 1));
+      [[unroll]] for (int q = 0; q < Q; ++q) {
+        precise vec3 dv = qp[q] - sp;
+        precise float d = dv.x * dv.x + dv.y * dv.y + dv.z * dv.z;
+        if (s < p.m && d < dist[q][K - 1]) {
+          // Sorted insertion, from the back: shift the larger entries up one place.
+          [[unroll]] for (int j = K - 1; j > 0; --j) {
+            const bool up = d < dist[q][j - 1], here = d < dist[q][j];
+            idx[q][j] = up ? idx[q][j - 1] : (here ? s : idx[q][j]);
+            dist[q][j] = up ? dist[q][j - 1] : (here ? d : dist[q][j]);
+          }
+          if (d < dist[q][0]) {
+            idx[q][0] = s;
+            dist[q][0] = d;
+          }
+        }
+      }
+    }
+  }
+  [[unroll]] for (int q = 0; q < Q; ++q) {
+    if (q0 + q < p.nq) {
+      [[unroll]] for (int j = 0; j < K; ++j) nei[(q0 + q) * K + j] = idx[q][j];
+    }
+  }
+}

@@ -1,0 +1,132 @@
+#include "src/preprocess/preprocess_ops.h"
+
+#include "engine/error.h"
+
+namespace vkpose {
+namespace {
+constexpr int kLocal = 64;
+
+struct NormalsPush {
+  int32_t h, w, dist_thr, diff_thr;
+  float mm_div;
+};
+struct ImagePush {
+  int32_t h, w;
+};
+struct AngleImagePush {
+  int32_t n;
+};
+struct GatherPush {
+  int32_t n, h, w;
+  float cam_scale;
+};
+
+void expect_image(const std::string& op, const std::vector<TensorDesc>& in, size_t i, int64_t channels) {
+  expect_dtype(op, in, i, DType::F32);
+  const bool ok = channels == 0 ? in[i].rank() == 2 : in[i].rank() == 3 && in[i].dim(2) == channels;
+  if (!ok || in[i].dim(0) < 1 || in[i].dim(1) < 1)
+    shape_error(op, "input " + std::to_string(i) + " must be [H,W" + (channels ? "," + std::to_string(channels) : "") + "]",
+                in);
+  if (in[i].numel() >= (int64_t(1) << 31) / 4) shape_error(op, "image too large for 32-bit indexing", in);
+}
+
+void expect_camera(const std::string& op, const std::vector<TensorDesc>& in, size_t i) {
+  expect_dtype(op, in, i, DType::F32);
+  if (in[i].shape != Shape{4}) shape_error(op, "camera must be f32[4] (fx, fy, cx, cy)", in);
+}
+
+void expect_same_hw(const std::string& op, const std::vector<TensorDesc>& in, size_t a, size_t b) {
+  if (in[a].dim(0) != in[b].dim(0) || in[a].dim(1) != in[b].dim(1))
+    shape_error(op, "inputs " + std::to_string(a) + " and " + std::to_string(b) + " differ in H, W", in);
+}
+
+Binding texel(const BufferRegion& r, VkFormat f) { return {r, Access::Read, BindingType::UniformTexel, f}; }
+}  // namespace
+
+std::vector<TensorDesc> DepthNormals::infer(const std::vector<TensorDesc>& in) const {
+  expect_inputs(kind(), in, 2);
+  expect_image(kind(), in, 0, 0);
+  expect_camera(kind(), in, 1);
+  // 8·R²·DIFF·2 (the |ddx| bound) and det·d = (6R²)²·DIST must fit in int32.
+  if (p_.kernel < 1 || p_.kernel > 8 || p_.dist_thr_mm < 1 || p_.dist_thr_mm > 65536 || p_.diff_thr_mm < 1 ||
+      p_.diff_thr_mm > 1024 || !(p_.raw_per_mm > 0.f))
+    shape_error(kind(), "normal parameters out of range (kernel 1..8, dist_thr 1..65536 mm, diff_thr 1..1024 mm, "
+                        "raw_per_mm > 0)", in);
+  return {{DType::F32, {in[0].dim(0), in[0].dim(1), 4}}};
+}
+
+void DepthNormals::record(RecordContext& ctx) const {
+  const int64_t h = ctx.in_desc[0].dim(0), w = ctx.in_desc[0].dim(1);
+  const Pipeline& pipe = ctx.pipeline({"preprocess_depth_normals",
+                                       {BindingType::UniformTexel, BindingType::Storage, BindingType::Storage},
+                                       sizeof(NormalsPush), {kLocal, p_.kernel}});
+  ctx.dispatch(pipe,
+               {texel(ctx.in[0], VK_FORMAT_R32_SFLOAT), {ctx.in[1]}, {ctx.out[0], Access::Write}},
+               NormalsPush{int32_t(h), int32_t(w), p_.dist_thr_mm, p_.diff_thr_mm, p_.raw_per_mm},
+               {div_up(h * w, kLocal), 1, 1}, 60.0 * double(h * w));
+}
+
+std::vector<TensorDesc> NormalAngles::infer(const std::vector<TensorDesc>& in) const {
+  expect_inputs(kind(), in, 1);
+  expect_image(kind(), in, 0, 4);
+  const TensorDesc img{DType::F32, {in[0].dim(0), in[0].dim(1), 3}};
+  return {img, img, {DType::U32, {6}}};
+}
+
+void NormalAngles::record(RecordContext& ctx) const {
+  const int64_t h = ctx.in_desc[0].dim(0), w = ctx.in_desc[0].dim(1);
+  const Pipeline& pipe = ctx.pipeline({"preprocess_normal_angles",
+                                       {BindingType::UniformTexel, BindingType::Storage, BindingType::Storage,
+                                        BindingType::Storage},
+                                       sizeof(ImagePush), {kLocal}});
+  ctx.commands.fill_zero(ctx.out[2], ctx.label + " range");
+  ctx.dispatch(pipe,
+               {texel(ctx.in[0], VK_FORMAT_R32G32B32A32_SFLOAT), {ctx.out[0], Access::Write},
+                {ctx.out[1], Access::Write}, {ctx.out[2], Access::ReadWrite}},
+               ImagePush{int32_t(h), int32_t(w)}, {div_up(h * w, kLocal), 1, 1}, 200.0 * double(h * w));
+}
+
+std::vector<TensorDesc> AngleImage::infer(const std::vector<TensorDesc>& in) const {
+  expect_inputs(kind(), in, 2);
+  expect_image(kind(), in, 0, 3);
+  expect_dtype(kind(), in, 1, DType::U32);
+  if (in[1].shape != Shape{6}) shape_error(kind(), "range must be u32[6]", in);
+  return {in[0], {DType::F32, {6}}};
+}
+
+void AngleImage::record(RecordContext& ctx) const {
+  const int64_t n = ctx.in_desc[0].numel();
+  const std::vector<BindingType> types(4, BindingType::Storage);
+  const std::vector<Binding> b = {{ctx.in[0]}, {ctx.in[1]}, {ctx.out[1], Access::ReadWrite}, {ctx.out[0], Access::Write}};
+  ctx.dispatch(ctx.pipeline({"preprocess_angle_image", types, sizeof(AngleImagePush), {kLocal, 0}}), b,
+               AngleImagePush{int32_t(n)}, {1, 1, 1}, 30.0);
+  ctx.dispatch(ctx.pipeline({"preprocess_angle_image", types, sizeof(AngleImagePush), {kLocal, 1}}), b,
+               AngleImagePush{int32_t(n)}, {div_up(n, kLocal), 1, 1}, 3.0 * double(n));
+}
+
+std::vector<TensorDesc> GatherPoints::infer(const std::vector<TensorDesc>& in) const {
+  expect_inputs(kind(), in, 5);
+  expect_image(kind(), in, 0, 0);
+  expect_camera(kind(), in, 1);
+  expect_image(kind(), in, 2, 3);
+  expect_image(kind(), in, 3, 3);
+  expect_same_hw(kind(), in, 0, 2);
+  expect_same_hw(kind(), in, 0, 3);
+  expect_dtype(kind(), in, 4, DType::I32);
+  if (in[4].rank() != 1 || in[4].dim(0) < 1) shape_error(kind(), "choose must be i32[N]", in);
+  if (!(raw_per_m_ > 0.f)) shape_error(kind(), "the depth scale (raw units per metre) must be positive", in);
+  const int64_t n = in[4].dim(0);
+  return {{DType::F32, {n, 9}}, {DType::F32, {n, 3}}, {DType::F32, {n, 4}}};
+}
+
+void GatherPoints::record(RecordContext& ctx) const {
+  const int64_t n = ctx.in_desc[4].dim(0), h = ctx.in_desc[0].dim(0), w = ctx.in_desc[0].dim(1);
+  const Pipeline& pipe =
+      ctx.pipeline({"preprocess_gather_points", std::vector<BindingType>(8, BindingType::Storage), sizeof(GatherPush), {kLocal}});
+  ctx.dispatch(pipe,
+               {{ctx.in[0]}, {ctx.in[1]}, {ctx.in[2]}, {ctx.in[3]}, {ctx.in[4]}, {ctx.out[0], Access::Write},
+                {ctx.out[1], Access::Write}, {ctx.out[2], Access::Write}},
+               GatherPush{int32_t(n), int32_t(h), int32_t(w), raw_per_m_}, {div_up(n, kLocal), 1, 1}, 20.0 * double(n));
+}
+
+}  // namespace vkpose
