@@ -175,6 +175,7 @@ ModelWeights ModelWeights::load(const std::string& path) {
     info.center = {ctr[0], ctr[1], ctr[2]};
     info.diameter = o.at("diameter").number(what);
     info.symmetric = o.at("symmetric").boolean(what);
+    if (o.has("radius") && !o.at("radius").is_null()) info.radius = o.at("radius").number(what);
     if (int(info.keypoints.size()) != c.n_kps)
       throw Error(what + ": object '" + info.name + "' has " + std::to_string(info.keypoints.size()) +
                   " keypoints, the model predicts " + std::to_string(c.n_kps));

@@ -44,6 +44,7 @@ struct ObjectInfo {
   std::vector<std::array<double, 3>> keypoints;  // n_kps, metres, object frame
   std::array<double, 3> center{};
   double diameter = 0;
+  double radius = 0;  // metres; YCB centre-cluster mask filter (0 where the file has none)
   bool symmetric = false;
 };
 
