@@ -73,7 +73,7 @@ struct Soa {
 };
 
 // One blurring step: out = weighted means of all points of `c`. Returns the largest move.
-#if defined(__x86_64__) && defined(__GNUC__) && !defined(__clang__)
+#if defined(__x86_64__) && !defined(__AVX2__) && defined(__GNUC__) && !defined(__clang__)  // runtime AVX2 dispatch
 __attribute__((target_clones("arch=x86-64-v3", "default")))
 #endif
 float shift_step(const Soa& c, Soa& out, std::vector<float>& sx, std::vector<float>& sy, std::vector<float>& sz,
@@ -120,7 +120,7 @@ float shift_step(const Soa& c, Soa& out, std::vector<float>& sx, std::vector<flo
 }
 
 // Number of points strictly closer than bw to each point (distances as float sqrt, like torch).
-#if defined(__x86_64__) && defined(__GNUC__) && !defined(__clang__)
+#if defined(__x86_64__) && !defined(__AVX2__) && defined(__GNUC__) && !defined(__clang__)  // runtime AVX2 dispatch
 __attribute__((target_clones("arch=x86-64-v3", "default")))
 #endif
 void neighbour_counts(const Soa& c, float d2_max, std::vector<int>& counts) {
