@@ -7,6 +7,7 @@
 // index first — the order of a stable sort by (distance, index).
 // d = dx² + dy² + dz² in float32 (`precise`: no fused multiply-add, identical on every device).
 #extension GL_EXT_control_flow_attributes : require
+#extension GL_KHR_shader_subgroup_vote : require
 layout(local_size_x_id = 0) in;
 layout(constant_id = 1) const int K = 16;
 layout(constant_id = 2) const int Q = 2;  // queries per invocation
@@ -44,13 +45,26 @@ void main() {
     }
   }
   for (int s0 = 0; s0 < p.m; s0 += U) {
+    // Distances of U support points first; the insertion code runs only when some lane of the
+    // subgroup has a candidate (a uniform branch: lavapipe would otherwise run the masked
+    // insertion for every point, since it does not skip divergent branches no lane takes).
+    float dd[U][Q];
+    bool any = false;
     [[unroll]] for (int u = 0; u < U; ++u) {
-      const int s = s0 + u;
-      const vec3 sp = support_point(min(s, p.m - 1));
+      const vec3 sp = support_point(min(s0 + u, p.m - 1));
       [[unroll]] for (int q = 0; q < Q; ++q) {
         precise vec3 dv = qp[q] - sp;
         precise float d = dv.x * dv.x + dv.y * dv.y + dv.z * dv.z;
-        if (s < p.m && d < dist[q][K - 1]) {
+        dd[u][q] = s0 + u < p.m ? d : uintBitsToFloat(0x7F800000u);
+        any = any || dd[u][q] < dist[q][K - 1];
+      }
+    }
+    if (!subgroupAny(any)) continue;
+    [[unroll]] for (int u = 0; u < U; ++u) {
+      const int s = s0 + u;
+      [[unroll]] for (int q = 0; q < Q; ++q) {
+        const float d = dd[u][q];
+        if (d < dist[q][K - 1]) {
           // Sorted insertion, from the back: shift the larger entries up one place.
           [[unroll]] for (int j = K - 1; j > 0; --j) {
             const bool up = d < dist[q][j - 1], here = d < dist[q][j];

@@ -1,0 +1,134 @@
+// Hole filling (CPU) and normals / angles / the angle image (GPU) on real sensor depth
+// (../shared/data: Kinect v1, a stereo rig, the YCB-Video Xtion, a RealSense SR300) against the
+// Python reference (tests/reference_preprocess.py, run here on the same frame).
+#include <cmath>
+#include <cstdlib>
+#include <fstream>
+#include <opencv2/imgcodecs.hpp>
+
+#include "engine/graph.h"
+#include "src/preprocess/depth_fill.h"
+#include "src/preprocess/preprocess_graph.h"
+#include "src/preprocess/preprocess_ops.h"
+#include "tests/vk_test.h"
+
+namespace vkpose::test {
+namespace {
+
+struct Frame {
+  std::string name, png, unit;  // unit: "mm", "0.1mm" or metres per raw unit
+  float fx, fy;
+};
+
+const Frame kFrames[] = {
+    {"kinect_milk", "real/pcl_kinect_milk_scene/depth_mm.png", "mm", 525.f, 525.f},
+    {"stereo_mug", "real/pcl_stereo_table_mug/depth_0p1mm.png", "0.1mm", 964.3587f, 964.3586f},
+    {"ycbv_000001", "ycbv/real_frames/000001-depth.png", "0.1mm", 1066.778f, 1067.487f},
+    {"sr300_castle_0", "real/visp_castle_sr300/depth_raw_0000.png", "0.000124986647", 476.053619f, 476.053497f},
+    {"sr300_castle_29", "real/visp_castle_sr300/depth_raw_0029.png", "0.000124986647", 476.053619f, 476.053497f},
+};
+
+template <class T>
+std::vector<T> read_raw(const std::string& path, size_t n) {
+  std::ifstream f(path, std::ios::binary);
+  std::vector<T> v(n);
+  f.read(reinterpret_cast<char*>(v.data()), std::streamsize(n * sizeof(T)));
+  if (!f) ADD_FAILURE() << path << ": short or missing";
+  return v;
+}
+
+// The normals and angle nodes alone, on the reference's filled depth.
+struct NormalOutputs {
+  std::vector<float> normals, angles, image;
+};
+NormalOutputs run_normals(Context& ctx, const std::vector<float>& depth, int h, int w, float fx, float fy, float raw_per_mm) {
+  Graph g(ctx, "normals");
+  const Tensor d = g.input("depth", {DType::F32, {h, w}}), cam = g.input("camera", {DType::F32, {4}});
+  const Tensor raw = g.add1(std::make_unique<DepthNormals>(NormalParams{5, 2000, 20, raw_per_mm}), {d, cam});
+  const auto na = g.add(std::make_unique<NormalAngles>(), {raw});
+  const auto img = g.add(std::make_unique<AngleImage>(), {na[1], na[2]});
+  g.output("normals", na[0]);
+  g.output("angles", na[1]);
+  g.output("image", img[0]);
+  auto prog = g.compile();
+  prog->write_input("depth", depth);
+  prog->write_input("camera", camera_f32(fx, fy, 0, 0).data(), 16);
+  prog->run();
+  return {prog->output_f32("normals"), prog->output_f32("angles"), prog->output_f32("image")};
+}
+
+class PreprocessReal : public VkTest, public ::testing::WithParamInterface<Frame> {};
+
+TEST_P(PreprocessReal, MatchesTheReference) {
+  const Frame& fr = GetParam();
+  const std::string png = std::string(VKPOSE_SHARED_DIR) + "/data/" + fr.png;
+  const std::string out = ::testing::TempDir() + "vkpose_pre_" + fr.name;
+  const std::string cmd = "/usr/bin/python3 " + std::string(VKPOSE_TEST_DATA_DIR) + "/../reference_preprocess.py --depth " +
+                          png + " --unit " + fr.unit + " --fx " + std::to_string(fr.fx) + " --fy " +
+                          std::to_string(fr.fy) + " --out " + out;
+  ASSERT_EQ(std::system(cmd.c_str()), 0) << cmd;
+  const cv::Mat img = cv::imread(png, cv::IMREAD_UNCHANGED);
+  ASSERT_EQ(img.type(), CV_16U) << png;
+  const int h = img.rows, w = img.cols;
+  const size_t n = size_t(h) * w;
+  std::vector<uint16_t> raw(img.begin<uint16_t>(), img.end<uint16_t>());
+
+  // Hole filling: the same OpenCV calls, so bit-identical.
+  std::vector<float> filled, depth_for_normals;
+  float raw_per_mm = 1.f;
+  ModelConfig c;
+  c.img_h = h, c.img_w = w;
+  if (fr.unit == "mm" || fr.unit == "0.1mm") {
+    c.dataset = fr.unit == "mm" ? "linemod" : "ycb";
+    c.depth_to_m = fr.unit == "mm" ? 1e-3 : 1e-4;
+    raw_per_mm = fr.unit == "mm" ? 1.f : 10.f;
+    filled = fill_depth(raw, h, w, c);
+  } else {
+    std::vector<float> m(n);
+    for (size_t i = 0; i < n; ++i) m[i] = float(double(raw[i]) * std::stod(fr.unit));
+    filled = fill_in_multiscale(m, h, w, 3.f);
+  }
+  const std::vector<float> want_filled = read_raw<float>(out + "/filled.f32", n);
+  int64_t fill_diff = 0;
+  double fill_max = 0;
+  for (size_t i = 0; i < n; ++i) {
+    fill_diff += filled[i] != want_filled[i];
+    fill_max = std::max(fill_max, double(std::abs(filled[i] - want_filled[i])));
+  }
+  EXPECT_EQ(fill_diff, 0) << "filled depth, max |Δ| " << fill_max;
+
+  // Normals etc. on the reference's filled depth (in raw units, or mm for the metres frames).
+  depth_for_normals = want_filled;
+  if (fr.unit != "mm" && fr.unit != "0.1mm")
+    for (float& v : depth_for_normals) v = float(uint16_t(int32_t(v * 1000.f)));
+  const NormalOutputs got = run_normals(ctx(), depth_for_normals, h, w, fr.fx, fr.fy, raw_per_mm);
+  const std::vector<float> want_n = read_raw<float>(out + "/normals.f32", 3 * n),
+                           want_a = read_raw<float>(out + "/angles.f32", 3 * n);
+  const std::vector<uint8_t> want_codes = read_raw<uint8_t>(out + "/codes.u8", 3 * n);
+  int64_t nd = 0, ad = 0, cd = 0, nonzero = 0;
+  double nmax = 0, amax = 0, cmax = 0;
+  for (size_t i = 0; i < 3 * n; ++i) {
+    nd += got.normals[i] != want_n[i];
+    nonzero += want_n[i] != 0.f;
+    nmax = std::max(nmax, double(std::abs(got.normals[i] - want_n[i])));
+    ad += got.angles[i] != want_a[i];
+    amax = std::max(amax, double(std::abs(got.angles[i] - want_a[i])));
+    cd += got.image[i] != float(want_codes[i]);
+    cmax = std::max(cmax, double(std::abs(got.image[i] - float(want_codes[i]))));
+  }
+  EXPECT_LE(nmax, 1e-6) << "normals";
+  EXPECT_LE(amax, 1e-4) << "angles (deg)";
+  EXPECT_LE(cd, int64_t(3 * n / 1000)) << "angle codes";
+  EXPECT_LE(cmax, 1.0) << "angle codes";
+  EXPECT_GT(nonzero, int64_t(n)) << "the frame should have valid normals";
+  std::printf("[ %s ] fill: %lld px differ; normals: %lld of %lld differ (max %.2g, %lld non-zero); angles: %lld "
+              "differ (max %.2g deg); codes: %lld differ (max %g)\n",
+              fr.name.c_str(), (long long)fill_diff, (long long)nd, (long long)(3 * n), nmax, (long long)nonzero,
+              (long long)ad, amax, (long long)cd, cmax);
+}
+
+INSTANTIATE_TEST_SUITE_P(Real, PreprocessReal, ::testing::ValuesIn(kFrames),
+                         [](const auto& info) { return info.param.name; });
+
+}  // namespace
+}  // namespace vkpose::test
