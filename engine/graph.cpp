@@ -107,6 +107,10 @@ std::vector<Tensor> Graph::add(std::unique_ptr<Op> op, const std::vector<Tensor>
     node.outputs.push_back(t.id);
     result.push_back(t);
   }
+  for (const TensorDesc& d : op->scratch(in)) {
+    Tensor t = new_tensor({d, Kind::Intermediate, node.label + ":scratch", int(nodes_.size()), {}});
+    node.scratch.push_back(t.id);
+  }
   node.op = std::move(op);
   nodes_.push_back(std::move(node));
   return result;
@@ -175,11 +179,12 @@ std::unique_ptr<Program> Graph::compile(const CompileOptions& options) {
   std::vector<Lifetime> lifetimes;
   std::vector<int> lifetime_of(tensors_.size(), -1);
   for (int n : order)
-    for (uint32_t t : nodes_[n].outputs)
-      if (!is_output[t]) {
-        lifetime_of[t] = int(lifetimes.size());
-        lifetimes.push_back({t, align_up(tensors_[t].desc.bytes(), align), step[n], step[n]});
-      }
+    for (const auto* list : {&nodes_[n].outputs, &nodes_[n].scratch})
+      for (uint32_t t : *list)
+        if (!is_output[t]) {
+          lifetime_of[t] = int(lifetimes.size());
+          lifetimes.push_back({t, align_up(tensors_[t].desc.bytes(), align), step[n], step[n]});
+        }
   for (int n : order)
     for (uint32_t t : nodes_[n].inputs)
       if (lifetime_of[t] >= 0) lifetimes[lifetime_of[t]].last = std::max(lifetimes[lifetime_of[t]].last, step[n]);
@@ -254,6 +259,10 @@ std::unique_ptr<Program> Graph::compile(const CompileOptions& options) {
     for (uint32_t t : node.outputs) {
       rc.out_desc.push_back(tensors_[t].desc);
       rc.out.push_back(region[t]);
+    }
+    for (uint32_t t : node.scratch) {
+      rc.scratch_desc.push_back(tensors_[t].desc);
+      rc.scratch.push_back(region[t]);
     }
     try {
       node.op->record(rc);

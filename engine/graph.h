@@ -69,7 +69,7 @@ class Graph {
   struct Node {
     std::unique_ptr<Op> op;
     std::string label, scope;
-    std::vector<uint32_t> inputs, outputs;
+    std::vector<uint32_t> inputs, outputs, scratch;
   };
   Tensor new_tensor(TensorInfo info);
   const TensorInfo& info(Tensor t) const;

@@ -21,8 +21,8 @@ struct RecordContext {
   std::string label;  // op kind + node name, for errors
   std::string kind;   // what the profile aggregates by; an op may refine it (e.g. "conv2d_3x3")
   std::string scope;
-  std::vector<TensorDesc> in_desc, out_desc;
-  std::vector<BufferRegion> in, out;
+  std::vector<TensorDesc> in_desc, out_desc, scratch_desc;
+  std::vector<BufferRegion> in, out, scratch;
 
   const Pipeline& pipeline(const PipelineDesc& desc);
   template <class Push>
@@ -38,6 +38,9 @@ class Op {
   virtual ~Op() = default;
   virtual std::string kind() const = 0;
   virtual std::vector<TensorDesc> infer(const std::vector<TensorDesc>& inputs) const = 0;
+  // Workspace the op needs while it runs (planned in the activation arena, alive for this node
+  // only).
+  virtual std::vector<TensorDesc> scratch(const std::vector<TensorDesc>& inputs) const { return {}; }
   virtual void record(RecordContext& ctx) const = 0;
 };
 

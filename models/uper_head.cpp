@@ -3,18 +3,25 @@
 #include "engine/ops/gather.h"
 #include "engine/ops/ops.h"
 #include "engine/ops/resample.h"
+#include "engine/ops/winograd.h"
 
 namespace vkpose {
 namespace {
 
 const Epilogue kRelu{Activation::Relu};
 
-// ConvModule without norm: conv (with bias) + ReLU.
+// ConvModule without norm: conv (with bias) + ReLU. The 3x3 convolutions are two thirds of the
+// branch's FLOPs: they run as Winograd F(4x4, 3x3) (4x fewer multiplies) when the channel
+// counts allow it.
 Tensor conv_module(const WeightTensors& w, Tensor x, const std::string& prefix, bool three_by_three) {
   Graph& g = w.graph();
-  Tensor weight = w(prefix + ".conv.weight"), bias = w(prefix + ".conv.bias");
-  return three_by_three ? ops::conv2d(g, x, weight, bias, ConvParams::same(1, 1), kRelu)
-                        : ops::matmul(g, x, weight, bias, kRelu);
+  const std::string weight = prefix + ".conv.weight";
+  Tensor bias = w(prefix + ".conv.bias");
+  if (!three_by_three) return ops::matmul(g, x, w(weight), bias, kRelu);
+  const Shape& shape = w.weights().tensor(weight).shape;  // [3, 3, Cin, Cout]
+  if (shape[2] % 4 == 0 && shape[3] % 4 == 0)
+    return ops::conv3x3_winograd(g, x, w.weights().f32(weight), bias, kRelu, weight);
+  return ops::conv2d(g, x, w(weight), bias, ConvParams::same(1, 1), kRelu);
 }
 
 Tensor resize_to(Graph& g, Tensor x, Tensor like, Tensor addend = {}) {

@@ -42,6 +42,7 @@ layout(push_constant) uniform Params {
   int a_offset;         // element offset of channel 0
   int ldb;
   int ldc, c_offset;    // C row stride and column offset: lets a GEMM write a channel slice
+  int a_batch, b_batch, c_batch;  // element strides between the problems of a batch (z)
   float alpha;          // LeakyReLU slope
 } p;
 
@@ -60,11 +61,13 @@ vec4 load_a(int m, int ci) {
   return v * row_valid[m];
 }
 
+int b_base;  // element offset of this batch entry's B
+
 vec4 load_b(int k, int col) {
   k = min(k, p.K - 1);  // rows past K only meet zero A values; keep the read in bounds
-  if (VEC_B) return texelFetch(b4, (k * p.ldb + min(col, p.N - 4)) >> 2);  // columns past N: unused
+  if (VEC_B) return texelFetch(b4, (b_base + k * p.ldb + min(col, p.N - 4)) >> 2);  // columns past N: unused
   vec4 v;
-  [[unroll]] for (int j = 0; j < 4; ++j) v[j] = texelFetch(b1, k * p.ldb + min(col + j, p.N - 1)).r;
+  [[unroll]] for (int j = 0; j < 4; ++j) v[j] = texelFetch(b1, b_base + k * p.ldb + min(col + j, p.N - 1)).r;
   return v;
 }
 
@@ -90,6 +93,10 @@ void main() {
   const int row0 = (int(gl_WorkGroupID.y) * yc + lid / XC) * TM;
   col0 = (int(gl_WorkGroupID.x) * XC + lid % XC) * TN4 * 4;
   if (row0 >= p.M || col0 >= p.N) return;
+  const int batch = int(gl_WorkGroupID.z);
+  const int a_base = p.a_offset + batch * p.a_batch;
+  const int c_base = p.c_offset + batch * p.c_batch;
+  b_base = batch * p.b_batch;
 
   [[unroll]] for (int m = 0; m < TM; ++m) {
     int r = min(row0 + m, p.M - 1);  // rows past M compute a copy of the last row, never stored
@@ -105,7 +112,7 @@ void main() {
         int y = row_y[m] + ky, x = row_x[m] + kx;
         bool inside = y >= 0 && y < p.h && x >= 0 && x < p.w;
         row_valid[m] = inside ? 1.0 : 0.0;
-        row_base[m] = p.a_offset + (clamp(y, 0, p.h - 1) * p.w + clamp(x, 0, p.w - 1)) * p.a_stride;
+        row_base[m] = a_base + (clamp(y, 0, p.h - 1) * p.w + clamp(x, 0, p.w - 1)) * p.a_stride;
       }
       const int kb = (ky * p.kw + kx) * p.cin;
       int c = 0;
@@ -130,10 +137,10 @@ void main() {
       v = activate(v, ACT, p.alpha);
       if (HAS_RESIDUAL) {
         vec4 rv;
-        [[unroll]] for (int j = 0; j < 4; ++j) rv[j] = r1[r * p.N + min(col + j, p.N - 1)];
+        [[unroll]] for (int j = 0; j < 4; ++j) rv[j] = r1[batch * p.c_batch + r * p.N + min(col + j, p.N - 1)];
         v += rv;
       }
-      const int e = p.c_offset + r * p.ldc + col;
+      const int e = c_base + r * p.ldc + col;
       if (VEC_C) {
         c4[e >> 2] = v;
       } else {

@@ -172,3 +172,80 @@ TEST_F(VkTest, Conv2dChannelMismatchIsAnError) {
 
 }  // namespace
 }  // namespace vkpose::test
+
+#include "engine/ops/winograd.h"
+
+namespace vkpose::test {
+namespace {
+
+struct WinogradCase {
+  int64_t H, W, Cin, Cout;
+  bool bias;
+  Activation act;
+  bool residual;
+};
+
+class WinogradTest : public VkTest, public ::testing::WithParamInterface<WinogradCase> {};
+
+// Winograd F(4x4, 3x3) against the direct definition; its transforms add rounding of about
+// 1e-6 relative to sum |x w|, hence the looser bound than the direct kernel's.
+TEST_P(WinogradTest, MatchesDirectConvolution) {
+  const WinogradCase c = GetParam();
+  auto x = random_floats(size_t(c.H * c.W * c.Cin), 101);
+  auto w = random_floats(size_t(9 * c.Cin * c.Cout), 102);
+  auto bias = random_floats(size_t(c.Cout), 103);
+  auto res = random_floats(size_t(c.H * c.W * c.Cout), 104);
+  Graph g(ctx(), "winograd");
+  Tensor tx = g.input("x", {DType::F32, {c.H, c.W, c.Cin}});
+  Tensor tb = c.bias ? g.constant("bias", {c.Cout}, bias) : Tensor{};
+  Tensor tr = c.residual ? g.constant("res", {c.H, c.W, c.Cout}, res) : Tensor{};
+  g.output("y", ops::conv3x3_winograd(g, tx, w, tb, {c.act, 0.2f}, "conv", tr));
+  auto prog = g.compile();
+  prog->write_input("x", x);
+  prog->run();
+  int64_t oh, ow;
+  std::vector<double> abs_sum;
+  auto want = ref_conv2d(x, w, c.bias ? &bias : nullptr, c.H, c.W, c.Cin, 3, 3, c.Cout, 1, 1, 1, &oh, &ow, &abs_sum);
+  std::vector<double> tol(want.size());
+  for (size_t i = 0; i < want.size(); ++i) {
+    want[i] = apply(c.act, want[i]) + (c.residual ? res[i] : 0.0);
+    tol[i] = 2e-5 * abs_sum[i] + 1e-5;
+  }
+  expect_within(prog->output_f32("y"), want, tol, "winograd");
+}
+
+INSTANTIATE_TEST_SUITE_P(Shapes, WinogradTest,
+                         ::testing::Values(WinogradCase{13, 17, 8, 12, true, Activation::Relu, false},  // ragged tiles
+                                           WinogradCase{4, 4, 4, 4, false, Activation::None, false},    // one tile
+                                           WinogradCase{1, 1, 4, 8, true, Activation::Relu, false},     // one pixel
+                                           WinogradCase{30, 22, 16, 20, true, Activation::None, true},  // residual
+                                           WinogradCase{9, 40, 64, 36, true, Activation::Relu, false}));
+
+TEST_F(VkTest, WinogradBandsCoverTallImages) {
+  // 4 x 4 x 1024 x 1024 transformed tiles per tile row: a 150-row image needs several bands.
+  const int64_t H = 150, W = 8, C = 1024, K = 4;
+  auto x = random_floats(size_t(H * W * C), 105);
+  auto w = random_floats(size_t(9 * C * K), 106);
+  Graph g(ctx(), "winograd bands");
+  Tensor tx = g.input("x", {DType::F32, {H, W, C}});
+  std::vector<float> wide(size_t(9 * C * C), 0.f);  // Cout = C so the workspace is C wide too
+  for (int64_t i = 0; i < 9 * C; ++i)
+    for (int64_t k = 0; k < K; ++k) wide[size_t(i * C + k)] = w[size_t(i * K + k)];
+  g.output("y", ops::conv3x3_winograd(g, tx, wide, {}, {}, "conv"));
+  auto prog = g.compile();
+  prog->write_input("x", x);
+  prog->run();
+  auto y = prog->output_f32("y");
+  int64_t oh, ow;
+  std::vector<double> abs_sum;
+  auto want = ref_conv2d(x, w, nullptr, H, W, C, 3, 3, K, 1, 1, 1, &oh, &ow, &abs_sum);
+  std::vector<float> got;
+  for (int64_t p = 0; p < H * W; ++p)
+    for (int64_t k = 0; k < K; ++k) got.push_back(y[size_t(p * C + k)]);
+  std::vector<double> tol(want.size());
+  for (size_t i = 0; i < tol.size(); ++i) tol[i] = 2e-5 * abs_sum[i] + 1e-5;
+  expect_within(got, want, tol, "winograd bands");
+}
+
+}  // namespace
+}  // namespace vkpose::test

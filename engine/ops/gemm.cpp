@@ -1,5 +1,7 @@
 #include "engine/ops/gemm.h"
 
+#include "engine/ops/gemm_kernel.h"
+
 #include <cstdio>
 #include <cstdlib>
 
@@ -9,63 +11,6 @@
 namespace vkpose {
 namespace {
 
-struct GemmPush {
-  int32_t M, N, K;
-  int32_t cin;
-  int32_t h, w, ow;
-  int32_t kh, kw, stride, pad;
-  int32_t a_stride, a_offset;
-  int32_t ldb;
-  int32_t ldc, c_offset;
-  float alpha;
-};
-static_assert(sizeof(GemmPush) <= 128, "GemmPush must match shaders/gemm.comp and fit 128 bytes");
-
-// The problem as the kernel sees it: C[M, N] = im2col(image)[M, K] * B[K, N].
-struct ImplicitGemm {
-  int64_t M, N, K, cin, h, w, ow, kh, kw, stride, pad;
-};
-
-// Inputs: ctx.in = {A, B, [bias], [residual]}.
-void record_gemm(RecordContext& ctx, const ImplicitGemm& g, const Epilogue& ep, bool has_bias, bool has_residual) {
-  const GemmTiling t = GemmTiling::for_device(ctx.context.caps());
-  // The kernel indexes with 32-bit integers.
-  for (size_t i = 0; i < ctx.in.size(); ++i)
-    if (ctx.in_desc[i].numel() >= (int64_t(1) << 31)) throw Error("tensor too large for 32-bit indexing");
-  const bool vec_a = g.cin % 4 == 0;
-  const bool vec_bc = g.N % 4 == 0;
-  PipelineDesc desc{"gemm",
-                    {BindingType::UniformTexel, BindingType::UniformTexel, BindingType::UniformTexel,
-                     BindingType::UniformTexel, BindingType::Storage, BindingType::Storage, BindingType::Storage,
-                     BindingType::Storage},
-                    sizeof(GemmPush),
-                    {t.local, t.tm, t.tn4, t.xc, t.unroll, vec_a, vec_bc, vec_bc, has_bias, int(ep.act), has_residual}};
-  const Pipeline& pipe = ctx.pipeline(desc);
-  const BufferRegion& a = ctx.in[0];
-  const BufferRegion& b = ctx.in[1];
-  // Absent operands are bound to another buffer of the op but never read.
-  const BufferRegion bias = has_bias ? ctx.in[2] : ctx.in[1];
-  const BufferRegion residual = has_residual ? ctx.in.back() : ctx.in[1];
-  const BufferRegion c = ctx.out[0].padded(16);
-  std::vector<Binding> bindings = {
-      {a, Access::Read, BindingType::UniformTexel, VK_FORMAT_R32G32B32A32_SFLOAT},
-      {a, Access::Read, BindingType::UniformTexel, VK_FORMAT_R32_SFLOAT},
-      {b, Access::Read, BindingType::UniformTexel, VK_FORMAT_R32G32B32A32_SFLOAT},
-      {b, Access::Read, BindingType::UniformTexel, VK_FORMAT_R32_SFLOAT},
-      {bias, Access::Read, BindingType::Storage},
-      {c, Access::Write, BindingType::Storage},
-      {c, Access::Write, BindingType::Storage},
-      {residual, Access::Read, BindingType::Storage},
-  };
-  GemmPush push{int32_t(g.M), int32_t(g.N), int32_t(g.K), int32_t(g.cin), int32_t(g.h), int32_t(g.w), int32_t(g.ow),
-                int32_t(g.kh), int32_t(g.kw), int32_t(g.stride), int32_t(g.pad), int32_t(g.cin), 0, int32_t(g.N),
-                int32_t(g.N), 0, ep.alpha};
-  const int64_t tile_rows = int64_t(t.local / t.xc) * t.tm, tile_cols = int64_t(t.xc) * t.tn4 * 4;
-  ctx.dispatch(pipe, bindings, push, {div_up(g.N, tile_cols), div_up(g.M, tile_rows), 1}, 2.0 * g.M * g.N * g.K);
-}
-
-// Optional inputs after {A, B}: bias [n] if `has_bias`, then the residual (shape `out`) if
-// `has_residual`.
 void check_extras(const std::string& op, const std::vector<TensorDesc>& in, bool has_bias, bool has_residual,
                   int64_t n, const Shape& out) {
   if (in.size() != 2 + size_t(has_bias) + size_t(has_residual))
@@ -123,9 +68,21 @@ std::vector<TensorDesc> MatMul::infer(const std::vector<TensorDesc>& in) const {
   return {{DType::F32, out}};
 }
 
+// ctx.in = {A, B, [bias], [residual]}
+static void bind_operands(RecordContext& ctx, GemmKernel& k, bool has_bias, bool has_residual) {
+  k.a = ctx.in[0];
+  k.b = ctx.in[1];
+  if (has_bias) k.bias = ctx.in[2];
+  if (has_residual) k.residual = ctx.in.back();
+  k.c = ctx.out[0];
+}
+
 void MatMul::record(RecordContext& ctx) const {
   const int64_t K = ctx.in_desc[0].dim(-1), N = ctx.in_desc[1].dim(1), M = ctx.in_desc[0].numel() / K;
-  record_gemm(ctx, {M, N, K, K, M, 1, 1, 1, 1, 1, 0}, epilogue_, has_bias_, has_residual_);
+  GemmKernel k = GemmKernel::dense(M, N, K);
+  k.epilogue = epilogue_;
+  bind_operands(ctx, k, has_bias_, has_residual_);
+  record_gemm_kernel(ctx, k);
 }
 
 std::string Conv2d::kind() const { return "conv2d"; }
@@ -149,10 +106,14 @@ std::vector<TensorDesc> Conv2d::infer(const std::vector<TensorDesc>& in) const {
 
 void Conv2d::record(RecordContext& ctx) const {
   const TensorDesc &x = ctx.in_desc[0], &w = ctx.in_desc[1], &y = ctx.out_desc[0];
-  ImplicitGemm g{y.dim(0) * y.dim(1), w.dim(3), w.dim(0) * w.dim(1) * w.dim(2), x.dim(2), x.dim(0), x.dim(1),
-                 y.dim(1), w.dim(0), w.dim(1), params_.stride, params_.pad};
+  GemmKernel k;
+  k.M = y.dim(0) * y.dim(1), k.N = w.dim(3), k.K = w.dim(0) * w.dim(1) * w.dim(2);
+  k.cin = x.dim(2), k.h = x.dim(0), k.w = x.dim(1), k.ow = y.dim(1);
+  k.kh = w.dim(0), k.kw = w.dim(1), k.stride = params_.stride, k.pad = params_.pad;
+  k.epilogue = epilogue_;
+  bind_operands(ctx, k, has_bias_, has_residual_);
   ctx.kind = "conv2d_" + std::to_string(w.dim(0)) + "x" + std::to_string(w.dim(1));
-  record_gemm(ctx, g, epilogue_, has_bias_, has_residual_);
+  record_gemm_kernel(ctx, k);
 }
 
 }  // namespace vkpose

@@ -1,0 +1,73 @@
+#include "engine/ops/gemm_kernel.h"
+
+#include <algorithm>
+
+#include "engine/device.h"
+#include "engine/error.h"
+
+namespace vkpose {
+namespace {
+
+struct GemmPush {
+  int32_t M, N, K;
+  int32_t cin;
+  int32_t h, w, ow;
+  int32_t kh, kw, stride, pad;
+  int32_t a_stride, a_offset;
+  int32_t ldb;
+  int32_t ldc, c_offset;
+  int32_t a_batch, b_batch, c_batch;
+  float alpha;
+};
+static_assert(sizeof(GemmPush) <= 128, "GemmPush must match shaders/gemm.comp and fit 128 bytes");
+
+}  // namespace
+
+GemmKernel GemmKernel::dense(int64_t M, int64_t N, int64_t K) {
+  GemmKernel k;
+  k.M = M, k.N = N, k.K = K, k.cin = K, k.h = M, k.w = 1;
+  return k;
+}
+
+void record_gemm_kernel(RecordContext& ctx, const GemmKernel& k) {
+  const GemmTiling t = GemmTiling::for_device(ctx.context.caps());
+  // The kernel indexes with 32-bit integers.
+  for (const BufferRegion* r : {&k.a, &k.b, &k.c})
+    if (r->size / 4 >= (uint64_t(1) << 31)) throw Error("operand too large for 32-bit indexing");
+  const bool has_bias = k.bias.buffer != VK_NULL_HANDLE, has_residual = k.residual.buffer != VK_NULL_HANDLE;
+  const bool vec_a = k.cin % 4 == 0 && k.a_batch_stride % 4 == 0;
+  const bool vec_bc = k.N % 4 == 0 && k.b_batch_stride % 4 == 0 && k.c_batch_stride % 4 == 0;
+  PipelineDesc desc{"gemm",
+                    {BindingType::UniformTexel, BindingType::UniformTexel, BindingType::UniformTexel,
+                     BindingType::UniformTexel, BindingType::Storage, BindingType::Storage, BindingType::Storage,
+                     BindingType::Storage},
+                    sizeof(GemmPush),
+                    {t.local, t.tm, t.tn4, t.xc, t.unroll, vec_a, vec_bc, vec_bc, has_bias, int(k.epilogue.act),
+                     has_residual}};
+  const Pipeline& pipe = ctx.pipeline(desc);
+  // Absent operands are bound to the first bytes of B, never read.
+  const BufferRegion unused = k.b.sub(0, std::min<VkDeviceSize>(k.b.size, 16));
+  const BufferRegion bias = has_bias ? k.bias : unused;
+  const BufferRegion residual = has_residual ? k.residual : unused;
+  const BufferRegion c = k.c.padded(16);
+  std::vector<Binding> bindings = {
+      {k.a, Access::Read, BindingType::UniformTexel, VK_FORMAT_R32G32B32A32_SFLOAT},
+      {k.a, Access::Read, BindingType::UniformTexel, VK_FORMAT_R32_SFLOAT},
+      {k.b, Access::Read, BindingType::UniformTexel, VK_FORMAT_R32G32B32A32_SFLOAT},
+      {k.b, Access::Read, BindingType::UniformTexel, VK_FORMAT_R32_SFLOAT},
+      {bias, Access::Read, BindingType::Storage},
+      {c, Access::Write, BindingType::Storage},
+      {c, Access::Write, BindingType::Storage},
+      {residual, Access::Read, BindingType::Storage},
+  };
+  GemmPush push{int32_t(k.M),      int32_t(k.N),      int32_t(k.K),           int32_t(k.cin),
+                int32_t(k.h),      int32_t(k.w),      int32_t(k.ow),          int32_t(k.kh),
+                int32_t(k.kw),     int32_t(k.stride), int32_t(k.pad),         int32_t(k.cin),
+                0,                 int32_t(k.N),      int32_t(k.N),           0,
+                int32_t(k.a_batch_stride), int32_t(k.b_batch_stride), int32_t(k.c_batch_stride), k.epilogue.alpha};
+  const int64_t tile_rows = int64_t(t.local / t.xc) * t.tm, tile_cols = int64_t(t.xc) * t.tn4 * 4;
+  ctx.dispatch(pipe, bindings, push, {div_up(k.N, tile_cols), div_up(k.M, tile_rows), uint32_t(k.batch)},
+               k.reported_flops >= 0 ? k.reported_flops : k.flops());
+}
+
+}  // namespace vkpose

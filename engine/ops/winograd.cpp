@@ -1,0 +1,125 @@
+#include "engine/ops/winograd.h"
+
+#include <algorithm>
+#include <memory>
+
+#include "engine/device.h"
+#include "engine/ops/gemm_kernel.h"
+#include "engine/ops/grid.h"
+
+namespace vkpose {
+namespace {
+constexpr int kLocal = 64;
+constexpr int64_t kTile = 4, kPositions = 36;
+constexpr uint64_t kBandBytes = 64ull << 20;  // workspace per band, within maxStorageBufferRange
+
+struct TransformPush {
+  int32_t h, w, c4, tiles_x, tile_row0, band_tiles;
+  float alpha;
+};
+
+int64_t tiles(int64_t n) { return (n + kTile - 1) / kTile; }
+
+// Tile rows per band: as many as fit the workspace budget (and the device's binding range).
+int64_t band_rows(const std::vector<TensorDesc>& in, uint64_t max_range) {
+  const int64_t tx = tiles(in[0].dim(1)), c = std::max(in[0].dim(2), in[1].dim(2));
+  const uint64_t per_row = uint64_t(kPositions * tx * c * 4);
+  const uint64_t budget = std::min<uint64_t>(kBandBytes, max_range);
+  return std::clamp<int64_t>(int64_t(budget / per_row), 1, tiles(in[0].dim(0)));
+}
+}  // namespace
+
+std::vector<float> winograd_f43_weights(const std::vector<float>& w, int64_t cin, int64_t cout) {
+  static const double G[6][3] = {{1.0 / 4, 0, 0},
+                                 {-1.0 / 6, -1.0 / 6, -1.0 / 6},
+                                 {-1.0 / 6, 1.0 / 6, -1.0 / 6},
+                                 {1.0 / 24, 1.0 / 12, 1.0 / 6},
+                                 {1.0 / 24, -1.0 / 12, 1.0 / 6},
+                                 {0, 0, 1}};
+  std::vector<float> u(size_t(kPositions * cin * cout));
+  for (int64_t ci = 0; ci < cin; ++ci)
+    for (int64_t co = 0; co < cout; ++co) {
+      double g[3][3], gg[6][3];
+      for (int ky = 0; ky < 3; ++ky)
+        for (int kx = 0; kx < 3; ++kx) g[ky][kx] = w[((ky * 3 + kx) * cin + ci) * cout + co];
+      for (int i = 0; i < 6; ++i)
+        for (int kx = 0; kx < 3; ++kx) gg[i][kx] = G[i][0] * g[0][kx] + G[i][1] * g[1][kx] + G[i][2] * g[2][kx];
+      for (int i = 0; i < 6; ++i)
+        for (int j = 0; j < 6; ++j)
+          u[((i * 6 + j) * cin + ci) * cout + co] = float(gg[i][0] * G[j][0] + gg[i][1] * G[j][1] + gg[i][2] * G[j][2]);
+    }
+  return u;
+}
+
+std::vector<TensorDesc> Conv3x3Winograd::infer(const std::vector<TensorDesc>& in) const {
+  if (in.size() != 2 + size_t(has_bias_) + size_t(has_residual_))
+    shape_error(kind(), "expects {x, transformed weights, [bias], [residual]}", in);
+  for (size_t i = 0; i < in.size(); ++i) expect_dtype(kind(), in, i, DType::F32);
+  if (in[0].rank() != 3 || in[1].rank() != 3 || in[1].dim(0) != kPositions || in[1].dim(1) != in[0].dim(2))
+    shape_error(kind(), "x must be [H, W, Cin] and the weights [36, Cin, Cout]", in);
+  const int64_t cout = in[1].dim(2);
+  if (in[0].dim(2) % 4 || cout % 4) shape_error(kind(), "Cin and Cout must be multiples of 4", in);
+  const TensorDesc out{DType::F32, {in[0].dim(0), in[0].dim(1), cout}};
+  if (has_bias_ && in[2].shape != Shape{cout}) shape_error(kind(), "bias must be [Cout]", in);
+  if (has_residual_ && !(in.back() == out)) shape_error(kind(), "residual must be " + out.str(), in);
+  return {out};
+}
+
+std::vector<TensorDesc> Conv3x3Winograd::scratch(const std::vector<TensorDesc>& in) const {
+  // Sized for the largest band; maxStorageBufferRange is at least 128 MiB on every device we
+  // target, the band budget is 64 MiB.
+  const int64_t band_tiles = band_rows(in, 128ull << 20) * tiles(in[0].dim(1));
+  return {{DType::F32, {kPositions, band_tiles, in[0].dim(2)}}, {DType::F32, {kPositions, band_tiles, in[1].dim(2)}}};
+}
+
+void Conv3x3Winograd::record(RecordContext& ctx) const {
+  const TensorDesc &x = ctx.in_desc[0], &u = ctx.in_desc[1];
+  const int64_t H = x.dim(0), W = x.dim(1), cin = x.dim(2), cout = u.dim(2);
+  const int64_t tx = tiles(W), ty = tiles(H);
+  const int64_t rows = ctx.scratch_desc[0].dim(1) / tx;
+  const BufferRegion unused = ctx.in[1].sub(0, 16);  // bound for absent operands, never read
+  const BufferRegion bias = has_bias_ ? ctx.in[2] : unused;
+  const BufferRegion residual = has_residual_ ? ctx.in.back() : unused;
+  const Pipeline& input = ctx.pipeline({"winograd_input", {BindingType::UniformTexel, BindingType::Storage},
+                                        sizeof(TransformPush), {kLocal}});
+  const Pipeline& output = ctx.pipeline({"winograd_output",
+                                         {BindingType::UniformTexel, BindingType::Storage, BindingType::Storage,
+                                          BindingType::Storage},
+                                         sizeof(TransformPush),
+                                         {kLocal, int(e_.act), has_residual_, has_bias_}});
+  // All three kernels count under this op; the GEMM reports the direct convolution's FLOPs,
+  // so the profile's GFLOP/s is the effective rate.
+  for (int64_t row0 = 0; row0 < ty; row0 += rows) {
+    const int64_t bt = std::min(rows, ty - row0) * tx;
+    const BufferRegion v = ctx.scratch[0].sub(0, uint64_t(kPositions * bt * cin * 4));
+    const BufferRegion m = ctx.scratch[1].sub(0, uint64_t(kPositions * bt * cout * 4));
+    TransformPush in_push{int32_t(H), int32_t(W), int32_t(cin / 4), int32_t(tx), int32_t(row0), int32_t(bt), 0.f};
+    ctx.dispatch(input, {{ctx.in[0], Access::Read, BindingType::UniformTexel}, {v, Access::Write}}, in_push,
+                 grid_1d(bt * cin / 4, kLocal), 0);
+    GemmKernel k = GemmKernel::dense(bt, cout, cin);
+    k.batch = kPositions, k.a_batch_stride = bt * cin, k.b_batch_stride = cin * cout, k.c_batch_stride = bt * cout;
+    k.a = v, k.b = ctx.in[1], k.c = m;
+    k.reported_flops = 2.0 * 9 * double(std::min(rows * kTile, H - row0 * kTile)) * double(W) * double(cin * cout);
+    record_gemm_kernel(ctx, k);
+    TransformPush out_push{int32_t(H), int32_t(W), int32_t(cout / 4), int32_t(tx), int32_t(row0), int32_t(bt), e_.alpha};
+    ctx.dispatch(output,
+                 {{m, Access::Read, BindingType::UniformTexel}, {bias.padded(16)}, {residual.padded(16)},
+                  {ctx.out[0], Access::Write}},
+                 out_push, grid_1d(bt * cout / 4, kLocal), 0);
+  }
+}
+
+namespace ops {
+Tensor conv3x3_winograd(Graph& g, Tensor x, const std::vector<float>& weights, Tensor bias, Epilogue e,
+                        const std::string& name, Tensor residual) {
+  const TensorDesc& xd = g.desc(x);
+  const int64_t cin = xd.dim(-1), cout = int64_t(weights.size()) / (9 * cin);
+  Tensor u = g.constant(name + " winograd weights", {kPositions, cin, cout}, winograd_f43_weights(weights, cin, cout));
+  std::vector<Tensor> in = {x, u};
+  if (bias.valid()) in.push_back(bias);
+  if (residual.valid()) in.push_back(residual);
+  return g.add1(std::make_unique<Conv3x3Winograd>(e, bias.valid(), residual.valid()), in, name);
+}
+}  // namespace ops
+
+}  // namespace vkpose
