@@ -11,9 +11,6 @@
 
 namespace vkpose {
 
-// A weights-file tensor as a graph constant (any float dtype, converted to f32), with its name.
-Tensor weight_constant(Graph& g, const ModelWeights& w, const std::string& name);
-
 // act(x <prefix>.weight + <prefix>.bias) over the last dimension of x [..., in] -> [..., out].
 Tensor add_folded_conv(Graph& g, const ModelWeights& w, Tensor x, const std::string& prefix, Epilogue e = {});
 

@@ -6,6 +6,7 @@
 #include "engine/ops/relative_position.h"
 #include "engine/ops/softmax_pool.h"
 #include "models/folded_conv.h"
+#include "models/weight_tensors.h"
 
 namespace vkpose {
 namespace {
@@ -22,7 +23,7 @@ struct Block {
   // Att_pooling: scores = x fc (no bias), softmax over the K neighbours per channel, the
   // weighted sum of x, then the folded conv. x [N, K, d_in] -> [N, d_out].
   Tensor attentive_pooling(Tensor x, const std::string& p) {
-    Tensor scores = ops::matmul(g, x, weight_constant(g, w, p + ".fc.weight"), {}, {}, p + ".fc");
+    Tensor scores = ops::matmul(g, x, WeightTensors(g, w)(p + ".fc.weight"), {}, {}, p + ".fc");
     return conv(ops::softmax_pool(g, x, scores, p + ".pool"), p + ".mlp");
   }
 

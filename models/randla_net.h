@@ -12,17 +12,10 @@
 #include <vector>
 
 #include "engine/graph.h"
+#include "models/point_levels.h"
 #include "src/model_weights.h"
 
 namespace vkpose {
-
-// The inputs of one level i (N_i points, K = randla_k neighbours), as in spec §3.4.
-struct PointLevel {
-  Tensor xyz;     // [N_i, 3] f32: the first N_i points of level 0
-  Tensor nei;     // [N_i, K] i32: the K nearest level-i points of each level-i point (self first)
-  Tensor sub;     // [N_{i+1}, K] i32: level-i neighbourhoods max-pooled into the level-(i+1) points
-  Tensor interp;  // [N_i, 1] i32: the nearest level-(i+1) point of each level-i point
-};
 
 // The named stages (for parity tests and profiling); only what a graph output uses is computed.
 struct RandlaTensors {

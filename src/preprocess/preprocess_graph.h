@@ -20,18 +20,10 @@
 #include <vector>
 
 #include "engine/graph.h"
+#include "models/point_levels.h"
 #include "src/model_weights.h"
 
 namespace vkpose {
-
-// One level of the point hierarchy (level i has N_i = n_points / prod(sub_ratio[0..i)) points,
-// the first N_i of level 0: levels are prefixes of the shuffled set).
-struct PointLevel {
-  Tensor xyz;     // f32 [N_i, 3], metres
-  Tensor nei;     // i32 [N_i, k]: k-NN within level i, nearest first (self first without duplicates)
-  Tensor sub;     // i32 [N_i / r_i, k]: the first N_{i+1} rows of nei (indices into level i)
-  Tensor interp;  // i32 [N_i, 1]: the nearest level-(i+1) point of each level-i point
-};
 
 struct PreprocessOutputs {
   Tensor normals;      // f32 [H, W, 3]: normalSpeed normals after the 3x3 medians
