@@ -1,7 +1,6 @@
 #include "models/image_branch.h"
 
 #include "engine/ops/resample.h"
-#include "models/swin_transformer.h"
 
 namespace vkpose {
 
@@ -9,7 +8,7 @@ ImageBranch add_image_branch(const WeightTensors& w, Tensor angle_image, Tensor 
   Graph& g = w.graph();
   ImageBranch b;
   b.swin = add_swin_transformer(w, angle_image);
-  b.uper = add_uper_head(w, b.swin);
+  b.uper = add_uper_head(w, b.swin.stages);
   // Upsample(size=[H, W], bilinear) then gather at `choose`, fused: the full-resolution map
   // (256 x H x W) is never built.
   const TensorDesc& image = g.desc(angle_image);

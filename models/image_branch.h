@@ -3,13 +3,14 @@
 #pragma once
 #include <vector>
 
+#include "models/swin_transformer.h"
 #include "models/uper_head.h"
 #include "models/weight_tensors.h"
 
 namespace vkpose {
 
 struct ImageBranch {
-  std::vector<Tensor> swin;  // per stage [h_i, w_i, C_i]
+  SwinOutputs swin;
   UperHeadOutputs uper;
   Tensor point_features;     // [N, uper_channels]
 };

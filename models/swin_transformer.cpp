@@ -36,7 +36,7 @@ Tensor patch_merging(const WeightTensors& w, Tensor x, const std::string& p) {
 
 }  // namespace
 
-std::vector<Tensor> add_swin_transformer(const WeightTensors& w, Tensor image) {
+SwinOutputs add_swin_transformer(const WeightTensors& w, Tensor image) {
   Graph& g = w.graph();
   const ModelConfig& c = w.weights().config();
   const TensorDesc& in = g.desc(image);
@@ -50,17 +50,17 @@ std::vector<Tensor> add_swin_transformer(const WeightTensors& w, Tensor image) {
                          {c.patch_size, 0, std::max(pad_h, pad_w)});
   x = layer_norm(w, x, "swin_ffb.patch_embed.norm");
 
-  std::vector<Tensor> outputs;
+  SwinOutputs out{x, {}};
   for (int s = 0; s < c.stages(); ++s) {
     g.set_scope("swin.stage" + std::to_string(s + 1));
     const std::string stage = "swin_ffb.stages." + std::to_string(s) + ".";
     for (int b = 0; b < c.depths[s]; ++b)
       x = swin_block(w, x, stage + "blocks." + std::to_string(b) + ".", c.num_heads[s], b % 2 == 1);
-    outputs.push_back(layer_norm(w, x, "swin_ffb.norm" + std::to_string(s)));
+    out.stages.push_back(layer_norm(w, x, "swin_ffb.norm" + std::to_string(s)));
     if (s + 1 < c.stages()) x = patch_merging(w, x, stage + "downsample.");
   }
   g.set_scope("");
-  return outputs;
+  return out;
 }
 
 }  // namespace vkpose

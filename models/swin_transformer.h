@@ -8,8 +8,12 @@
 
 namespace vkpose {
 
-// image [H, W, in_chans] f32 -> one feature map per stage, [h_i, w_i, embed_dim * 2^i]
-// (h_0 = ceil(H / patch), halving, rounding up, per stage).
-std::vector<Tensor> add_swin_transformer(const WeightTensors& weights, Tensor image);
+struct SwinOutputs {
+  Tensor patch_embed;          // [h_0, w_0, embed_dim] after the embedding LayerNorm
+  std::vector<Tensor> stages;  // per stage [h_i, w_i, embed_dim * 2^i] after norm_i
+};
+
+// image [H, W, in_chans] f32; h_0 = ceil(H / patch), then halving (rounding up) per stage.
+SwinOutputs add_swin_transformer(const WeightTensors& weights, Tensor image);
 
 }  // namespace vkpose

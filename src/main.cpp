@@ -5,42 +5,35 @@
 #include <string>
 #include <vector>
 
-#include "engine/device.h"
-#include "engine/error.h"
-#include "engine/ops/gemm.h"
-#include "engine/pipeline.h"
-#include "src/model_weights.h"
+#include "src/cli/commands.h"
+#include "src/cli/score.h"
 
 namespace {
 
 const char* kUsage =
     "usage: vkpose <command> [options]\n"
+    "  estimate --model M.vkpw --depth D.png --camera K.json|fx,fy,cx,cy [--depth-scale MM_PER_UNIT]\n"
+    "           [--seed S] [--overlay out.png [--mesh M.ply]] [--timings]\n"
+    "                  poses of the model's objects in one depth frame, as JSON on stdout\n"
+    "  eval --model M.vkpw --bop DIR [--split test] [--targets F.json] [--models models_eval] [--out R.csv]\n"
+    "                  a BOP dataset: results CSV + ADD(S) accuracy and AUC per object\n"
+    "  score --bop DIR --results R.csv [--split test] [--targets F.json] [--models models_eval]\n"
+    "                  BOP'19 (MSSD, MSPD, ADD, ADD-S, AR) and PVN3D-style scores of a results CSV\n"
+    "  bench --model M.vkpw --depth D.png --camera K [--frames K]\n"
+    "                  frames per second and per-stage times\n"
+    "  dump --model M.vkpw --depth D.png --camera K --choose choose.bin --out dump.safetensors\n"
+    "                  every intermediate of one frame (for weights_converter/verify.py)\n"
     "  info [--all] [--model M.vkpw]\n"
-    "                  the Vulkan device vkpose would use and its capabilities (--all: every\n"
-    "                  device); with --model, a summary of that weights file\n"
+    "                  the Vulkan device vkpose would use (--all: every device), a weights file\n"
     "environment: VKPOSE_DEVICE=<index|name substring>, VKPOSE_VALIDATION=1, VKPOSE_NO_PIPELINE_CACHE=1\n";
 
-int cmd_info(const std::vector<std::string>& args) {
-  bool all = false;
-  std::string model;
-  for (size_t i = 0; i < args.size(); ++i) {
-    if (args[i] == "--all") all = true;
-    else if (args[i] == "--model" && i + 1 < args.size()) model = args[++i];
-    else throw vkpose::Error("unknown option '" + args[i] + "'");
-  }
-  if (!model.empty()) std::printf("%s", vkpose::ModelWeights::load(model).summary().c_str());
-  if (all) {
-    for (const auto& caps : vkpose::Context::enumerate_devices(vkpose::ContextOptions::from_environment()))
-      std::printf("%s\n", caps.summary().c_str());
-    return 0;
-  }
-  vkpose::Context ctx;
-  std::printf("selected %s", ctx.caps().summary().c_str());
-  std::printf("  gemm tile: %s\n", vkpose::GemmTiling::for_device(ctx.caps()).str().c_str());
-  std::printf("  pipeline cache: %s\n", ctx.pipelines().cache_path().empty() ? "off" : ctx.pipelines().cache_path().c_str());
-  std::printf("  validation: %s\n", ctx.validation_enabled() ? "on" : "off");
-  return 0;
-}
+struct Command {
+  const char* name;
+  int (*run)(const std::vector<std::string>&);
+};
+const Command kCommands[] = {{"estimate", vkpose::cmd_estimate}, {"eval", vkpose::cmd_eval},
+                             {"score", vkpose::cmd_score},       {"bench", vkpose::cmd_bench},
+                             {"dump", vkpose::cmd_dump},         {"info", vkpose::cmd_info}};
 
 }  // namespace
 
@@ -49,14 +42,17 @@ int main(int argc, char** argv) {
     std::fputs(kUsage, argc < 2 ? stderr : stdout);
     return argc < 2 ? 2 : 0;
   }
-  std::string cmd = argv[1];
-  std::vector<std::string> args(argv + 2, argv + argc);
-  try {
-    if (cmd == "info") return cmd_info(args);
-    std::fprintf(stderr, "vkpose: unknown command '%s'\n%s", cmd.c_str(), kUsage);
-    return 2;
-  } catch (const std::exception& e) {
-    std::fprintf(stderr, "vkpose %s: error: %s\n", cmd.c_str(), e.what());
-    return 1;
+  const std::string name = argv[1];
+  const std::vector<std::string> args(argv + 2, argv + argc);
+  for (const Command& c : kCommands) {
+    if (name != c.name) continue;
+    try {
+      return c.run(args);
+    } catch (const std::exception& e) {
+      std::fprintf(stderr, "vkpose %s: error: %s\n", c.name, e.what());
+      return 1;
+    }
   }
+  std::fprintf(stderr, "vkpose: unknown command '%s'\n%s", name.c_str(), kUsage);
+  return 2;
 }

@@ -3,6 +3,8 @@
 #include <algorithm>
 #include <cmath>
 #include <cstring>
+#include <cstdio>
+#include <fstream>
 
 #include <fcntl.h>
 #include <sys/mman.h>
@@ -223,6 +225,88 @@ void TensorFile::check_finite() const {
       if (!std::isfinite(v[i]))
         throw Error(path_ + ": tensor '" + t.name + "' holds " + (std::isnan(v[i]) ? "NaN" : "Inf") + " at element " +
                     std::to_string(i));
+  }
+}
+
+namespace {
+std::string json_string(const std::string& s) {
+  std::string o = "\"";
+  for (char c : s) {
+    if (c == '"' || c == '\\') o += '\\', o += c;
+    else if (c == '\n') o += "\\n";
+    else if (static_cast<unsigned char>(c) < 0x20) {
+      char buf[8];
+      std::snprintf(buf, sizeof buf, "\\u%04x", c);
+      o += buf;
+    } else o += c;
+  }
+  return o + "\"";
+}
+
+template <class T>
+TensorBlob blob(std::string name, FileDType dtype, Shape shape, const std::vector<T>& v) {
+  TensorBlob b{std::move(name), dtype, std::move(shape), std::vector<uint8_t>(v.size() * sizeof(T))};
+  std::memcpy(b.bytes.data(), v.data(), b.bytes.size());
+  return b;
+}
+}  // namespace
+
+TensorBlob TensorBlob::f32(std::string name, Shape shape, const std::vector<float>& v) {
+  return blob(std::move(name), FileDType::F32, std::move(shape), v);
+}
+TensorBlob TensorBlob::i32(std::string name, Shape shape, const std::vector<int32_t>& v) {
+  return blob(std::move(name), FileDType::I32, std::move(shape), v);
+}
+TensorBlob TensorBlob::u8(std::string name, Shape shape, const std::vector<uint8_t>& v) {
+  return blob(std::move(name), FileDType::U8, std::move(shape), v);
+}
+
+void write_tensor_file(const std::string& path, const std::vector<TensorBlob>& tensors,
+                       const std::map<std::string, std::string>& metadata) {
+  std::string header = "{";
+  if (!metadata.empty()) {
+    header += "\"__metadata__\":{";
+    bool first = true;
+    for (const auto& [k, v] : metadata) header += (first ? "" : ",") + json_string(k) + ":" + json_string(v), first = false;
+    header += "}";
+  }
+  uint64_t offset = 0;
+  for (const TensorBlob& t : tensors) {
+    if (t.bytes.size() != uint64_t(numel(t.shape)) * file_dtype_size(t.dtype))
+      throw Error(path + ": tensor '" + t.name + "' has " + std::to_string(t.bytes.size()) + " bytes for " +
+                  file_dtype_name(t.dtype) + shape_str(t.shape));
+    offset = (offset + 63) / 64 * 64;
+    header += std::string(header.size() > 1 ? "," : "") + json_string(t.name) + ":{\"dtype\":\"" + file_dtype_name(t.dtype) +
+              "\",\"shape\":[";
+    for (size_t i = 0; i < t.shape.size(); ++i) header += (i ? "," : "") + std::to_string(t.shape[i]);
+    header += "],\"data_offsets\":[" + std::to_string(offset) + "," + std::to_string(offset + t.bytes.size()) + "]}";
+    offset += t.bytes.size();
+  }
+  header += "}";
+  while ((8 + header.size()) % 64) header += ' ';
+  const std::string tmp = path + ".partial";
+  {
+    std::ofstream f(tmp, std::ios::binary | std::ios::trunc);
+    if (!f) throw Error(path + ": cannot write");
+    const uint64_t n = header.size();
+    f.write(reinterpret_cast<const char*>(&n), 8);
+    f.write(header.data(), std::streamsize(header.size()));
+    uint64_t at = 0;
+    const std::string zeros(64, '\0');
+    for (const TensorBlob& t : tensors) {
+      const uint64_t aligned = (at + 63) / 64 * 64;
+      f.write(zeros.data(), std::streamsize(aligned - at));
+      f.write(reinterpret_cast<const char*>(t.bytes.data()), std::streamsize(t.bytes.size()));
+      at = aligned + t.bytes.size();
+    }
+    if (!f) {
+      std::remove(tmp.c_str());
+      throw Error(path + ": write failed");
+    }
+  }
+  if (std::rename(tmp.c_str(), path.c_str()) != 0) {
+    std::remove(tmp.c_str());
+    throw Error(path + ": cannot write (rename failed)");
   }
 }
 

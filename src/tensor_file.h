@@ -58,4 +58,21 @@ class TensorFile {
   std::map<std::string, std::string> metadata_;
 };
 
+// A tensor to write: raw little-endian bytes of `dtype` in `shape`.
+struct TensorBlob {
+  std::string name;
+  FileDType dtype = FileDType::F32;
+  Shape shape;
+  std::vector<uint8_t> bytes;
+  static TensorBlob f32(std::string name, Shape shape, const std::vector<float>& v);
+  static TensorBlob i32(std::string name, Shape shape, const std::vector<int32_t>& v);
+  static TensorBlob u8(std::string name, Shape shape, const std::vector<uint8_t>& v);
+};
+
+// Writes a safetensors-compatible file (64-byte aligned tensors, as weights_converter/vkpw.py
+// does) through a temporary file, so a failure leaves nothing half-written. Throws naming the
+// path or the tensor whose byte count does not match its shape.
+void write_tensor_file(const std::string& path, const std::vector<TensorBlob>& tensors,
+                       const std::map<std::string, std::string>& metadata = {});
+
 }  // namespace vkpose

@@ -23,7 +23,8 @@ void check_image_branch(Context& ctx, const std::string& dir, const std::string&
   Tensor image = g.input("angles", {DType::F32, {H, W, 3}});
   Tensor pixels = g.input("choose", {DType::I32, {N}});
   ImageBranch b = add_image_branch(w, image, pixels);
-  for (int s = 0; s < c.stages(); ++s) g.output("swin" + std::to_string(s), b.swin[s]);
+  g.output("patch_embed", b.swin.patch_embed);
+  for (int s = 0; s < c.stages(); ++s) g.output("swin" + std::to_string(s), b.swin.stages[s]);
   g.output("psp", b.uper.psp);
   g.output("uper", b.uper.out);
   g.output("features", b.point_features);
@@ -31,6 +32,9 @@ void check_image_branch(Context& ctx, const std::string& dir, const std::string&
   prog->write_input("angles", channels_last(angles));
   prog->write_input("choose", choose.to_i32());
   prog->run();
+  if (golden->has("net.swin.patch_embed"))
+    expect_parity(prog->output_f32("patch_embed"), channels_last(golden->get("net.swin.patch_embed")), kTolerance,
+                  "swin.patch_embed");
   for (int s = 0; s < c.stages(); ++s)
     expect_parity(prog->output_f32("swin" + std::to_string(s)),
                   channels_last(golden->get("net.swin.out" + std::to_string(s))), kTolerance,

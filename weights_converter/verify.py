@@ -63,7 +63,12 @@ def compare(ref, dump, rtol=1e-3, pose_deg=1.0, pose_mm=2.0, out=print):
             out("%-28s shape %s != reference %s  FAIL" % (name, list(d.shape), list(r.shape)))
             fails += 1
             continue
-        if r.dtype.kind in "iu":
+        if r.dtype.kind in "iu" and _neighbour_level(name) is not None:
+            bad, ties = neighbour_mismatches(name, d, r, ref)
+            ok = bad == 0
+            out("%-28s %12d %12s  %s" % (name, bad, "rows", ("ok (%d rows differ only by equidistant neighbours)" % ties
+                                                             if ties else "ok") if ok else "FAIL"))
+        elif r.dtype.kind in "iu":
             bad = int(np.count_nonzero(d.astype(np.int64) != r.astype(np.int64)))
             ok = bad == 0
             out("%-28s %12d %12s  %s" % (name, bad, "mismatches", "ok" if ok else "FAIL"))
@@ -85,6 +90,33 @@ def compare(ref, dump, rtol=1e-3, pose_deg=1.0, pose_mm=2.0, out=print):
             out("pose %d: %.4f deg, %.3f mm  %s" % (i, rd, tm, "ok" if ok else "FAIL"))
             fails += 0 if ok else 1
     return fails
+
+
+def _neighbour_level(name):
+    for kind in ("nei_idx", "sub_idx", "interp_idx"):
+        if name.startswith("pre.cld_" + kind):
+            return kind, int(name[len("pre.cld_" + kind):])
+    return None
+
+
+def neighbour_mismatches(name, got, want, ref, rel_tol=1e-5):
+    """KNN rows must hold the same neighbour sets; a row may differ only where the swapped
+    neighbours are at the same distance as the k-th one (float32 rounding of xyz decides ties).
+    Returns (rows that differ beyond ties, rows that differ only by ties)."""
+    # Every level is a prefix of level 0, so level-0 coordinates serve rows and indices alike.
+    query = support = ref["pre.cld_xyz0"][0].astype(np.float64)
+    bad = ties = 0
+    for row, (g, w) in enumerate(zip(got[0], want[0])):
+        sg, sw = set(int(v) for v in g), set(int(v) for v in w)
+        if sg == sw:
+            continue
+        d2 = lambda j: float(np.sum((support[j] - query[row]) ** 2))  # noqa: E731
+        kth = max(d2(j) for j in sw)
+        if all(abs(d2(j) - kth) <= rel_tol * max(kth, 1e-12) for j in sg ^ sw):
+            ties += 1
+        else:
+            bad += 1
+    return bad, ties
 
 
 def run_vkpose(exe, model, depth, camera, choose, outpath):

@@ -1,5 +1,7 @@
 #include "src/pose/pose_recovery.h"
 
+#include <chrono>
+
 #include <cmath>
 #include <map>
 #include <set>
@@ -57,6 +59,7 @@ ObjectPose vote_object(const HeadOutputs& h, const std::vector<Eigen::Vector3f>&
     }
     p.keypoints[k] = mean_shift(votes, ms).mode;
   }
+  const auto fit_start = std::chrono::steady_clock::now();
   std::vector<Eigen::Vector3d> model, voted;
   for (int k = 0; k < h.n_kps; ++k) model.emplace_back(obj.keypoints[k][0], obj.keypoints[k][1], obj.keypoints[k][2]);
   model.emplace_back(obj.center[0], obj.center[1], obj.center[2]);
@@ -66,6 +69,8 @@ ObjectPose vote_object(const HeadOutputs& h, const std::vector<Eigen::Vector3f>&
   p.t = T.t;
   p.found = true;
   p.score = double(p.n_inliers) / double(p.n_points);
+  if (o.timings)
+    o.timings->fit_ms += std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - fit_start).count();
   return p;
 }
 
@@ -171,8 +176,9 @@ std::vector<int> refine_labels_by_centre_clusters(const HeadOutputs& h, const st
   return refined;
 }
 
-std::vector<ObjectPose> recover_poses(const HeadOutputs& h, const std::vector<ObjectInfo>& objects,
-                                      const PoseOptions& o) {
+namespace {
+std::vector<ObjectPose> recover_poses_untimed(const HeadOutputs& h, const std::vector<ObjectInfo>& objects,
+                                              const PoseOptions& o) {
   h.validate();
   for (const ObjectInfo& obj : objects) check_object(obj, h);
   const std::vector<int> labels = segment_labels(h);
@@ -187,6 +193,20 @@ std::vector<ObjectPose> recover_poses(const HeadOutputs& h, const std::vector<Ob
   for (int id : ids) {
     const ObjectInfo* obj = id > 0 ? find_object(objects, id) : nullptr;
     if (obj) poses.push_back(vote_object(h, votes, members_of(refined, id), *obj, o));
+  }
+  return poses;
+}
+
+}  // namespace
+
+std::vector<ObjectPose> recover_poses(const HeadOutputs& h, const std::vector<ObjectInfo>& objects,
+                                      const PoseOptions& o) {
+  const auto start = std::chrono::steady_clock::now();
+  const double fit_before = o.timings ? o.timings->fit_ms : 0;
+  std::vector<ObjectPose> poses = recover_poses_untimed(h, objects, o);
+  if (o.timings) {
+    const double total = std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - start).count();
+    o.timings->voting_ms += total - (o.timings->fit_ms - fit_before);
   }
   return poses;
 }

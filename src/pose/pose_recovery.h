@@ -35,7 +35,14 @@ struct HeadOutputs {
                                        int n_classes, int n_kps);
 };
 
+// Where recover_poses spends its time (accumulated when PoseOptions::timings is set).
+struct PoseTimings {
+  double voting_ms = 0;  // MeanShift of the centre and keypoint votes (and the YCB refinement)
+  double fit_ms = 0;     // least-squares keypoint fit
+};
+
 struct PoseOptions {
+  PoseTimings* timings = nullptr;
   float bandwidth = 0.04f;  // MeanShift bandwidth, metres (config meanshift_bw)
   int max_iter = 300;       // config meanshift_max_iter (at most max_iter + 1 iterations)
   // false: LineMod path, one pose per entry of `objects` (its class_index), found or not.

@@ -1,0 +1,106 @@
+// vkpose estimate: one depth frame to poses (JSON on stdout), optional overlay and timings.
+// vkpose dump:     the same frame with every intermediate written for weights_converter/verify.py.
+// vkpose bench:    frames per second and per-stage times over K frames.
+#include <cstdio>
+#include <sstream>
+
+#include "engine/error.h"
+#include "src/cli/commands.h"
+#include "src/cli/frame_setup.h"
+#include "src/io/overlay.h"
+#include "src/io/ply_mesh.h"
+#include "src/preprocess/point_selection.h"
+
+namespace vkpose {
+namespace {
+
+std::string poses_json(const Frame& f, const FrameResult& r) {
+  std::ostringstream s;
+  s.precision(9);
+  s << "{\n  \"model\": \"" << f.weights->path() << "\",\n  \"valid_pixels\": " << r.valid_pixels
+    << ",\n  \"objects\": [";
+  for (size_t i = 0; i < r.poses.size(); ++i) {
+    const ObjectPose& p = r.poses[i];
+    s << (i ? "," : "") << "\n    {\"id\": " << p.object_id << ", \"name\": \"" << p.name << "\", \"found\": "
+      << (p.found ? "true" : "false") << ",\n     \"R\": [";
+    for (int a = 0; a < 3; ++a)
+      s << (a ? ", " : "") << "[" << p.R(a, 0) << ", " << p.R(a, 1) << ", " << p.R(a, 2) << "]";
+    s << "],\n     \"t\": [" << p.t(0) << ", " << p.t(1) << ", " << p.t(2) << "], \"n_points\": " << p.n_points
+      << ", \"score\": " << p.score << "}";
+  }
+  s << "\n  ]\n}\n";
+  return s.str();
+}
+
+}  // namespace
+
+int cmd_estimate(const std::vector<std::string>& args) {
+  Options o(args, {"--model", "--depth", "--camera", "--depth-scale", "--seed", "--overlay", "--mesh"}, {"--timings"});
+  Frame f = load_frame(o);
+  std::vector<std::vector<Eigen::Vector3d>> mesh_points;
+  if (o.has("--mesh")) {  // PLY in mm, drawn in the overlay
+    std::vector<Eigen::Vector3d> pts;
+    for (const Eigen::Vector3d& v : read_ply(o.get("--mesh")).vertices) pts.push_back(v / 1000.0);
+    mesh_points.push_back(std::move(pts));
+  }
+  Context ctx;
+  EstimatorOptions eo;
+  eo.seed = uint32_t(o.number("--seed", 0));
+  eo.profile = o.flag("--timings");
+  PoseEstimator est(ctx, f.weights, f.depth.height, f.depth.width, eo);
+  FrameResult r = est.estimate(f.depth, f.camera, f.depth_scale_mm);
+  if (o.has("--overlay")) write_overlay(o.get("--overlay"), f.depth, f.camera, f.weights->objects(), r.poses, mesh_points);
+  std::fputs(poses_json(f, r).c_str(), stdout);
+  if (eo.profile) {
+    std::fprintf(stderr, "\nper stage, one frame (%s):\n%s", ctx.caps().name.c_str(), r.times.table().c_str());
+    std::fprintf(stderr, "\nGPU per op:\n%s", est.profile().table().c_str());
+  }
+  return 0;
+}
+
+int cmd_dump(const std::vector<std::string>& args) {
+  Options o(args, {"--model", "--depth", "--camera", "--depth-scale", "--seed", "--choose", "--out"});
+  Frame f = load_frame(o);
+  Context ctx;
+  EstimatorOptions eo;
+  eo.seed = uint32_t(o.number("--seed", 0));
+  eo.keep_intermediates = true;
+  PoseEstimator est(ctx, f.weights, f.depth.height, f.depth.width, eo);
+  std::vector<int32_t> choose;
+  if (o.has("--choose"))
+    choose = read_choose_file(o.get("--choose"), f.weights->config().n_points, int64_t(f.depth.width) * f.depth.height);
+  est.estimate(f.depth, f.camera, f.depth_scale_mm, o.has("--choose") ? &choose : nullptr);
+  write_tensor_file(o.required("--out"), est.intermediates(), {{"vkpose.dump", "1"}});
+  return 0;
+}
+
+int cmd_bench(const std::vector<std::string>& args) {
+  Options o(args, {"--model", "--depth", "--camera", "--depth-scale", "--frames"});
+  Frame f = load_frame(o);
+  const int frames = int(o.number("--frames", 5));
+  if (frames < 1) throw Error("--frames must be at least 1");
+  Context ctx;
+  EstimatorOptions eo;
+  eo.profile = true;
+  PoseEstimator est(ctx, f.weights, f.depth.height, f.depth.width, eo);
+  est.estimate(f.depth, f.camera, f.depth_scale_mm);  // warm-up: pipeline compilation
+  StageTimes sum;
+  for (int i = 0; i < frames; ++i) {
+    StageTimes t = est.estimate(f.depth, f.camera, f.depth_scale_mm).times;
+    for (auto [a, b] : {std::pair{&sum.fill_and_select, t.fill_and_select}, {&sum.upload_run_readback, t.upload_run_readback},
+                        {&sum.preprocess, t.preprocess}, {&sum.image_branch, t.image_branch},
+                        {&sum.point_branch, t.point_branch}, {&sum.heads, t.heads}, {&sum.voting, t.voting},
+                        {&sum.fit, t.fit}, {&sum.total, t.total}})
+      *a += b / frames;
+  }
+  std::printf("%s, %dx%d, %d points, %d frames: %.3f frames/s (%.1f ms per frame)\n\nmean per stage:\n%s",
+              ctx.caps().name.c_str(), f.depth.width, f.depth.height, f.weights->config().n_points, frames,
+              1000.0 / sum.total, sum.total, sum.table().c_str());
+  std::printf("\nGPU per op (last frame):\n%s", est.profile().table().c_str());
+  std::printf("\nactivation arena %.1f MiB (%.1f MiB without reuse), weights %.1f MiB, device peak %.1f MiB\n",
+              est.memory().arena_bytes / 1048576.0, est.memory().intermediate_bytes / 1048576.0,
+              est.memory().constant_bytes / 1048576.0, est.memory().device_peak_bytes / 1048576.0);
+  return 0;
+}
+
+}  // namespace vkpose

@@ -1,0 +1,25 @@
+// What estimate, dump and bench share: the model, the depth frame and the camera from the
+// command line, and an estimator built for that frame.
+#pragma once
+#include <memory>
+#include <string>
+
+#include "engine/device.h"
+#include "src/cli/options.h"
+#include "src/io/camera.h"
+#include "src/io/depth_image.h"
+#include "src/pipeline/pose_estimator.h"
+
+namespace vkpose {
+
+struct Frame {
+  std::shared_ptr<const ModelWeights> weights;
+  DepthImage depth;
+  CameraIntrinsics camera;
+  double depth_scale_mm = 1.0;
+};
+
+// --model, --depth, --camera, --depth-scale (mm per unit, default: the model's unit).
+Frame load_frame(const Options& o);
+
+}  // namespace vkpose

@@ -1,0 +1,27 @@
+// Command-line options of the vkpose subcommands: "--name value" pairs and "--flag"s. Unknown
+// options, missing values and missing required options are one-line errors.
+#pragma once
+#include <map>
+#include <set>
+#include <string>
+#include <vector>
+
+namespace vkpose {
+
+class Options {
+ public:
+  // `flags` take no value; every other "--x" takes one.
+  Options(const std::vector<std::string>& args, const std::set<std::string>& known_values,
+          const std::set<std::string>& known_flags = {});
+  const std::string& required(const std::string& name) const;
+  std::string get(const std::string& name, const std::string& fallback = "") const;
+  double number(const std::string& name, double fallback) const;
+  bool has(const std::string& name) const { return values_.count(name) > 0; }
+  bool flag(const std::string& name) const { return flags_.count(name) > 0; }
+
+ private:
+  std::map<std::string, std::string> values_;
+  std::set<std::string> flags_;
+};
+
+}  // namespace vkpose

@@ -1,0 +1,256 @@
+#include "src/pipeline/pose_estimator.h"
+
+#include <chrono>
+#include <cmath>
+#include <cstdio>
+#include <functional>
+
+#include "engine/error.h"
+#include "models/swindepose.h"
+#include "src/preprocess/depth_fill.h"
+#include "src/preprocess/point_selection.h"
+
+namespace vkpose {
+namespace {
+
+using Clock = std::chrono::steady_clock;
+double ms_since(Clock::time_point t) { return std::chrono::duration<double, std::milli>(Clock::now() - t).count(); }
+
+// [rows, C] -> [C, rows]
+std::vector<float> channels_first(const std::vector<float>& v, int64_t c) {
+  const int64_t rows = int64_t(v.size()) / c;
+  std::vector<float> out(v.size());
+  for (int64_t r = 0; r < rows; ++r)
+    for (int64_t k = 0; k < c; ++k) out[size_t(k * rows + r)] = v[size_t(r * c + k)];
+  return out;
+}
+
+bool starts_with(const std::string& s, const char* p) { return s.rfind(p, 0) == 0; }
+
+// How a graph output becomes a golden tensor (PyTorch layout).
+enum class Layout { Same, ChannelsFirst, AngleCodes, Keypoints };
+struct DumpEntry {
+  std::string golden, output;
+  Layout layout;
+  Shape golden_shape;
+};
+
+}  // namespace
+
+std::string StageTimes::table() const {
+  std::string out;
+  char line[128];
+  auto row = [&](const char* name, double ms, const char* where) {
+    std::snprintf(line, sizeof line, "%-34s %10.2f ms  %s\n", name, ms, where);
+    out += line;
+  };
+  row("preprocessing: fill + sampling", fill_and_select, "CPU");
+  row("preprocessing: normals, angles, KNN", preprocess, "GPU");
+  row("image branch (Swin-T + UPerHead)", image_branch, "GPU");
+  row("point branch (RandLA-Net)", point_branch, "GPU");
+  row("fusion + heads", heads, "GPU");
+  row("GPU submission, wall clock", upload_run_readback, "CPU+GPU");
+  row("voting (MeanShift)", voting, "CPU");
+  row("keypoint fit", fit, "CPU");
+  row("total, wall clock", total, "");
+  return out;
+}
+
+struct PoseEstimator::Impl {
+  Impl(Context& ctx, const ModelWeights& w, int h, int wd, EstimatorOptions o)
+      : graph(ctx, "swindepose"), options(o), height(h), width(wd) {
+    net = add_swindepose(graph, w, h, wd);
+    const ModelConfig& c = w.config();
+    graph.output("xyz0", net.pre.levels[0].xyz);
+    graph.output("seg", net.heads.seg);
+    graph.output("ctr", net.heads.ctr);
+    graph.output("kp", net.heads.kp);
+    if (o.keep_intermediates) add_dump_outputs(c);
+    program = graph.compile({.profile = o.profile});
+  }
+
+  void add_dump_outputs(const ModelConfig& c) {
+    auto out = [&](const std::string& golden, Tensor t, Layout layout, Shape shape) {
+      const std::string name = "dump:" + golden;
+      graph.output(name, t);
+      dump.push_back({golden, name, layout, std::move(shape)});
+    };
+    const int64_t H = height, W = width, N = c.n_points;
+    out("pre.normals", net.pre.normals, Layout::Same, {H, W, 3});
+    out("pre.angles_deg", net.pre.angles_deg, Layout::Same, {H, W, 3});
+    out("pre.nrm_angles", net.pre.angle_image, Layout::AngleCodes, {1, 3, H, W});
+    out("pre.cld_angle_nrm", net.pre.cld, Layout::ChannelsFirst, {1, 9, N});
+    for (size_t i = 0; i < net.pre.levels.size(); ++i) {
+      const PointLevel& l = net.pre.levels[i];
+      const std::string s = std::to_string(i);
+      auto rows = [&](Tensor t) { Shape sh = graph.desc(t).shape; sh.insert(sh.begin(), 1); return sh; };
+      out("pre.cld_xyz" + s, l.xyz, Layout::Same, rows(l.xyz));
+      out("pre.cld_nei_idx" + s, l.nei, Layout::Same, rows(l.nei));
+      out("pre.cld_sub_idx" + s, l.sub, Layout::Same, rows(l.sub));
+      out("pre.cld_interp_idx" + s, l.interp, Layout::Same, rows(l.interp));
+    }
+    auto chw = [&](Tensor t) {  // [h, w, C] -> [1, C, h, w]
+      const Shape& s = graph.desc(t).shape;
+      return Shape{1, s[2], s[0], s[1]};
+    };
+    out("net.swin.patch_embed", net.image.swin.patch_embed, Layout::ChannelsFirst, chw(net.image.swin.patch_embed));
+    for (size_t i = 0; i < net.image.swin.stages.size(); ++i)
+      out("net.swin.out" + std::to_string(i), net.image.swin.stages[i], Layout::ChannelsFirst, chw(net.image.swin.stages[i]));
+    out("net.uper.psp_out", net.image.uper.psp, Layout::ChannelsFirst, chw(net.image.uper.psp));
+    out("net.uper.out", net.image.uper.out, Layout::ChannelsFirst, chw(net.image.uper.out));
+    auto cn = [&](Tensor t, bool trailing_one) {  // [n, C] -> [1, C, n(, 1)]
+      const Shape& s = graph.desc(t).shape;
+      return trailing_one ? Shape{1, s[1], s[0], 1} : Shape{1, s[1], s[0]};
+    };
+    out("net.img.nrm_emb_c", net.image.point_features, Layout::ChannelsFirst, cn(net.image.point_features, false));
+    out("net.rndla.fc0", net.points.fc0, Layout::ChannelsFirst, cn(net.points.fc0, true));
+    for (size_t i = 0; i < net.points.enc.size(); ++i) {
+      out("net.rndla.enc" + std::to_string(i), net.points.enc[i], Layout::ChannelsFirst, cn(net.points.enc[i], true));
+      out("net.rndla.pool" + std::to_string(i), net.points.pool[i], Layout::ChannelsFirst, cn(net.points.pool[i], true));
+    }
+    for (size_t j = 0; j < net.points.dec.size(); ++j)
+      out("net.rndla.dec" + std::to_string(j), net.points.dec[j], Layout::ChannelsFirst,
+          cn(net.points.dec[j], j + 1 < net.points.dec.size()));
+    out("net.fuse.rgbd_emb", net.fused, Layout::ChannelsFirst, cn(net.fused, false));
+    out("net.head.pred_rgbd_segs", net.heads.seg, Layout::ChannelsFirst, cn(net.heads.seg, false));
+    out("net.head.pred_ctr_ofs", net.heads.ctr, Layout::Same, {1, 1, N, 3});
+    out("net.head.pred_kp_ofs", net.heads.kp, Layout::Keypoints, {1, c.n_kps, N, 3});
+  }
+
+  Graph graph;
+  SwinDePoseGraph net;
+  std::unique_ptr<Program> program;
+  EstimatorOptions options;
+  int height, width;
+  std::vector<DumpEntry> dump;
+  // The last frame, for intermediates().
+  std::vector<float> filled;
+  std::vector<int32_t> choose;
+  std::vector<ObjectPose> poses;
+};
+
+PoseEstimator::PoseEstimator(Context& context, std::shared_ptr<const ModelWeights> weights, int height, int width,
+                             EstimatorOptions options)
+    : weights_(std::move(weights)) {
+  if (height <= 0 || width <= 0) throw Error("depth image size must be positive");
+  impl_ = std::make_unique<Impl>(context, *weights_, height, width, options);
+}
+
+PoseEstimator::~PoseEstimator() = default;
+
+FrameResult PoseEstimator::estimate(const DepthImage& depth, const CameraIntrinsics& cam, double depth_scale_mm,
+                                    const std::vector<int32_t>* choose) {
+  Impl& m = *impl_;
+  const ModelConfig& c = weights_->config();
+  const auto start = Clock::now();
+  if (depth.width != m.width || depth.height != m.height)
+    throw Error("depth image is " + std::to_string(depth.width) + "x" + std::to_string(depth.height) +
+                ", the estimator was built for " + std::to_string(m.width) + "x" + std::to_string(m.height));
+  if (int64_t(depth.data.size()) != int64_t(depth.width) * depth.height) throw Error("depth image data has the wrong size");
+  for (double v : {cam.fx, cam.fy, cam.cx, cam.cy})
+    if (!std::isfinite(v)) throw Error("camera intrinsics must be finite numbers");
+  if (!(cam.fx > 0 && cam.fy > 0)) throw Error("camera focal lengths fx, fy must be positive");
+  if ((cam.width && cam.width != depth.width) || (cam.height && cam.height != depth.height))
+    throw Error("camera is for " + std::to_string(cam.width) + "x" + std::to_string(cam.height) + " images, the depth image is " +
+                std::to_string(depth.width) + "x" + std::to_string(depth.height));
+
+  // Depth in the model's own unit (LineMod: mm).
+  std::vector<uint16_t> raw = depth.data;
+  if (!(depth_scale_mm > 0) || !std::isfinite(depth_scale_mm)) throw Error("the depth scale must be a positive number");
+  const double factor = depth_scale_mm / (c.depth_to_m * 1000.0);
+  if (std::abs(factor - 1.0) > 1e-12)
+    for (uint16_t& d : raw) d = uint16_t(std::min(65535.0, std::round(d * factor)));
+  m.filled = fill_depth(raw, m.height, m.width, c);
+  FrameResult r;
+  for (float d : m.filled) r.valid_pixels += d > 0;
+  if (r.valid_pixels == 0) throw Error("the depth image has no valid depth (all pixels are 0 after hole filling)");
+  m.choose = choose ? *choose : select_points(m.filled, c.n_points, m.options.seed, c.min_valid_points);
+  r.times.fill_and_select = ms_since(start);
+
+  const auto gpu = Clock::now();
+  m.program->write_input("depth", m.filled);
+  const auto k = camera_f32(cam.fx, cam.fy, cam.cx, cam.cy);
+  m.program->write_input("camera", k.data(), sizeof k);
+  m.program->write_input("choose", m.choose);
+  m.program->run();
+  HeadOutputs h;
+  h.n_points = c.n_points, h.n_classes = c.n_classes, h.n_kps = c.n_kps;
+  h.points = m.program->output_f32("xyz0");
+  h.seg_logits = m.program->output_f32("seg");
+  h.ctr_ofs = m.program->output_f32("ctr");
+  h.kp_ofs = m.program->output_f32("kp");
+  r.times.upload_run_readback = ms_since(gpu);
+  for (const DispatchTiming& d : m.program->profile().dispatches) {
+    const std::string& s = d.scope;
+    if (starts_with(s, "preprocess")) r.times.preprocess += d.ms;
+    else if (starts_with(s, "swin") || starts_with(s, "uper") || starts_with(s, "image")) r.times.image_branch += d.ms;
+    else if (starts_with(s, "randla")) r.times.point_branch += d.ms;
+    else r.times.heads += d.ms;
+  }
+
+  PoseTimings pt;
+  PoseOptions po;
+  po.timings = &pt;
+  po.bandwidth = float(c.meanshift_bw);
+  po.max_iter = c.meanshift_max_iter;
+  po.multi_object = c.dataset == "ycb";
+  r.poses = recover_poses(h, weights_->objects(), po);
+  r.times.voting = pt.voting_ms;
+  r.times.fit = pt.fit_ms;
+  r.times.total = ms_since(start);
+  m.poses = r.poses;
+  return r;
+}
+
+std::vector<TensorBlob> PoseEstimator::intermediates() const {
+  const Impl& m = *impl_;
+  if (!m.options.keep_intermediates) throw Error("intermediates() needs EstimatorOptions::keep_intermediates");
+  std::vector<TensorBlob> out;
+  std::vector<int32_t> filled(m.filled.begin(), m.filled.end());
+  out.push_back(TensorBlob::i32("pre.depth_filled", {m.height, m.width}, filled));
+  out.push_back(TensorBlob::i32("pre.choose", {1, 1, int64_t(m.choose.size())}, m.choose));
+  for (const DumpEntry& e : m.dump) {
+    const TensorDesc& d = m.program->output_desc(e.output);
+    if (d.dtype == DType::I32) {
+      std::vector<int32_t> v(size_t(d.numel()));
+      m.program->read_output(e.output, v.data(), v.size() * 4);
+      out.push_back(TensorBlob::i32(e.golden, e.golden_shape, v));
+      continue;
+    }
+    std::vector<float> v = m.program->output_f32(e.output);
+    switch (e.layout) {
+      case Layout::Same: break;
+      case Layout::ChannelsFirst: v = channels_first(v, d.dim(-1)); break;
+      case Layout::AngleCodes: {
+        std::vector<float> cf = channels_first(v, 3);
+        std::vector<uint8_t> codes(cf.size());
+        for (size_t i = 0; i < cf.size(); ++i) codes[i] = uint8_t(cf[i]);
+        out.push_back(TensorBlob::u8(e.golden, e.golden_shape, codes));
+        continue;
+      }
+      case Layout::Keypoints: {  // [N, kps * 3] -> [kps, N, 3]
+        const int64_t n = d.dim(0), kps = d.dim(1) / 3;
+        std::vector<float> t(v.size());
+        for (int64_t i = 0; i < n; ++i)
+          for (int64_t k = 0; k < kps; ++k)
+            for (int x = 0; x < 3; ++x) t[size_t((k * n + i) * 3 + x)] = v[size_t(i * kps * 3 + k * 3 + x)];
+        v = std::move(t);
+        break;
+      }
+    }
+    out.push_back(TensorBlob::f32(e.golden, e.golden_shape, v));
+  }
+  std::vector<float> poses;
+  for (const ObjectPose& p : m.poses)
+    for (int i = 0; i < 3; ++i) {
+      for (int j = 0; j < 3; ++j) poses.push_back(float(p.R(i, j)));
+      poses.push_back(float(p.t(i)));
+    }
+  out.push_back(TensorBlob::f32("post.poses", {int64_t(m.poses.size()), 3, 4}, poses));
+  return out;
+}
+
+const Profile PoseEstimator::profile() const { return impl_->program->profile(); }
+const MemoryPlanStats& PoseEstimator::memory() const { return impl_->program->memory(); }
+
+}  // namespace vkpose

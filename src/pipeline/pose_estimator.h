@@ -1,0 +1,67 @@
+// One depth frame to one pose per object: the CPU steps (hole filling, point selection), the
+// recorded SwinDePose graph on the GPU, then voting and the keypoint fit on the CPU. The graph
+// is compiled once for the frame size; every frame only writes its inputs and replays it.
+#pragma once
+#include <memory>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include "engine/device.h"
+#include "engine/graph.h"
+#include "src/io/camera.h"
+#include "src/io/depth_image.h"
+#include "src/model_weights.h"
+#include "src/pose/pose_recovery.h"
+#include "src/tensor_file.h"
+
+namespace vkpose {
+
+struct EstimatorOptions {
+  uint32_t seed = 0;        // point selection
+  bool profile = false;     // per-dispatch GPU timestamps
+  bool keep_intermediates = false;  // every stage readable afterwards (vkpose dump, verify.py)
+};
+
+// Milliseconds per stage of the last frame. GPU stages come from timestamps (when profiling).
+struct StageTimes {
+  double fill_and_select = 0;  // CPU
+  double upload_run_readback = 0;  // wall clock around the GPU submission
+  double preprocess = 0, image_branch = 0, point_branch = 0, heads = 0;  // GPU
+  double voting = 0, fit = 0;  // CPU
+  double total = 0;
+  std::string table() const;
+};
+
+struct FrameResult {
+  std::vector<ObjectPose> poses;
+  int valid_pixels = 0;
+  StageTimes times;
+};
+
+class PoseEstimator {
+ public:
+  PoseEstimator(Context& context, std::shared_ptr<const ModelWeights> weights, int height, int width,
+                EstimatorOptions options = {});
+  ~PoseEstimator();
+
+  // `depth_scale_mm`: millimetres per unit of `depth`. `choose` replaces the seeded point
+  // selection (parity runs). Throws a clear Error on a depth image of the wrong size, too few
+  // valid pixels, or bad intrinsics.
+  FrameResult estimate(const DepthImage& depth, const CameraIntrinsics& camera, double depth_scale_mm = 1.0,
+                       const std::vector<int32_t>* choose = nullptr);
+
+  // Every stage of the last frame under the reference's golden names and PyTorch layouts
+  // (weights_converter/NOTES.md); needs keep_intermediates.
+  std::vector<TensorBlob> intermediates() const;
+  const Profile profile() const;
+  const ModelWeights& weights() const { return *weights_; }
+  const MemoryPlanStats& memory() const;
+
+ private:
+  struct Impl;
+  std::unique_ptr<Impl> impl_;
+  std::shared_ptr<const ModelWeights> weights_;
+};
+
+}  // namespace vkpose
