@@ -1,0 +1,20 @@
+#version 450
+// KNN grid, step 2: the cell of every support point and its rank among the points of that cell
+// (an atomic count; the order within a cell is arbitrary, the search does not depend on it).
+#extension GL_GOOGLE_include_directive : require
+layout(local_size_x_id = 0) in;
+#include "knn_points.glsl"
+#include "knn_grid.glsl"
+
+layout(binding = 2) readonly buffer Grid { KnnGrid grid; };
+layout(binding = 3) buffer Count { int count[]; };
+layout(binding = 4) writeonly buffer CellRank { ivec2 cell_rank[]; };
+layout(push_constant) uniform Params { int m; } p;
+
+void main() {
+  const int s = int(gl_GlobalInvocationID.x);
+  if (s >= p.m) return;
+  const KnnGrid g = grid;
+  const int cell = knn_cell_id(knn_cell(support_point(s), g), g);
+  cell_rank[s] = ivec2(cell, atomicAdd(count[cell], 1));
+}
