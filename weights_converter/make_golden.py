@@ -110,16 +110,18 @@ def calibrate_bn(model, inputs, gen):
             m.momentum = 0.1
 
 
-def _ridge(X, Y, lam=1e-3):
+def _ridge(X, Y, lam=1e-3, w=None):
     X = np.concatenate([X, np.ones((X.shape[0], 1))], 1)
-    A = X.T @ X + lam * np.eye(X.shape[1]) * max(1.0, np.trace(X.T @ X) / X.shape[1])
-    Wb = np.linalg.solve(A, X.T @ Y)
+    Xw = X if w is None else X * w[:, None]
+    A = Xw.T @ X + lam * np.eye(X.shape[1]) * max(1.0, np.trace(Xw.T @ X) / X.shape[1])
+    Wb = np.linalg.solve(A, Xw.T @ Y)
     return Wb[:-1], Wb[-1]
 
 
-def fit_heads(model, out, point_cls, targets):
+def fit_heads(model, out, point_cls, targets, balance=False):
     """Ridge fit of the 3 last head layers on the 3rd hidden layer's features.
-    point_cls [N] class per point; targets: dict ctr [N,3], kp [K,N,3], fg [N] bool."""
+    point_cls [N] class per point; targets: dict ctr [N,3], kp [K,N,3], fg [N] bool.
+    balance: weight the segmentation fit by inverse class frequency (small objects)."""
     with torch.no_grad():
         hid = model.head_hidden(out["fuse.rgbd_emb"])
     ncls = model.cfg["n_classes"]
@@ -134,7 +136,11 @@ def fit_heads(model, out, point_cls, targets):
         Xs = hid["rgbd_seg_layer"][0].T.double().numpy()
         Y = np.full((Xs.shape[0], ncls), -2.0)
         Y[np.arange(Xs.shape[0]), point_cls] = 2.0
-        setw("rgbd_seg_layer", *_ridge(Xs, Y))
+        w = None
+        if balance:
+            counts = np.bincount(point_cls, minlength=ncls).astype(np.float64)
+            w = 1.0 / np.maximum(counts[point_cls], 1.0)
+        setw("rgbd_seg_layer", *_ridge(Xs, Y, w=w))
         if fg.sum() >= 4:
             Xc = hid["ctr_ofst_layer"][0].T.double().numpy()[fg]
             setw("ctr_ofst_layer", *_ridge(Xc, targets["ctr"][fg]))
@@ -145,7 +151,7 @@ def fit_heads(model, out, point_cls, targets):
 
 # --------------------------------------------------------------------------- main
 
-def build(cfg_name, seed, outdir, object_name="driller", frame=3, fit=True, log=print):
+def build(cfg_name, seed, outdir, object_name="driller", frame=3, fit=True, log=print, balance=False):
     t0 = time.time()
     cfg = C.get_config(cfg_name)
     os.makedirs(outdir, exist_ok=True)
@@ -205,7 +211,7 @@ def build(cfg_name, seed, outdir, object_name="driller", frame=3, fit=True, log=
     if fit:
         with torch.no_grad():
             out = model(inputs)
-        fit_heads(model, out, point_cls, {"ctr": ctr_t, "kp": kp_t, "fg": point_cls > 0})
+        fit_heads(model, out, point_cls, {"ctr": ctr_t, "kp": kp_t, "fg": point_cls > 0}, balance)
     log("weights %.1fs" % (time.time() - t0))
     with torch.no_grad():
         out = model(inputs)
@@ -264,8 +270,10 @@ def main(argv=None):
     ap.add_argument("--object", default="driller", help="LineMod target object (LM-style configs)")
     ap.add_argument("--frame", type=int, default=3, help="LM-O test scene 000002 image id")
     ap.add_argument("--no-fit", action="store_true", help="keep the last head layers random")
+    ap.add_argument("--balance-seg", action="store_true",
+                    help="class-balanced segmentation fit (for small objects, e.g. the bundled example)")
     a = ap.parse_args(argv)
-    build(a.config, a.seed, a.out, a.object, a.frame, not a.no_fit)
+    build(a.config, a.seed, a.out, a.object, a.frame, not a.no_fit, balance=a.balance_seg)
     return 0
 
 

@@ -80,6 +80,10 @@ CONFIGS = {
         n_points=1024,
     ),
 }
+# The bundled example's network: the tiny architecture on full LineMod frames (480x640, the
+# LineMod camera) with 4096 points. Its random weights make its poses meaningless.
+CONFIGS["example"] = _mk("example", **{k: v for k, v in CONFIGS["tiny"].items()
+                                        if k not in ("name", "img_h", "img_w", "n_points")}, n_points=4096)
 
 
 def get_config(name_or_dict, **overrides):
