@@ -1,12 +1,20 @@
 #version 450
 // LayerNorm over the last (channel) dimension of a [rows, C] tensor, one row per invocation:
 // two passes (mean, then centred variance) as PyTorch does, biased variance, then affine.
+// Every read goes through a uniform texel buffer, lavapipe's cheapest read path: with VEC
+// (C and the row strides multiples of 4) 4 channels per RGBA32F fetch and vec4 stores, else
+// one channel per R32F fetch. Loops step UNROLL fetches at a time (lavapipe blends every
+// loop-carried value with the exec mask once per trip).
+#extension GL_EXT_control_flow_attributes : require
 layout(local_size_x_id = 0) in;
+layout(constant_id = 1) const bool VEC = true;
+layout(constant_id = 2) const int UNROLL = 4;
 
-layout(binding = 0) readonly buffer X { float x[]; };
-layout(binding = 1) readonly buffer Gamma { float gamma[]; };
-layout(binding = 2) readonly buffer Beta { float beta[]; };
-layout(binding = 3) writeonly buffer Y { float y[]; };
+layout(binding = 0) uniform samplerBuffer x;  // RGBA32F view with VEC, else R32F
+layout(binding = 1) uniform samplerBuffer gamma;
+layout(binding = 2) uniform samplerBuffer beta;
+layout(binding = 3) writeonly buffer Y4 { vec4 y4[]; };
+layout(binding = 4) writeonly buffer Y1 { float y1[]; };  // the same buffer as Y4
 
 layout(push_constant) uniform Params {
   int rows, channels;
@@ -14,18 +22,39 @@ layout(push_constant) uniform Params {
   float eps;
 } p;
 
+const vec4 lanes = VEC ? vec4(1.0) : vec4(1.0, 0.0, 0.0, 0.0);  // channels a fetch holds
+
+vec4 load_x(int i) { return texelFetch(x, i) * lanes; }
+
 void main() {
   const int r = int(gl_GlobalInvocationID.x);
   if (r >= p.rows) return;
-  const int xi = r * p.in_stride, yi = r * p.out_stride;
-  float sum = 0.0;
-  for (int c = 0; c < p.channels; ++c) sum += x[xi + c];
-  const float mean = sum / float(p.channels);
-  float sq = 0.0;
-  for (int c = 0; c < p.channels; ++c) {
-    float d = x[xi + c] - mean;
+  const int per = VEC ? 4 : 1;
+  const int n = p.channels / per;  // fetches per row
+  const int xi = r * (p.in_stride / per), yi = r * (p.out_stride / per);
+  const int n_main = n - n % UNROLL;
+
+  vec4 sum = vec4(0.0);
+  for (int i = 0; i < n_main; i += UNROLL)
+    [[unroll]] for (int u = 0; u < UNROLL; ++u) sum += load_x(xi + i + u);
+  for (int i = n_main; i < n; ++i) sum += load_x(xi + i);
+  const float mean = dot(sum, vec4(1.0)) / float(p.channels);
+
+  vec4 sq = vec4(0.0);
+  for (int i = 0; i < n_main; i += UNROLL)
+    [[unroll]] for (int u = 0; u < UNROLL; ++u) {
+      vec4 d = (load_x(xi + i + u) - mean) * lanes;
+      sq += d * d;
+    }
+  for (int i = n_main; i < n; ++i) {
+    vec4 d = (load_x(xi + i) - mean) * lanes;
     sq += d * d;
   }
-  const float inv = inversesqrt(sq / float(p.channels) + p.eps);
-  for (int c = 0; c < p.channels; ++c) y[yi + c] = (x[xi + c] - mean) * inv * gamma[c] + beta[c];
+  const float inv = inversesqrt(dot(sq, vec4(1.0)) / float(p.channels) + p.eps);
+
+  for (int i = 0; i < n; ++i) {
+    vec4 v = (texelFetch(x, xi + i) - mean) * inv * texelFetch(gamma, i) + texelFetch(beta, i);
+    if (VEC) y4[yi + i] = v;
+    else y1[yi + i] = v.x;
+  }
 }

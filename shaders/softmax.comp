@@ -1,22 +1,52 @@
 #version 450
 // Softmax over the last dimension of a [rows, C] tensor, one row per invocation, max-subtracted.
+// Reads go through a uniform texel buffer (lavapipe's cheapest read path): with VEC (C a
+// multiple of 4) 4 values per RGBA32F fetch and vec4 stores, else one per R32F fetch.
+#extension GL_EXT_control_flow_attributes : require
 layout(local_size_x_id = 0) in;
+layout(constant_id = 1) const bool VEC = true;
+layout(constant_id = 2) const int UNROLL = 4;  // fetches per loop trip
 
-layout(binding = 0) readonly buffer X { float x[]; };
-layout(binding = 1) writeonly buffer Y { float y[]; };
+layout(binding = 0) uniform samplerBuffer x;  // RGBA32F view with VEC, else R32F
+layout(binding = 1) writeonly buffer Y4 { vec4 y4[]; };
+layout(binding = 2) writeonly buffer Y1 { float y1[]; };  // the same buffer as Y4
 
 layout(push_constant) uniform Params {
   int rows, channels;
 } p;
 
+// A fetch with the channels it does not hold set to v0.
+vec4 load_x(int i, float v0) {
+  vec4 v = texelFetch(x, i);
+  return VEC ? v : vec4(v.x, v0, v0, v0);
+}
+
+const vec4 lanes = VEC ? vec4(1.0) : vec4(1.0, 0.0, 0.0, 0.0);  // values a fetch holds
+
+float hmax(vec4 v) { return max(max(v.x, v.y), max(v.z, v.w)); }
+
 void main() {
   const int r = int(gl_GlobalInvocationID.x);
   if (r >= p.rows) return;
-  const int base = r * p.channels;
-  float mx = x[base];
-  for (int c = 1; c < p.channels; ++c) mx = max(mx, x[base + c]);
-  float sum = 0.0;
-  for (int c = 0; c < p.channels; ++c) sum += exp(x[base + c] - mx);
-  const float inv = 1.0 / sum;
-  for (int c = 0; c < p.channels; ++c) y[base + c] = exp(x[base + c] - mx) * inv;
+  const int n = VEC ? p.channels / 4 : p.channels;  // fetches per row
+  const int base = r * n;
+  const int n_main = n - n % UNROLL;
+
+  vec4 mx = vec4(texelFetch(x, base).x);
+  for (int i = 0; i < n_main; i += UNROLL)
+    [[unroll]] for (int u = 0; u < UNROLL; ++u) mx = max(mx, load_x(base + i + u, mx.x));
+  for (int i = n_main; i < n; ++i) mx = max(mx, load_x(base + i, mx.x));
+  const float m = hmax(mx);
+
+  vec4 sum = vec4(0.0);
+  for (int i = 0; i < n_main; i += UNROLL)
+    [[unroll]] for (int u = 0; u < UNROLL; ++u) sum += exp(texelFetch(x, base + i + u) - m) * lanes;
+  for (int i = n_main; i < n; ++i) sum += exp(texelFetch(x, base + i) - m) * lanes;
+  const float inv = 1.0 / dot(sum, vec4(1.0));
+
+  for (int i = 0; i < n; ++i) {
+    vec4 v = exp(texelFetch(x, base + i) - m) * inv;
+    if (VEC) y4[base + i] = v;
+    else y1[base + i] = v.x;
+  }
 }

@@ -10,8 +10,6 @@
 namespace vkpose::test {
 namespace {
 
-
-
 TEST_F(VkTest, AddMatchesReference) {
   for (int64_t n : {1, 3, 4, 1021, 4099}) {
     auto x = random_floats(size_t(n), 21), y = random_floats(size_t(n), 22);
@@ -58,7 +56,9 @@ TEST_F(VkTest, AddShapeMismatchIsAnError) {
 }
 
 TEST_F(VkTest, LayerNormMatchesReference) {
-  struct Case { int64_t rows, C; } cases[] = {{1, 1}, {97, 96}, {65, 131}, {3, 768}};
+  // C % 4 == 0 takes the vec4 path, other C the scalar one; row counts are not multiples of the
+  // workgroup, channel counts not multiples of the 4-fetch unroll.
+  struct Case { int64_t rows, C; } cases[] = {{1, 1}, {97, 96}, {65, 131}, {3, 768}, {130, 4}, {7, 6}, {67, 20}, {66, 384}};
   for (auto c : cases) {
     auto x = random_floats(size_t(c.rows * c.C), 31, -3.f, 5.f);
     auto gm = random_floats(size_t(c.C), 32, 0.5f, 1.5f), bt = random_floats(size_t(c.C), 33);
@@ -74,7 +74,8 @@ TEST_F(VkTest, LayerNormMatchesReference) {
 }
 
 TEST_F(VkTest, SoftmaxMatchesReference) {
-  struct Case { int64_t rows, C; } cases[] = {{1, 1}, {70, 49}, {129, 5}, {2, 1000}};
+  // C % 4 == 0 takes the vec4 path (1000, 8, 48), other C the scalar one.
+  struct Case { int64_t rows, C; } cases[] = {{1, 1}, {70, 49}, {129, 5}, {2, 1000}, {67, 8}, {3, 7}, {65, 48}};
   for (auto c : cases) {
     auto x = random_floats(size_t(c.rows * c.C), 41, -20.f, 20.f);
     Graph g(ctx(), "softmax");
