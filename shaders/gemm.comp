@@ -23,6 +23,9 @@ layout(constant_id = 7) const bool VEC_C = true;   // N, ldc and c_offset multip
 layout(constant_id = 8) const bool HAS_BIAS = false;
 layout(constant_id = 9) const int ACT = ACT_NONE;
 layout(constant_id = 10) const bool HAS_RESIDUAL = false;  // R [M, N], same layout as C
+// No tap of any output pixel falls into the zero padding (dense GEMM, unpadded convolutions):
+// the row operand needs no validity mask, saving TM multiplies per k-step.
+layout(constant_id = 11) const bool IN_BOUNDS = false;
 
 layout(binding = 0) uniform samplerBuffer a4;  // the image, RGBA32F view
 layout(binding = 1) uniform samplerBuffer a1;  // the same, R32F view (unaligned shapes)
@@ -55,10 +58,13 @@ int col0;
 
 vec4 load_a(int m, int ci) {
   int e = row_base[m] + ci;
-  if (VEC_A) return texelFetch(a4, e >> 2) * row_valid[m];
   vec4 v;
-  [[unroll]] for (int j = 0; j < 4; ++j) v[j] = ci + j < p.cin ? texelFetch(a1, e + j).r : 0.0;
-  return v * row_valid[m];
+  if (VEC_A) {
+    v = texelFetch(a4, e >> 2);
+  } else {
+    [[unroll]] for (int j = 0; j < 4; ++j) v[j] = ci + j < p.cin ? texelFetch(a1, e + j).r : 0.0;
+  }
+  return IN_BOUNDS ? v : v * row_valid[m];
 }
 
 int b_base;  // element offset of this batch entry's B
@@ -110,9 +116,13 @@ void main() {
     for (int kx = 0; kx < p.kw; ++kx) {
       [[unroll]] for (int m = 0; m < TM; ++m) {
         int y = row_y[m] + ky, x = row_x[m] + kx;
-        bool inside = y >= 0 && y < p.h && x >= 0 && x < p.w;
-        row_valid[m] = inside ? 1.0 : 0.0;
-        row_base[m] = a_base + (clamp(y, 0, p.h - 1) * p.w + clamp(x, 0, p.w - 1)) * p.a_stride;
+        if (IN_BOUNDS) {
+          row_base[m] = a_base + (y * p.w + x) * p.a_stride;
+        } else {
+          bool inside = y >= 0 && y < p.h && x >= 0 && x < p.w;
+          row_valid[m] = inside ? 1.0 : 0.0;
+          row_base[m] = a_base + (clamp(y, 0, p.h - 1) * p.w + clamp(x, 0, p.w - 1)) * p.a_stride;
+        }
       }
       const int kb = (ky * p.kw + kx) * p.cin;
       int c = 0;
@@ -122,6 +132,9 @@ void main() {
     }
   }
 
+  vec4 bias_v[TN4];  // loaded once per column, not per row (SSBO loads are per-lane loops)
+  [[unroll]] for (int n = 0; n < TN4; ++n)
+    [[unroll]] for (int j = 0; j < 4; ++j) bias_v[n][j] = HAS_BIAS ? bias[min(col0 + 4 * n + j, p.N - 1)] : 0.0;
   [[unroll]] for (int m = 0; m < TM; ++m) {
     const int r = row0 + m;
     if (r >= p.M) break;
@@ -129,11 +142,7 @@ void main() {
       const int col = col0 + 4 * n;
       if (col >= p.N) break;
       vec4 v = acc[m * TN4 + n];
-      if (HAS_BIAS) {
-        vec4 bv;
-        [[unroll]] for (int j = 0; j < 4; ++j) bv[j] = bias[min(col + j, p.N - 1)];
-        v += bv;
-      }
+      if (HAS_BIAS) v += bias_v[n];
       v = activate(v, ACT, p.alpha);
       if (HAS_RESIDUAL) {
         vec4 rv;

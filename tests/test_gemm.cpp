@@ -1,7 +1,9 @@
 // MatMul and Conv2d (shaders/gemm.comp) against the double-precision references, on shapes that
 // are not multiples of the tile, unaligned channel counts and degenerate sizes.
 #include <cmath>
+#include <cstdlib>
 
+#include "engine/device.h"
 #include "engine/error.h"
 #include "engine/graph.h"
 #include "engine/ops/ops.h"
@@ -86,7 +88,62 @@ INSTANTIATE_TEST_SUITE_P(
                       GemmCase{256, 256, 260, false, Activation::None}, // exact tiles, K not a multiple of 8
                       GemmCase{130, 20, 48, true, Activation::LeakyRelu},
                       GemmCase{97, 61, 131, true, Activation::Gelu, true},  // fused residual, ragged
-                      GemmCase{70, 96, 384, true, Activation::None, true})); // fused residual, aligned
+                      GemmCase{70, 96, 384, true, Activation::None, true},  // fused residual, aligned
+                      GemmCase{1000, 8, 10, true, Activation::Relu},     // narrow tiles: RandLA-like N, K
+                      GemmCase{517, 16, 16, true, Activation::LeakyRelu},
+                      GemmCase{300, 64, 32, false, Activation::None, true},
+                      GemmCase{70, 33, 20, true, Activation::Gelu}));
+
+// Runs `body` with VKPOSE_GEMM_TILE set to `tile`, restoring the previous value.
+template <class F>
+void with_tile(const char* tile, F body) {
+  const char* env = std::getenv("VKPOSE_GEMM_TILE");
+  const std::string saved = env ? env : "";
+  setenv("VKPOSE_GEMM_TILE", tile, 1);
+  body();
+  env ? setenv("VKPOSE_GEMM_TILE", saved.c_str(), 1) : unsetenv("VKPOSE_GEMM_TILE");
+}
+
+// Every tile the per-problem choice can make (and odd ones) computes the same GEMM and conv.
+TEST_F(VkTest, GemmAnyTileMatchesReference) {
+  const int64_t M = 97, N = 61, K = 131;
+  auto a = random_floats(size_t(M * K), 5), b = random_floats(size_t(K * N), 6), bias = random_floats(size_t(N), 7);
+  auto x = random_floats(size_t(13 * 17 * 8), 8), w = random_floats(size_t(9 * 8 * 12), 9);
+  std::vector<double> mm_sum, conv_sum;
+  const auto mm_want = ref_matmul(a, b, &bias, M, N, K, &mm_sum);
+  int64_t oh, ow;
+  const auto conv_want = ref_conv2d(x, w, nullptr, 13, 17, 8, 3, 3, 12, 1, 1, 1, &oh, &ow, &conv_sum);
+  for (const char* tile : {"32x2x1x64x1", "32x4x8x64x1", "16x4x8x64x2", "8x2x16x128x1", "3x3x5x40x3"}) {
+    with_tile(tile, [&] {
+      Graph g(ctx(), "matmul");
+      Tensor ta = g.input("a", {DType::F32, {M, K}});
+      g.output("c", ops::matmul(g, ta, g.constant("b", {K, N}, b), g.constant("bias", {N}, bias)));
+      Tensor tx = g.input("x", {DType::F32, {13, 17, 8}});
+      g.output("y", ops::conv2d(g, tx, g.constant("w", {3, 3, 8, 12}, w), {}, ConvParams::same(1, 1)));
+      auto prog = g.compile();
+      prog->write_input("a", a);
+      prog->write_input("x", x);
+      prog->run();
+      expect_within(prog->output_f32("c"), mm_want, gemm_tolerance(mm_sum), std::string("matmul, tile ") + tile);
+      expect_within(prog->output_f32("y"), conv_want, gemm_tolerance(conv_sum), std::string("conv, tile ") + tile);
+    });
+  }
+}
+
+TEST_F(VkTest, GemmTileOverrideIsValidated) {
+  with_tile("16x4x3x64x2", [&] {  // LOCAL not a multiple of XC
+    EXPECT_THROW(GemmTiling::for_problem(ctx().caps(), {64, 64, 64}), Error);
+  });
+}
+
+// A tile is at most about twice as wide as a narrow problem, whatever the device.
+TEST_F(VkTest, GemmNarrowProblemsGetNarrowTiles) {
+  if (std::getenv("VKPOSE_GEMM_TILE")) GTEST_SKIP() << "VKPOSE_GEMM_TILE forces the tile";
+  for (int64_t n : {4, 8, 10, 16, 32, 64}) {
+    const GemmTiling t = GemmTiling::for_problem(ctx().caps(), {307200, n, 16});
+    EXPECT_LE(t.cols(), std::max<int64_t>(8, 2 * n)) << "N=" << n << ": " << t.str();
+  }
+}
 
 TEST_F(VkTest, MatMulFlattensLeadingDimensions) {
   auto a = random_floats(3 * 5 * 8, 4), b = random_floats(8 * 12, 5);

@@ -4,6 +4,7 @@
 
 #include <cstdio>
 #include <cstdlib>
+#include <optional>
 
 #include "engine/device.h"
 #include "engine/error.h"
@@ -23,6 +24,42 @@ void check_extras(const std::string& op, const std::vector<TensorDesc>& in, bool
     shape_error(op, "residual must be f32" + shape_str(out), in);
 }
 
+// VKPOSE_GEMM_TILE, when set.
+std::optional<GemmTiling> tile_override() {
+  const char* env = std::getenv("VKPOSE_GEMM_TILE");
+  if (!env) return std::nullopt;
+  GemmTiling o;
+  if (std::sscanf(env, "%dx%dx%dx%dx%d", &o.tm, &o.tn4, &o.xc, &o.local, &o.unroll) != 5 || o.tm <= 0 || o.tn4 <= 0 ||
+      o.xc <= 0 || o.local % o.xc || o.unroll <= 0)
+    throw Error(std::string("VKPOSE_GEMM_TILE='") + env + "' is not TMxTN4xXCxLOCALxUNROLL with LOCAL % XC == 0");
+  return o;
+}
+
+// lavapipe (docs/lavapipe-performance.md): GFLOP/s of tools/bench gemm shapes, one tile forced
+// at a time, on the 2-core machine while others used it (so only the ranking is meaningful):
+//   tile TMxTN4xXCxLxU     16x4x8x64x2  32x4x8x64x1  32x2x1x64x1  16x4x1x64x2  16x2x2x64x2
+//   307200x8x10 (RandLA)       0.16         -            4.7          0.75         1.0
+//   307200x16x16               0.49         -            8.5          4.6          3.0
+//   19200x64x32                3.6          -           14.5         13.5          7.4
+//   19200x32x16                0.95         -            7.8          7.0          2.5
+// Narrow problems: 8 columns per invocation and all 64 lanes along M, so no lane idles on
+// columns past N. Wide dense GEMMs: TM32 (more FLOPs per B fetch); implicit convolutions keep
+// TM16 U2 (3x3 256->256: 46 GFLOP/s against 27 for TM32, the per-tap row setup spills).
+GemmTiling cpu_tile(const GemmShape& s) {
+  if (s.N <= 64) return {32, 2, 1, 64, 1};
+  if (s.taps > 1) return {16, 4, 8, 64, 2};
+  return {32, 4, 8, 64, 1};
+}
+
+// GPUs (not measured here: no GPU in this project's runs): 64x128 workgroup tiles of 128
+// invocations; narrow problems get as few invocations along N as cover it.
+GemmTiling gpu_tile(const GemmShape& s) {
+  GemmTiling t{8, 2, 16, 128, 1};
+  while (t.xc > 1 && t.cols() / 2 >= s.N) t.xc /= 2;
+  if (s.N <= 4) t.tn4 = 1;
+  return t;
+}
+
 }  // namespace
 
 const char* activation_name(Activation a) {
@@ -35,17 +72,11 @@ const char* activation_name(Activation a) {
   return "?";
 }
 
-GemmTiling GemmTiling::for_device(const DeviceCaps& caps) {
-  GemmTiling t;
-  if (!caps.quirks.ssbo_loads_slow) t = {8, 2, 16, 128, 1};  // GPUs: more, smaller tiles
-  if (const char* env = std::getenv("VKPOSE_GEMM_TILE")) {
-    GemmTiling o;
-    if (std::sscanf(env, "%dx%dx%dx%dx%d", &o.tm, &o.tn4, &o.xc, &o.local, &o.unroll) != 5 || o.tm <= 0 ||
-        o.tn4 <= 0 || o.xc <= 0 || o.local % o.xc || o.unroll <= 0)
-      throw Error(std::string("VKPOSE_GEMM_TILE='") + env + "' is not TMxTN4xXCxLOCALxUNROLL with LOCAL % XC == 0");
-    t = o;
-  }
-  return t;
+GemmTiling GemmTiling::for_device(const DeviceCaps& caps) { return for_problem(caps, {1024, 1024, 1024}); }
+
+GemmTiling GemmTiling::for_problem(const DeviceCaps& caps, const GemmShape& s) {
+  if (std::optional<GemmTiling> o = tile_override()) return *o;
+  return caps.quirks.ssbo_loads_slow ? cpu_tile(s) : gpu_tile(s);
 }
 
 std::string GemmTiling::str() const {

@@ -30,20 +30,22 @@ GemmKernel GemmKernel::dense(int64_t M, int64_t N, int64_t K) {
 }
 
 void record_gemm_kernel(RecordContext& ctx, const GemmKernel& k) {
-  const GemmTiling t = GemmTiling::for_device(ctx.context.caps());
+  const GemmTiling t = GemmTiling::for_problem(ctx.context.caps(), {k.M, k.N, k.K, k.kh * k.kw, k.batch});
   // The kernel indexes with 32-bit integers.
   for (const BufferRegion* r : {&k.a, &k.b, &k.c})
     if (r->size / 4 >= (uint64_t(1) << 31)) throw Error("operand too large for 32-bit indexing");
   const bool has_bias = k.bias.buffer != VK_NULL_HANDLE, has_residual = k.residual.buffer != VK_NULL_HANDLE;
   const bool vec_a = k.cin % 4 == 0 && k.a_batch_stride % 4 == 0;
   const bool vec_bc = k.N % 4 == 0 && k.b_batch_stride % 4 == 0 && k.c_batch_stride % 4 == 0;
+  const int64_t oh = div_up(k.M, k.ow);  // every tap of every output pixel inside the image:
+  const bool in_bounds = k.pad == 0 && (oh - 1) * k.stride + k.kh <= k.h && (k.ow - 1) * k.stride + k.kw <= k.w;
   PipelineDesc desc{"gemm",
                     {BindingType::UniformTexel, BindingType::UniformTexel, BindingType::UniformTexel,
                      BindingType::UniformTexel, BindingType::Storage, BindingType::Storage, BindingType::Storage,
                      BindingType::Storage},
                     sizeof(GemmPush),
                     {t.local, t.tm, t.tn4, t.xc, t.unroll, vec_a, vec_bc, vec_bc, has_bias, int(k.epilogue.act),
-                     has_residual}};
+                     has_residual, in_bounds}};
   const Pipeline& pipe = ctx.pipeline(desc);
   // Absent operands are bound to the first bytes of B, never read.
   const BufferRegion unused = k.b.sub(0, std::min<VkDeviceSize>(k.b.size, 16));
@@ -65,8 +67,7 @@ void record_gemm_kernel(RecordContext& ctx, const GemmKernel& k) {
                 int32_t(k.kw),     int32_t(k.stride), int32_t(k.pad),         int32_t(k.cin),
                 0,                 int32_t(k.N),      int32_t(k.N),           0,
                 int32_t(k.a_batch_stride), int32_t(k.b_batch_stride), int32_t(k.c_batch_stride), k.epilogue.alpha};
-  const int64_t tile_rows = int64_t(t.local / t.xc) * t.tm, tile_cols = int64_t(t.xc) * t.tn4 * 4;
-  ctx.dispatch(pipe, bindings, push, {div_up(k.N, tile_cols), div_up(k.M, tile_rows), uint32_t(k.batch)},
+  ctx.dispatch(pipe, bindings, push, {div_up(k.N, t.cols()), div_up(k.M, t.rows()), uint32_t(k.batch)},
                k.reported_flops >= 0 ? k.reported_flops : k.flops());
 }
 
