@@ -78,6 +78,25 @@ add_test(NAME cli.no_vulkan_device COMMAND vkpose info)
 set_tests_properties(cli.no_vulkan_device PROPERTIES ENVIRONMENT "VK_ICD_FILENAMES=/nonexistent/icd.json"
                      PASS_REGULAR_EXPRESSION "no Vulkan device found.*mesa-vulkan-drivers")
 
+# The README's first command on the bundled example, and one-line errors for bad input.
+set(VKPOSE_EXAMPLE ${CMAKE_CURRENT_SOURCE_DIR}/examples/ape)
+add_test(NAME cli.estimate_example COMMAND vkpose estimate --model ${VKPOSE_EXAMPLE}/model.vkpw
+         --depth ${VKPOSE_EXAMPLE}/depth.png --camera ${VKPOSE_EXAMPLE}/camera.json
+         --overlay ${CMAKE_BINARY_DIR}/example_overlay.png --timings)
+set_tests_properties(cli.estimate_example PROPERTIES PASS_REGULAR_EXPRESSION "\"name\": \"ape\".*image branch")
+foreach(case missing_depth missing_model eight_bit_png colour_png malformed_camera camera_size_mismatch
+             all_zero_depth bad_camera_values unknown_option truncated_model)
+  add_test(NAME cli.error.${case} COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/tests/cli/expect_error.sh
+           $<TARGET_FILE:vkpose> ${VKPOSE_EXAMPLE} ${case})
+endforeach()
+# End-to-end parity through the command line: vkpose dump against the reference's golden
+# tensors, every stage from the filled depth to the poses (weights_converter/verify.py).
+add_test(NAME cli.verify_tiny COMMAND ${VKPOSE_PYTHON} weights_converter/verify.py
+         --golden tests/data/tiny --vkpose $<TARGET_FILE:vkpose> WORKING_DIRECTORY ${CMAKE_CURRENT_SOURCE_DIR})
+add_test(NAME cli.verify_lm COMMAND ${VKPOSE_PYTHON} weights_converter/verify.py
+         --golden ${VKPOSE_GOLDEN_LM_DIR} --vkpose $<TARGET_FILE:vkpose> WORKING_DIRECTORY ${CMAKE_CURRENT_SOURCE_DIR})
+set_tests_properties(cli.verify_lm PROPERTIES FIXTURES_REQUIRED golden_lm TIMEOUT 900)
+
 file(GLOB VKPOSE_PY_TESTS CONFIGURE_DEPENDS weights_converter/tests/test_*.py)
 foreach(py_test ${VKPOSE_PY_TESTS})
   get_filename_component(py_name ${py_test} NAME_WE)

@@ -46,6 +46,13 @@ def parse_camera(s):
     return v
 
 
+# Discrete decisions (an angle code at a rounding boundary, a KNN near-tie decided by float32
+# xyz) can differ between two correct implementations; each such difference changes the rows
+# that depend on it downstream. A float stage passes when at most OUTLIER_FRACTION of its
+# elements exceed rtol * max|ref|; angle codes may differ by 1 at that fraction of pixels.
+OUTLIER_FRACTION = 5e-3
+
+
 def compare(ref, dump, rtol=1e-3, pose_deg=1.0, pose_mm=2.0, out=print):
     """Returns number of failures. Names missing from the dump count as failures."""
     from reference import postprocess as P
@@ -68,16 +75,25 @@ def compare(ref, dump, rtol=1e-3, pose_deg=1.0, pose_mm=2.0, out=print):
             ok = bad == 0
             out("%-28s %12d %12s  %s" % (name, bad, "rows", ("ok (%d rows differ only by equidistant neighbours)" % ties
                                                              if ties else "ok") if ok else "FAIL"))
+        elif name == "pre.nrm_angles":
+            diff = np.abs(d.astype(np.int64) - r.astype(np.int64))
+            bad = int(np.count_nonzero(diff))
+            ok = int(diff.max()) <= 1 and bad <= OUTLIER_FRACTION * diff.size
+            out("%-28s %12d %12s  %s" % (name, bad, "off by <=1", "ok" if ok else "FAIL"))
         elif r.dtype.kind in "iu":
             bad = int(np.count_nonzero(d.astype(np.int64) != r.astype(np.int64)))
             ok = bad == 0
             out("%-28s %12d %12s  %s" % (name, bad, "mismatches", "ok" if ok else "FAIL"))
         else:
             a, b = d.astype(np.float64), r.astype(np.float64)
-            mx = float(np.max(np.abs(a - b))) if a.size else 0.0
-            rel = mx / max(float(np.max(np.abs(b))) if b.size else 0.0, 1e-12)
-            ok = bool(np.all(np.isfinite(a))) and rel <= rtol
-            out("%-28s %12.3e %12.3e  %s" % (name, mx, rel, "ok" if ok else "FAIL"))
+            err = np.abs(a - b)
+            mx = float(err.max()) if a.size else 0.0
+            scale = max(float(np.max(np.abs(b))) if b.size else 0.0, 1e-12)
+            rel = mx / scale
+            outliers = int(np.count_nonzero(err > rtol * scale))
+            ok = bool(np.all(np.isfinite(a))) and outliers <= OUTLIER_FRACTION * a.size
+            note = "" if outliers == 0 else " (%d elements, %.3f%%, beyond rtol)" % (outliers, 100.0 * outliers / a.size)
+            out("%-28s %12.3e %12.3e  %s%s" % (name, mx, rel, "ok" if ok else "FAIL", note))
         fails += 0 if ok else 1
     if "post.poses" in ref:
         if "post.poses" not in dump or dump["post.poses"].shape != ref["post.poses"].shape:
@@ -99,10 +115,10 @@ def _neighbour_level(name):
     return None
 
 
-def neighbour_mismatches(name, got, want, ref, rel_tol=1e-5):
+def neighbour_mismatches(name, got, want, ref, tie_m=1e-6):
     """KNN rows must hold the same neighbour sets; a row may differ only where the swapped
-    neighbours are at the same distance as the k-th one (float32 rounding of xyz decides ties).
-    Returns (rows that differ beyond ties, rows that differ only by ties)."""
+    neighbours are within `tie_m` metres of the k-th one's distance (float32 rounding of xyz
+    decides such ties). Returns (rows that differ beyond ties, rows that differ only by ties)."""
     # Every level is a prefix of level 0, so level-0 coordinates serve rows and indices alike.
     query = support = ref["pre.cld_xyz0"][0].astype(np.float64)
     bad = ties = 0
@@ -110,9 +126,9 @@ def neighbour_mismatches(name, got, want, ref, rel_tol=1e-5):
         sg, sw = set(int(v) for v in g), set(int(v) for v in w)
         if sg == sw:
             continue
-        d2 = lambda j: float(np.sum((support[j] - query[row]) ** 2))  # noqa: E731
-        kth = max(d2(j) for j in sw)
-        if all(abs(d2(j) - kth) <= rel_tol * max(kth, 1e-12) for j in sg ^ sw):
+        dist = lambda j: float(np.sqrt(np.sum((support[j] - query[row]) ** 2)))  # noqa: E731
+        kth = max(dist(j) for j in sw)
+        if all(abs(dist(j) - kth) <= tie_m for j in sg ^ sw):
             ties += 1
         else:
             bad += 1

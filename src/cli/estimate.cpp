@@ -49,10 +49,13 @@ int cmd_estimate(const std::vector<std::string>& args) {
   eo.profile = o.flag("--timings");
   PoseEstimator est(ctx, f.weights, f.depth.height, f.depth.width, eo);
   FrameResult r = est.estimate(f.depth, f.camera, f.depth_scale_mm);
+  const double first_frame_ms = r.times.total;
+  if (eo.profile) r = est.estimate(f.depth, f.camera, f.depth_scale_mm);  // steady state, shaders compiled
   if (o.has("--overlay")) write_overlay(o.get("--overlay"), f.depth, f.camera, f.weights->objects(), r.poses, mesh_points);
   std::fputs(poses_json(f, r).c_str(), stdout);
   if (eo.profile) {
-    std::fprintf(stderr, "\nper stage, one frame (%s):\n%s", ctx.caps().name.c_str(), r.times.table().c_str());
+    std::fprintf(stderr, "\nper stage, second frame (%s; the first, with shader compilation, took %.0f ms):\n%s",
+                 ctx.caps().name.c_str(), first_frame_ms, r.times.table().c_str());
     std::fprintf(stderr, "\nGPU per op:\n%s", est.profile().table().c_str());
   }
   return 0;
