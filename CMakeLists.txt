@@ -89,6 +89,9 @@ foreach(case missing_depth missing_model eight_bit_png colour_png malformed_came
   add_test(NAME cli.error.${case} COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/tests/cli/expect_error.sh
            $<TARGET_FILE:vkpose> ${VKPOSE_EXAMPLE} ${case})
 endforeach()
+add_test(NAME cli.eval_rendered COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/tests/cli/eval_rendered.sh
+         $<TARGET_FILE:vkpose> $<TARGET_FILE:render_scene> ${CMAKE_CURRENT_SOURCE_DIR}/../shared ${VKPOSE_EXAMPLE}/model.vkpw)
+set_tests_properties(cli.eval_rendered PROPERTIES TIMEOUT 600)
 # End-to-end parity through the command line: vkpose dump against the reference's golden
 # tensors, every stage from the filled depth to the poses (weights_converter/verify.py).
 add_test(NAME cli.verify_tiny COMMAND ${VKPOSE_PYTHON} weights_converter/verify.py
