@@ -60,11 +60,12 @@ foreach(size 97x131 200x200)
            ${VKPOSE_GOLDEN_LM_DIR}/model.pth.tar --size ${size} --source ${VKPOSE_GOLDEN_LM_DIR}/golden.safetensors
            --out ${VKPOSE_GOLDEN_LM_DIR}/image_${size}.safetensors
            WORKING_DIRECTORY ${CMAKE_CURRENT_SOURCE_DIR})
-  set_tests_properties(golden.lm_image_${size} PROPERTIES FIXTURES_REQUIRED golden_lm FIXTURES_SETUP golden_lm TIMEOUT 300)
+  set_tests_properties(golden.lm_image_${size} PROPERTIES FIXTURES_REQUIRED golden_lm FIXTURES_SETUP golden_lm_image TIMEOUT 300)
 endforeach()
-# Every C++ test runs under the Khronos validation layer; any message fails the test.
+# Every C++ test runs under the Khronos validation layer; any message fails the test. (The
+# image goldens need the LineMod set, so requiring them brings both.)
 gtest_discover_tests(vkpose_tests
-  PROPERTIES ENVIRONMENT "VKPOSE_VALIDATION=1;VKPOSE_NO_PIPELINE_CACHE=1" FIXTURES_REQUIRED golden_lm
+  PROPERTIES ENVIRONMENT "VKPOSE_VALIDATION=1;VKPOSE_NO_PIPELINE_CACHE=1" FIXTURES_REQUIRED golden_lm_image
   DISCOVERY_TIMEOUT 60)
 
 # The command line: device report, and the message when no Vulkan driver is installed.

@@ -68,22 +68,30 @@ TEST_F(VkTest, CapabilityRecordIsFilled) {
   EXPECT_NE(c.summary().find(c.name), std::string::npos);
 }
 
-// Builds one small pipeline in a fresh context whose cache lives in `dir`.
+// Builds one small pipeline in a fresh context whose cache lives in `dir`; returns whether that
+// context found a valid cache there.
 bool build_with_cache(const fs::path& dir) {
   setenv("XDG_CACHE_HOME", dir.c_str(), 1);
+  // Mesa keeps its own shader cache under XDG_CACHE_HOME too; keep this test to ours.
+  setenv("MESA_SHADER_CACHE_DISABLE", "true", 1);
   unsetenv("VKPOSE_NO_PIPELINE_CACHE");
   bool loaded;
   {
     Context c;
     loaded = c.pipelines().cache_loaded();
-    c.pipelines().get({"softmax", {BindingType::Storage, BindingType::Storage}, 8, {64}});
+    Graph g(c, "cached");  // any op: its pipeline goes through the cache
+    g.output("y", ops::activate(g, g.input("x", {DType::F32, {16}}), {Activation::Relu}));
+    g.compile();
     for (const auto& m : c.take_validation_messages()) ADD_FAILURE() << m;
   }
   setenv("VKPOSE_NO_PIPELINE_CACHE", "1", 1);
+  unsetenv("MESA_SHADER_CACHE_DISABLE");
   return loaded;
 }
 
 TEST_F(VkTest, PipelineCacheIsPersistedAndHeaderChecked) {
+  const char* old_home = std::getenv("XDG_CACHE_HOME");
+  const std::string saved = old_home ? old_home : "";
   fs::path dir = fs::temp_directory_path() / ("vkpose-cache-test-" + std::to_string(getpid()));
   fs::remove_all(dir);
   EXPECT_FALSE(build_with_cache(dir));  // nothing there yet
@@ -106,6 +114,8 @@ TEST_F(VkTest, PipelineCacheIsPersistedAndHeaderChecked) {
   fs::resize_file(file, 20);  // truncated
   EXPECT_FALSE(build_with_cache(dir));
   fs::remove_all(dir);
+  if (old_home) setenv("XDG_CACHE_HOME", saved.c_str(), 1);
+  else unsetenv("XDG_CACHE_HOME");
 }
 
 TEST_F(VkTest, OutOfDeviceMemoryNamesTheBuffer) {
