@@ -62,10 +62,11 @@ foreach(size 97x131 200x200)
            WORKING_DIRECTORY ${CMAKE_CURRENT_SOURCE_DIR})
   set_tests_properties(golden.lm_image_${size} PROPERTIES FIXTURES_REQUIRED golden_lm FIXTURES_SETUP golden_lm_image TIMEOUT 300)
 endforeach()
-# Every C++ test runs under the Khronos validation layer; any message fails the test. (The
-# image goldens need the LineMod set, so requiring them brings both.)
+# Every C++ test runs under the Khronos validation layer (tests/vk_test.cpp's main turns it on,
+# and the pipeline cache off); any message fails the test. The image goldens need the LineMod
+# set, so requiring them brings both.
 gtest_discover_tests(vkpose_tests
-  PROPERTIES ENVIRONMENT "VKPOSE_VALIDATION=1;VKPOSE_NO_PIPELINE_CACHE=1" FIXTURES_REQUIRED golden_lm_image
+  PROPERTIES FIXTURES_REQUIRED golden_lm_image
   DISCOVERY_TIMEOUT 60)
 
 # The command line: device report, and the message when no Vulkan driver is installed.
@@ -81,10 +82,8 @@ set_tests_properties(cli.no_vulkan_device PROPERTIES ENVIRONMENT "VK_ICD_FILENAM
 
 # The README's first command on the bundled example, and one-line errors for bad input.
 set(VKPOSE_EXAMPLE ${CMAKE_CURRENT_SOURCE_DIR}/examples/ape)
-add_test(NAME cli.estimate_example COMMAND vkpose estimate --model ${VKPOSE_EXAMPLE}/model.vkpw
-         --depth ${VKPOSE_EXAMPLE}/depth.png --camera ${VKPOSE_EXAMPLE}/camera.json
-         --overlay ${CMAKE_BINARY_DIR}/example_overlay.png --timings)
-set_tests_properties(cli.estimate_example PROPERTIES PASS_REGULAR_EXPRESSION "\"name\": \"ape\".*image branch")
+add_test(NAME cli.estimate_example COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/tests/cli/estimate_example.sh
+         $<TARGET_FILE:vkpose> ${VKPOSE_EXAMPLE} ${CMAKE_BINARY_DIR})
 foreach(case missing_depth missing_model eight_bit_png colour_png malformed_camera camera_size_mismatch
              all_zero_depth bad_camera_values unknown_option truncated_model)
   add_test(NAME cli.error.${case} COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/tests/cli/expect_error.sh
