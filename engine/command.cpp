@@ -1,6 +1,7 @@
 #include "engine/command.h"
 
 #include <algorithm>
+#include <cstdlib>
 
 #include "engine/device.h"
 #include "engine/error.h"
@@ -55,6 +56,8 @@ CommandList::CommandList(Context& context, std::string name, bool profile)
 
 CommandList::~CommandList() {
   VkDevice dev = context_.device();
+  // After a timeout the GPU may still use this list's objects: wait before destroying them.
+  if (in_flight_) vkWaitForFences(dev, 1, &fence_, VK_TRUE, UINT64_MAX);
   for (VkBufferView v : views_) vkDestroyBufferView(dev, v, nullptr);
   for (VkDescriptorPool p : descriptor_pools_) vkDestroyDescriptorPool(dev, p, nullptr);
   if (queries_) vkDestroyQueryPool(dev, queries_, nullptr);
@@ -230,11 +233,24 @@ void CommandList::run(uint64_t timeout_ns) {
   const std::string what = "'" + name_ + "' (" + std::to_string(infos_.size()) + " dispatches" +
                            (infos_.empty() ? std::string() : ", first '" + infos_.front().name + "', last '" + infos_.back().name + "'") + ")";
   vk_check(vkQueueSubmit(context_.queue(), 1, &submit, fence_), "vkQueueSubmit of " + what);
+  in_flight_ = true;
   VkResult r = vkWaitForFences(dev, 1, &fence_, VK_TRUE, timeout_ns);
   if (r == VK_TIMEOUT)
-    throw VulkanError(r, "GPU work " + what + " did not finish within " + std::to_string(timeout_ns / 1000000) + " ms");
+    throw VulkanError(r, "GPU work " + what + " did not finish within " + std::to_string(timeout_ns / 1000000) +
+                             " ms (VKPOSE_GPU_TIMEOUT_S raises the limit)");
+  if (r != VK_ERROR_DEVICE_LOST) in_flight_ = false;
   vk_check(r, "running " + what);
   ran_ = true;
+}
+
+uint64_t CommandList::default_timeout_ns() {
+  if (const char* env = std::getenv("VKPOSE_GPU_TIMEOUT_S")) {
+    char* end = nullptr;
+    const double s = std::strtod(env, &end);
+    if (end && *end == '\0' && s > 0) return uint64_t(s * 1e9);
+    throw Error(std::string("VKPOSE_GPU_TIMEOUT_S='") + env + "' is not a positive number of seconds");
+  }
+  return 600'000'000'000ull;
 }
 
 Profile CommandList::profile() const {

@@ -49,8 +49,10 @@ class CommandList {
   void finish();  // ends recording; makes every write visible to the host
 
   // Replay: submit and wait for completion. Timeouts, device loss and out-of-memory throw
-  // VulkanError subclasses naming this list.
-  void run(uint64_t timeout_ns = 60'000'000'000ull);
+  // VulkanError subclasses naming this list. The default timeout is 600 s (a CPU device compiles
+  // every shader during its first run) or VKPOSE_GPU_TIMEOUT_S.
+  void run(uint64_t timeout_ns = default_timeout_ns());
+  static uint64_t default_timeout_ns();
 
   // Timestamps of the last run (empty when the device has none or profiling is off).
   Profile profile() const;
@@ -82,6 +84,7 @@ class CommandList {
   std::vector<DispatchInfo> infos_;
   uint64_t barriers_ = 0;
   bool ran_ = false;
+  bool in_flight_ = false;  // submitted and not yet seen complete (the destructor waits)
 };
 
 }  // namespace vkpose

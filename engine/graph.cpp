@@ -288,7 +288,7 @@ void Program::write_input(const std::string& name, const void* data, size_t byte
   std::memcpy(it->second.staging.mapped(), data, bytes);
 }
 
-void Program::run() { commands_->run(); }
+void Program::run(uint64_t timeout_ns) { commands_->run(timeout_ns); }
 
 const TensorDesc& Program::output_desc(const std::string& name) const {
   auto it = outputs_.find(name);

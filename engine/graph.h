@@ -87,7 +87,7 @@ class Program {
   void write_input(const std::string& name, const void* data, size_t bytes);
   template <class T>
   void write_input(const std::string& name, const std::vector<T>& v) { write_input(name, v.data(), v.size() * sizeof(T)); }
-  void run();
+  void run(uint64_t timeout_ns = CommandList::default_timeout_ns());
   void read_output(const std::string& name, void* data, size_t bytes) const;
   std::vector<float> output_f32(const std::string& name) const;
   const TensorDesc& output_desc(const std::string& name) const;

@@ -200,6 +200,25 @@ TEST_F(VkTest, RecordedOnceReplayedWithNewInputs) {
   }
 }
 
+TEST_F(VkTest, TimeoutIsAnErrorAndLeavesTheDeviceUsable) {
+  Graph g(ctx(), "slow graph");
+  Tensor a = g.input("a", {DType::F32, {512, 512}});
+  g.output("c", ops::matmul(g, a, g.constant("b", {512, 512}, random_floats(512 * 512, 91))));
+  {
+    auto prog = g.compile();
+    try {
+      prog->run(1);  // 1 ns
+      FAIL() << "no timeout";
+    } catch (const VulkanError& e) {
+      EXPECT_EQ(e.result(), VK_TIMEOUT);
+      EXPECT_NE(std::string(e.what()).find("slow graph"), std::string::npos) << e.what();
+    }
+  }  // destroying the program waits for the GPU: no validation error about objects in use
+  auto again = g.compile();
+  again->write_input("a", random_floats(512 * 512, 92));
+  again->run();
+}
+
 TEST_F(VkTest, InputAndOutputSizesAreChecked) {
   Graph g(ctx(), "io");
   Tensor x = g.input("depth", {DType::F32, {4, 5}});
