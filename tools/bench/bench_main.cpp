@@ -15,10 +15,13 @@ class RatioReporter : public benchmark::ConsoleReporter {
   void ReportRuns(const std::vector<Run>& runs) override {
     ConsoleReporter::ReportRuns(runs);
     for (const Run& r : runs) {
-      if (r.run_type != Run::RT_Iteration || r.error_occurred) continue;
+      // With --benchmark_repetitions the median aggregate is the number to report.
+      const bool median = r.run_type == Run::RT_Aggregate && r.aggregate_name == "median";
+      if ((r.run_type != Run::RT_Iteration && !median) || r.error_occurred) continue;
       // "<function>/<shape>/<impl>[/min_time:...][/manual_time]", or a Name() of that form
       std::vector<std::string> parts;
-      const std::string name = r.benchmark_name();
+      std::string name = r.benchmark_name();
+      if (median) name = name.substr(0, name.rfind('_'));  // drop "_median"
       for (size_t at = 0, next; at <= name.size(); at = next + 1) {
         next = name.find('/', at);
         if (next == std::string::npos) next = name.size();
@@ -27,6 +30,8 @@ class RatioReporter : public benchmark::ConsoleReporter {
       size_t impl = parts.size() >= 3 && parts[2].find(':') == std::string::npos && parts[2] != "manual_time" ? 2 : 1;
       if (parts.size() <= impl) continue;
       Entry& e = rows_[parts[impl - 1]][parts[impl]];
+      if (e.from_median && !median) continue;
+      e.from_median = median;
       e.ms = r.GetAdjustedRealTime() * (r.time_unit == benchmark::kMillisecond ? 1.0 : r.time_unit == benchmark::kMicrosecond ? 1e-3 : 1e-6);
       auto g = r.counters.find("GFLOP/s");
       e.gflops = g == r.counters.end() ? 0 : g->second.value;
@@ -51,6 +56,7 @@ class RatioReporter : public benchmark::ConsoleReporter {
  private:
   struct Entry {
     double ms = 0, gflops = 0;
+    bool from_median = false;
   };
   std::map<std::string, std::map<std::string, Entry>> rows_;
 };
