@@ -45,16 +45,20 @@ UperHeadOutputs add_uper_head(const WeightTensors& w, const std::vector<Tensor>&
     ppm.push_back({resize_to(g, conv_module(w, pooled, "psp_head.psp_modules." + std::to_string(i) + ".1", false), top)});
   }
   std::vector<Tensor> lateral(levels);
-  lateral[levels - 1] = conv_module(w, ops::concat(g, ppm), "psp_head.bottleneck", true);
+  Tensor ppm_features = ops::concat(g, ppm);
+  g.set_scope("uper.psp_bottleneck");  // each 3x3 convolution gets a scope of its own in the profile
+  lateral[levels - 1] = conv_module(w, ppm_features, "psp_head.bottleneck", true);
 
-  g.set_scope("uper.fpn");
+  g.set_scope("uper.laterals");
   for (size_t i = 0; i + 1 < levels; ++i)
     lateral[i] = conv_module(w, x[i], "psp_head.lateral_convs." + std::to_string(i), false);
   for (size_t i = levels - 1; i > 0; --i)  // top-down: each level gets the updated coarser one
     lateral[i - 1] = resize_to(g, lateral[i], lateral[i - 1], lateral[i - 1]);
   std::vector<ops::ConcatPart> fpn;
   for (size_t i = 0; i < levels; ++i) {
+    g.set_scope("uper.fpn_conv" + std::to_string(i));
     Tensor f = i + 1 < levels ? conv_module(w, lateral[i], "psp_head.fpn_convs." + std::to_string(i), true) : lateral[i];
+    g.set_scope("uper.fpn_resize");
     fpn.push_back({i == 0 ? f : resize_to(g, f, lateral[0])});
   }
   g.set_scope("uper.fpn_bottleneck");
