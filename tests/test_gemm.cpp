@@ -50,6 +50,10 @@ struct GemmCase {
   Activation act;
   bool residual = false;
 };
+void PrintTo(const GemmCase& c, std::ostream* os) {
+  *os << c.M << "x" << c.N << "x" << c.K << (c.bias ? " bias " : " ") << activation_name(c.act)
+      << (c.residual ? " residual" : "");
+}
 
 class MatMulTest : public VkTest, public ::testing::WithParamInterface<GemmCase> {};
 
@@ -182,6 +186,10 @@ struct ConvCase {
   Activation act;
   int pad_end = -1;  // -1: same as pad
 };
+void PrintTo(const ConvCase& c, std::ostream* os) {
+  *os << c.H << "x" << c.W << "x" << c.Cin << "->" << c.Cout << " k" << c.KH << "x" << c.KW << " s" << c.stride
+      << " p" << c.pad << "/" << c.pad_end << (c.bias ? " bias " : " ") << activation_name(c.act);
+}
 
 class Conv2dTest : public VkTest, public ::testing::WithParamInterface<ConvCase> {};
 
@@ -241,6 +249,10 @@ struct WinogradCase {
   Activation act;
   bool residual;
 };
+void PrintTo(const WinogradCase& c, std::ostream* os) {
+  *os << c.H << "x" << c.W << "x" << c.Cin << "->" << c.Cout << (c.bias ? " bias " : " ") << activation_name(c.act)
+      << (c.residual ? " residual" : "");
+}
 
 class WinogradTest : public VkTest, public ::testing::WithParamInterface<WinogradCase> {};
 

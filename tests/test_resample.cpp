@@ -32,6 +32,7 @@ std::vector<double> ref_resize(const std::vector<float>& x, int h, int w, int c,
 struct Size {
   int h, w, c, oh, ow;
 };
+void PrintTo(const Size& s, std::ostream* os) { *os << s.h << "x" << s.w << "x" << s.c << "->" << s.oh << "x" << s.ow; }
 
 class ResizeTest : public VkTest, public ::testing::WithParamInterface<Size> {};
 

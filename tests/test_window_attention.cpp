@@ -84,6 +84,9 @@ std::vector<double> ref_shift_window_msa(const std::vector<float>& x, const std:
 struct Case {
   int h, w, C, heads, ws, shift;
 };
+void PrintTo(const Case& c, std::ostream* os) {
+  *os << c.h << "x" << c.w << "x" << c.C << " heads " << c.heads << " window " << c.ws << " shift " << c.shift;
+}
 
 class WindowAttentionTest : public VkTest, public ::testing::WithParamInterface<Case> {};
 
