@@ -210,6 +210,7 @@ void CommandList::copy(const BufferRegion& src, const BufferRegion& dst, const s
 }
 
 void CommandList::fill_zero(const BufferRegion& dst, const std::string& what) {
+  if (finished_) throw Error("command list '" + name_ + "' is finished; cannot record fill '" + what + "'");
   if (dst.size % 4 || dst.offset % 4) throw Error("fill '" + what + "': range not 4-byte aligned");
   track({{dst, Access::Write}}, VK_PIPELINE_STAGE_TRANSFER_BIT);
   vkCmdFillBuffer(cmd_, dst.buffer, dst.offset, dst.size, 0);
@@ -217,8 +218,15 @@ void CommandList::fill_zero(const BufferRegion& dst, const std::string& what) {
 
 void CommandList::finish() {
   if (finished_) return;
-  // Make every device write visible to the host (read-backs follow the fence wait).
-  barrier(VK_PIPELINE_STAGE_HOST_BIT, VK_ACCESS_HOST_READ_BIT);
+  // Make every device write visible to the host (read-backs follow the fence wait): a global
+  // barrier, since writes made visible to later device commands are not yet visible to the host.
+  VkMemoryBarrier mb{VK_STRUCTURE_TYPE_MEMORY_BARRIER};
+  mb.srcAccessMask = VK_ACCESS_SHADER_WRITE_BIT | VK_ACCESS_TRANSFER_WRITE_BIT;
+  mb.dstAccessMask = VK_ACCESS_HOST_READ_BIT;
+  vkCmdPipelineBarrier(cmd_, kDeviceStages, VK_PIPELINE_STAGE_HOST_BIT, 0, 1, &mb, 0, nullptr, 0, nullptr);
+  ++barriers_;
+  pending_writes_.clear();
+  pending_reads_.clear();
   vk_check(vkEndCommandBuffer(cmd_), "vkEndCommandBuffer for '" + name_ + "'");
   finished_ = true;
 }

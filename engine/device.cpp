@@ -95,9 +95,13 @@ Quirks quirks_for(const DeviceCaps& c) {
 DeviceCaps read_caps(VkPhysicalDevice pd, uint32_t index) {
   DeviceCaps c;
   c.index = index;
+  // Vulkan 1.2 structures are only chained on 1.2 devices (1.1 is the minimum we support).
+  VkPhysicalDeviceProperties basic;
+  vkGetPhysicalDeviceProperties(pd, &basic);
+  const bool v12 = basic.apiVersion >= VK_API_VERSION_1_2;
   VkPhysicalDeviceDriverProperties driver{VK_STRUCTURE_TYPE_PHYSICAL_DEVICE_DRIVER_PROPERTIES};
   VkPhysicalDeviceSubgroupProperties subgroup{VK_STRUCTURE_TYPE_PHYSICAL_DEVICE_SUBGROUP_PROPERTIES};
-  subgroup.pNext = &driver;
+  subgroup.pNext = v12 ? &driver : nullptr;
   VkPhysicalDeviceProperties2 props{VK_STRUCTURE_TYPE_PHYSICAL_DEVICE_PROPERTIES_2};
   props.pNext = &subgroup;
   vkGetPhysicalDeviceProperties2(pd, &props);
@@ -109,7 +113,7 @@ DeviceCaps read_caps(VkPhysicalDevice pd, uint32_t index) {
   c.device_id = p.deviceID;
   c.driver_version = p.driverVersion;
   std::memcpy(c.pipeline_cache_uuid, p.pipelineCacheUUID, VK_UUID_SIZE);
-  if (p.apiVersion >= VK_API_VERSION_1_2) {
+  if (v12) {
     c.driver_id = driver.driverID;
     c.driver_name = driver.driverName;
     c.driver_info = driver.driverInfo;
@@ -131,12 +135,12 @@ DeviceCaps read_caps(VkPhysicalDevice pd, uint32_t index) {
   c.subgroup_ops = subgroup.supportedOperations;
 
   VkPhysicalDeviceVulkan12Features f12{VK_STRUCTURE_TYPE_PHYSICAL_DEVICE_VULKAN_1_2_FEATURES};
-  VkPhysicalDeviceVulkan11Features f11{VK_STRUCTURE_TYPE_PHYSICAL_DEVICE_VULKAN_1_1_FEATURES};
-  f11.pNext = p.apiVersion >= VK_API_VERSION_1_2 ? &f12 : nullptr;
+  VkPhysicalDevice16BitStorageFeatures storage16{VK_STRUCTURE_TYPE_PHYSICAL_DEVICE_16BIT_STORAGE_FEATURES};
+  storage16.pNext = v12 ? &f12 : nullptr;
   VkPhysicalDeviceFeatures2 features{VK_STRUCTURE_TYPE_PHYSICAL_DEVICE_FEATURES_2};
-  features.pNext = &f11;
+  features.pNext = &storage16;
   vkGetPhysicalDeviceFeatures2(pd, &features);
-  c.storage_buffer_16bit = f11.storageBuffer16BitAccess;
+  c.storage_buffer_16bit = storage16.storageBuffer16BitAccess;
   c.shader_float16 = f12.shaderFloat16;
   c.shader_int8 = f12.shaderInt8;
 
@@ -306,11 +310,11 @@ Context::Context(const ContextOptions& options) : validation_(options.validation
     VkPhysicalDeviceVulkan12Features f12{VK_STRUCTURE_TYPE_PHYSICAL_DEVICE_VULKAN_1_2_FEATURES};
     f12.shaderFloat16 = caps_.shader_float16;
     f12.shaderInt8 = caps_.shader_int8;
-    VkPhysicalDeviceVulkan11Features f11{VK_STRUCTURE_TYPE_PHYSICAL_DEVICE_VULKAN_1_1_FEATURES};
-    f11.storageBuffer16BitAccess = caps_.storage_buffer_16bit;
-    f11.pNext = caps_.api_version >= VK_API_VERSION_1_2 ? &f12 : nullptr;
+    VkPhysicalDevice16BitStorageFeatures storage16{VK_STRUCTURE_TYPE_PHYSICAL_DEVICE_16BIT_STORAGE_FEATURES};
+    storage16.storageBuffer16BitAccess = caps_.storage_buffer_16bit;
+    storage16.pNext = caps_.api_version >= VK_API_VERSION_1_2 ? &f12 : nullptr;
     VkPhysicalDeviceFeatures2 features{VK_STRUCTURE_TYPE_PHYSICAL_DEVICE_FEATURES_2};
-    features.pNext = &f11;
+    features.pNext = &storage16;
     VkDeviceCreateInfo dinfo{VK_STRUCTURE_TYPE_DEVICE_CREATE_INFO};
     dinfo.pNext = &features;
     dinfo.queueCreateInfoCount = 1;

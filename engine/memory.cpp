@@ -54,12 +54,12 @@ Allocator::~Allocator() {
     }
 }
 
-uint32_t Allocator::memory_type(MemoryKind kind) const {
+uint32_t Allocator::memory_type(MemoryKind kind, uint32_t allowed_types, const std::string& what) const {
   VkPhysicalDeviceMemoryProperties mem;
   vkGetPhysicalDeviceMemoryProperties(context_.physical_device(), &mem);
   auto find = [&](VkMemoryPropertyFlags want) -> int {
     for (uint32_t i = 0; i < mem.memoryTypeCount; ++i)
-      if ((mem.memoryTypes[i].propertyFlags & want) == want) return int(i);
+      if (((allowed_types >> i) & 1) && (mem.memoryTypes[i].propertyFlags & want) == want) return int(i);
     return -1;
   };
   int t = -1;
@@ -69,7 +69,10 @@ uint32_t Allocator::memory_type(MemoryKind kind) const {
     t = find(VK_MEMORY_PROPERTY_HOST_VISIBLE_BIT | VK_MEMORY_PROPERTY_HOST_COHERENT_BIT | VK_MEMORY_PROPERTY_HOST_CACHED_BIT);
     if (t < 0) t = find(VK_MEMORY_PROPERTY_HOST_VISIBLE_BIT | VK_MEMORY_PROPERTY_HOST_COHERENT_BIT);
   }
-  if (t < 0) t = find(0);
+  if (t < 0 && kind == MemoryKind::Device) t = find(0);  // any memory the buffer may use
+  if (t < 0)
+    throw Error("no " + std::string(kind == MemoryKind::Device ? "usable" : "host-visible, coherent") +
+                " memory type for '" + what + "' on this device");
   return uint32_t(t);
 }
 
@@ -87,7 +90,7 @@ size_t Allocator::create_block(MemoryKind kind, VkDeviceSize bytes, const std::s
   vkGetBufferMemoryRequirements(dev, b.buffer, &req);
   VkMemoryAllocateInfo ainfo{VK_STRUCTURE_TYPE_MEMORY_ALLOCATE_INFO};
   ainfo.allocationSize = req.size;
-  ainfo.memoryTypeIndex = memory_type(kind);
+  ainfo.memoryTypeIndex = memory_type(kind, req.memoryTypeBits, what);
   VkResult r = vkAllocateMemory(dev, &ainfo, nullptr, &b.memory);
   if (r != VK_SUCCESS) {
     vkDestroyBuffer(dev, b.buffer, nullptr);

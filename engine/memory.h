@@ -92,7 +92,7 @@ class Allocator {
   };
   void release(Buffer& b);
   size_t create_block(MemoryKind kind, VkDeviceSize bytes, const std::string& what);
-  uint32_t memory_type(MemoryKind kind) const;
+  uint32_t memory_type(MemoryKind kind, uint32_t allowed_types, const std::string& what) const;
 
   Context& context_;
   VkDeviceSize alignment_ = 256;

@@ -116,11 +116,13 @@ void PipelineStore::save_cache_file() const {
   std::filesystem::create_directories(std::filesystem::path(cache_path_).parent_path());
   // Write then rename, so concurrent processes never read a half-written file.
   std::string tmp = cache_path_ + ".tmp" + std::to_string(::getpid());
-  {
-    std::ofstream f(tmp, std::ios::binary | std::ios::trunc);
-    f.write(reinterpret_cast<const char*>(&h), sizeof h);
-    f.write(reinterpret_cast<const char*>(data.data()), std::streamsize(data.size()));
-    if (!f) return;
+  std::ofstream f(tmp, std::ios::binary | std::ios::trunc);
+  f.write(reinterpret_cast<const char*>(&h), sizeof h);
+  f.write(reinterpret_cast<const char*>(data.data()), std::streamsize(data.size()));
+  f.close();
+  if (!f) {
+    std::filesystem::remove(tmp);
+    return;
   }
   std::filesystem::rename(tmp, cache_path_);
 }

@@ -169,9 +169,12 @@ std::shared_ptr<const TensorFile> TensorFile::open(const std::string& path) {
     auto d = std::find_if(std::begin(kDTypes), std::end(kDTypes), [&](const DTypeInfo& i) { return dt == i.name; });
     if (d == std::end(kDTypes)) throw Error(what + ": unknown dtype '" + dt + "'");
     t.dtype = d->type;
+    uint64_t count = 1;
     for (const Json& s : entry.at("shape").array(what + " shape")) {
       int64_t v = s.integer(what + " shape");
       if (v < 0) throw Error(what + ": negative dimension");
+      if (__builtin_mul_overflow(count, uint64_t(v), &count) || count > (uint64_t(1) << 48))
+        throw Error(what + ": shape has more elements than any file can hold");
       t.shape.push_back(v);
     }
     const Json& offs = entry.at("data_offsets");
@@ -180,7 +183,7 @@ std::shared_ptr<const TensorFile> TensorFile::open(const std::string& path) {
     if (b < 0 || e < b || uint64_t(e) > blob_bytes)
       throw Error(what + ": byte range [" + std::to_string(b) + ", " + std::to_string(e) + ") lies outside the " +
                   std::to_string(blob_bytes) + "-byte data section (truncated file?)");
-    const uint64_t want = uint64_t(t.numel()) * d->size;
+    const uint64_t want = count * d->size;  // count <= 2^48, so this cannot overflow
     if (uint64_t(e - b) != want)
       throw Error(what + ": " + t.describe() + " needs " + std::to_string(want) + " bytes, its range holds " +
                   std::to_string(e - b));
@@ -192,10 +195,13 @@ std::shared_ptr<const TensorFile> TensorFile::open(const std::string& path) {
   std::vector<size_t> order(f->tensors_.size());
   for (size_t i = 0; i < order.size(); ++i) order[i] = i;
   std::sort(order.begin(), order.end(), [&](size_t a, size_t b) { return f->tensors_[a].data < f->tensors_[b].data; });
-  for (size_t i = 1; i < order.size(); ++i) {
-    const FileTensor &p = f->tensors_[order[i - 1]], &q = f->tensors_[order[i]];
-    if (p.bytes && q.bytes && p.data + p.bytes > q.data)
-      throw Error(path + ": tensors '" + p.name + "' and '" + q.name + "' overlap");
+  const FileTensor* furthest = nullptr;  // the tensor reaching furthest so far
+  for (size_t i : order) {
+    const FileTensor& q = f->tensors_[i];
+    if (!q.bytes) continue;
+    if (furthest && furthest->data + furthest->bytes > q.data)
+      throw Error(path + ": tensors '" + furthest->name + "' and '" + q.name + "' overlap");
+    if (!furthest || q.data + q.bytes > furthest->data + furthest->bytes) furthest = &q;
   }
   for (size_t i = 0; i < f->tensors_.size(); ++i) f->index_[f->tensors_[i].name] = i;
   return f;

@@ -215,6 +215,16 @@ TEST_F(WeightsFileTest, OverlappingOrOutOfRangeDataIsAnError) {
   EXPECT_THROW(TensorFile::open(path), Error);
   write("{\"a\":{\"dtype\":\"Q7\",\"shape\":[4],\"data_offsets\":[0,16]}}", 16);
   EXPECT_THROW(TensorFile::open(path), Error);
+  // Element counts that overflow 64 bits (or wrap the byte count to the range's size).
+  write("{\"a\":{\"dtype\":\"U8\",\"shape\":[4503599627370497,4096],\"data_offsets\":[0,4096]}}", 4096);
+  EXPECT_THROW(TensorFile::open(path), Error);
+  write("{\"a\":{\"dtype\":\"F64\",\"shape\":[1125899906842624,2048],\"data_offsets\":[0,0]}}", 16);
+  EXPECT_THROW(TensorFile::open(path), Error);
+  // An empty tensor between two overlapping ones does not hide the overlap.
+  write("{\"a\":{\"dtype\":\"F32\",\"shape\":[25],\"data_offsets\":[0,100]},"
+        "\"z\":{\"dtype\":\"F32\",\"shape\":[0],\"data_offsets\":[50,50]},"
+        "\"b\":{\"dtype\":\"F32\",\"shape\":[2],\"data_offsets\":[60,68]}}", 128);
+  EXPECT_THROW(TensorFile::open(path), Error);
 }
 
 TEST_F(WeightsFileTest, GoldenFileOpens) {
