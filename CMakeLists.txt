@@ -100,6 +100,15 @@ add_test(NAME cli.verify_lm COMMAND ${VKPOSE_PYTHON} weights_converter/verify.py
          --golden ${VKPOSE_GOLDEN_LM_DIR} --vkpose $<TARGET_FILE:vkpose> WORKING_DIRECTORY ${CMAKE_CURRENT_SOURCE_DIR})
 set_tests_properties(cli.verify_lm PROPERTIES FIXTURES_REQUIRED golden_lm TIMEOUT 900)
 
+# The command-line tests run under the validation layer too: vkpose fails (exit 3) when the
+# layer reported anything.
+get_property(vkpose_all_tests DIRECTORY PROPERTY TESTS)
+foreach(t ${vkpose_all_tests})
+  if(t MATCHES "^cli\\.")
+    set_property(TEST ${t} APPEND PROPERTY ENVIRONMENT "VKPOSE_VALIDATION=1")
+  endif()
+endforeach()
+
 file(GLOB VKPOSE_PY_TESTS CONFIGURE_DEPENDS weights_converter/tests/test_*.py)
 foreach(py_test ${VKPOSE_PY_TESTS})
   get_filename_component(py_name ${py_test} NAME_WE)

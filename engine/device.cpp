@@ -1,6 +1,8 @@
 #include "engine/device.h"
 
 #include <algorithm>
+#include <atomic>
+#include <cstdio>
 #include <cstdlib>
 #include <cstring>
 #include <sstream>
@@ -329,7 +331,17 @@ Context::Context(const ContextOptions& options) : validation_(options.validation
   }
 }
 
-Context::~Context() { release(); }
+static std::atomic<int> g_unclaimed_messages{0};
+
+int Context::unclaimed_validation_messages() { return g_unclaimed_messages.load(); }
+
+Context::~Context() {
+  for (const std::string& m : take_validation_messages()) {
+    std::fprintf(stderr, "vkpose: %s\n", m.c_str());
+    ++g_unclaimed_messages;
+  }
+  release();
+}
 
 void Context::release() {
   pipelines_.reset();

@@ -90,6 +90,10 @@ class Context {
   std::vector<std::string> take_validation_messages();
   void report_validation_message(std::string message);
 
+  // How many validation messages contexts of this process reported but nobody took (a
+  // context prints those to stderr when it is destroyed), so a program can fail on them.
+  static int unclaimed_validation_messages();
+
   // Lists every physical device the loader sees, for `vkpose info --all`.
   static std::vector<DeviceCaps> enumerate_devices(const ContextOptions& options);
 

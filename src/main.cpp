@@ -5,6 +5,7 @@
 #include <string>
 #include <vector>
 
+#include "engine/device.h"
 #include "src/cli/commands.h"
 #include "src/cli/score.h"
 
@@ -46,12 +47,20 @@ int main(int argc, char** argv) {
   const std::vector<std::string> args(argv + 2, argv + argc);
   for (const Command& c : kCommands) {
     if (name != c.name) continue;
+    int rc;
     try {
-      return c.run(args);
+      rc = c.run(args);
     } catch (const std::exception& e) {
       std::fprintf(stderr, "vkpose %s: error: %s\n", c.name, e.what());
-      return 1;
+      rc = 1;
     }
+    // Under VKPOSE_VALIDATION=1 any validation message (printed above) fails the run.
+    if (rc == 0 && vkpose::Context::unclaimed_validation_messages() > 0) {
+      std::fprintf(stderr, "vkpose %s: error: the Vulkan validation layer reported %d message(s)\n", c.name,
+                   vkpose::Context::unclaimed_validation_messages());
+      rc = 3;
+    }
+    return rc;
   }
   std::fprintf(stderr, "vkpose: unknown command '%s'\n%s", name.c_str(), kUsage);
   return 2;
