@@ -2,7 +2,9 @@
 
 #include "engine/error.h"
 #include "engine/ops/gather.h"
+#include "engine/ops/ops.h"
 #include "models/folded_conv.h"
+#include "models/weight_tensors.h"
 
 namespace vkpose {
 namespace {
@@ -14,9 +16,33 @@ void expect_features(Graph& g, Tensor t, const char* what, int64_t channels, int
                 std::to_string(channels) + "] (got " + d.str() + ")");
 }
 
-Tensor head(Graph& g, const ModelWeights& w, Tensor x, const std::string& name) {
+const char* const kHeads[] = {"rgbd_seg_layer", "ctr_ofst_layer", "kp_ofst_layer"};
+
+// The first layer of all three heads as one GEMM over the fused features (they share their
+// input): weights side by side [fused, 3 * hidden], so the features are read once.
+Tensor first_layers(Graph& g, const ModelWeights& w, Tensor fused) {
+  const int64_t in = w.config().fused_dim(), hidden = w.config().head_hidden, heads = 3;
+  std::vector<float> weight(size_t(in * heads * hidden)), bias;
+  for (int64_t h = 0; h < heads; ++h) {
+    const std::string p = std::string(kHeads[h]) + ".0.conv";
+    const std::vector<float> wh = w.f32(p + ".weight"), bh = w.f32(p + ".bias");
+    for (int64_t i = 0; i < in; ++i)
+      for (int64_t j = 0; j < hidden; ++j) weight[size_t(i * heads * hidden + h * hidden + j)] = wh[size_t(i * hidden + j)];
+    bias.insert(bias.end(), bh.begin(), bh.end());
+  }
+  g.set_scope("head.first_layers");
+  return ops::matmul(g, fused, g.constant("heads.0.conv.weight", {in, heads * hidden}, weight),
+                     g.constant("heads.0.conv.bias", {heads * hidden}, bias), {Activation::Relu});
+}
+
+// Layers 1..3 of head `index`, reading its columns of the shared first layer in place.
+Tensor head(Graph& g, const ModelWeights& w, Tensor first, int index) {
+  const std::string name = kHeads[index];
+  const WeightTensors weight(g, w);
   g.set_scope("head." + name);
-  for (int l = 0; l < 3; ++l) x = add_folded_conv(g, w, x, name + "." + std::to_string(l) + ".conv", {Activation::Relu});
+  Tensor x = ops::matmul_columns(g, first, index * w.config().head_hidden, weight(name + ".1.conv.weight"),
+                                 weight(name + ".1.conv.bias"), {Activation::Relu});
+  x = add_folded_conv(g, w, x, name + ".2.conv", {Activation::Relu});
   return add_folded_conv(g, w, x, name + ".3.conv");
 }
 
@@ -34,8 +60,8 @@ Tensor add_fused_features(Graph& g, const ModelWeights& w, Tensor image, Tensor 
 
 HeadTensors add_heads(Graph& g, const ModelWeights& w, Tensor fused) {
   expect_features(g, fused, "add_heads: fused", w.config().fused_dim(), -1);
-  HeadTensors h{head(g, w, fused, "rgbd_seg_layer"), head(g, w, fused, "ctr_ofst_layer"),
-                head(g, w, fused, "kp_ofst_layer")};
+  const Tensor first = first_layers(g, w, fused);
+  HeadTensors h{head(g, w, first, 0), head(g, w, first, 1), head(g, w, first, 2)};
   g.set_scope("");
   return h;
 }

@@ -17,7 +17,8 @@ struct HeadTensors {
 };
 
 // Each head: 3 x (1x1 conv + folded BatchNorm + ReLU), then the output conv (bias, no
-// activation). fused [N, fused_dim()].
+// activation); the three first layers run as one GEMM, as they share their input.
+// fused [N, fused_dim()].
 HeadTensors add_heads(Graph& g, const ModelWeights& w, Tensor fused);
 
 }  // namespace vkpose

@@ -318,3 +318,35 @@ TEST_F(VkTest, WinogradBandsCoverTallImages) {
 
 }  // namespace
 }  // namespace vkpose::test
+
+namespace vkpose::test {
+namespace {
+
+// matmul_columns reads a column window of a wider A in place (aligned and unaligned windows).
+TEST_F(VkTest, MatMulOnAColumnWindow) {
+  struct Case { int64_t M, W, offset, K, N; } cases[] = {{97, 140, 5, 61, 33}, {50, 384, 128, 128, 128}, {3, 8, 0, 8, 4}};
+  for (const Case& c : cases) {
+    auto a = random_floats(size_t(c.M * c.W), 111), b = random_floats(size_t(c.K * c.N), 112);
+    auto bias = random_floats(size_t(c.N), 113);
+    Graph g(ctx(), "columns");
+    Tensor ta = g.input("a", {DType::F32, {c.M, c.W}});
+    g.output("c", ops::matmul_columns(g, ta, c.offset, g.constant("b", {c.K, c.N}, b), g.constant("bias", {c.N}, bias),
+                                      {Activation::Relu}));
+    auto prog = g.compile();
+    prog->write_input("a", a);
+    prog->run();
+    std::vector<float> window;
+    for (int64_t m = 0; m < c.M; ++m)
+      for (int64_t k = 0; k < c.K; ++k) window.push_back(a[size_t(m * c.W + c.offset + k)]);
+    std::vector<double> abs_sum;
+    auto want = ref_matmul(window, b, &bias, c.M, c.N, c.K, &abs_sum);
+    for (double& v : want) v = ref_relu(v);
+    expect_within(prog->output_f32("c"), want, gemm_tolerance(abs_sum), "matmul_columns");
+  }
+  Graph g(ctx(), "bad window");
+  Tensor ta = g.input("a", {DType::F32, {4, 10}});
+  EXPECT_THROW(ops::matmul_columns(g, ta, 4, g.input("b", {DType::F32, {8, 2}})), Error);
+}
+
+}  // namespace
+}  // namespace vkpose::test

@@ -90,8 +90,12 @@ std::vector<TensorDesc> MatMul::infer(const std::vector<TensorDesc>& in) const {
   expect_dtype(kind(), in, 0, DType::F32);
   expect_dtype(kind(), in, 1, DType::F32);
   if (in[0].rank() < 2 || in[1].rank() != 2) shape_error(kind(), "A must have rank >= 2 and B rank 2", in);
-  if (in[0].dim(-1) != in[1].dim(0))
-    shape_error(kind(), "inner dimensions differ: A has K=" + std::to_string(in[0].dim(-1)) + ", B has K=" +
+  const int64_t width = in[0].dim(-1), k = columns_.count < 0 ? width - columns_.offset : columns_.count;
+  if (columns_.offset < 0 || k <= 0 || columns_.offset + k > width)
+    shape_error(kind(), "column window [" + std::to_string(columns_.offset) + ", " +
+                            std::to_string(columns_.offset + k) + ") outside A's " + std::to_string(width) + " columns", in);
+  if (k != in[1].dim(0))
+    shape_error(kind(), "inner dimensions differ: A has K=" + std::to_string(k) + ", B has K=" +
                             std::to_string(in[1].dim(0)), in);
   Shape out = in[0].shape;
   out.back() = in[1].dim(1);
@@ -109,8 +113,11 @@ static void bind_operands(RecordContext& ctx, GemmKernel& k, bool has_bias, bool
 }
 
 void MatMul::record(RecordContext& ctx) const {
-  const int64_t K = ctx.in_desc[0].dim(-1), N = ctx.in_desc[1].dim(1), M = ctx.in_desc[0].numel() / K;
+  const int64_t width = ctx.in_desc[0].dim(-1), K = ctx.in_desc[1].dim(0), N = ctx.in_desc[1].dim(1);
+  const int64_t M = ctx.in_desc[0].numel() / width;
   GemmKernel k = GemmKernel::dense(M, N, K);
+  k.a_row_stride = width;
+  k.a_offset = columns_.offset;
   k.epilogue = epilogue_;
   bind_operands(ctx, k, has_bias_, has_residual_);
   record_gemm_kernel(ctx, k);

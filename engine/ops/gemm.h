@@ -40,10 +40,16 @@ struct GemmTiling {
 
 // out[M, N] = act(A[M, K] * B[K, N] + bias[N]) + residual[M, N]. A may have any rank >= 2
 // (rows = all leading dimensions); inputs {A, B, [bias], [residual]}.
+// A column window of A: out = act(A[..., offset : offset + count] * B + bias) + residual,
+// read in place (count < 0: all columns).
+struct ColumnWindow {
+  int64_t offset = 0, count = -1;
+};
+
 class MatMul : public Op {
  public:
-  MatMul(Epilogue epilogue, bool has_bias, bool has_residual)
-      : epilogue_(epilogue), has_bias_(has_bias), has_residual_(has_residual) {}
+  MatMul(Epilogue epilogue, bool has_bias, bool has_residual, ColumnWindow columns = {})
+      : epilogue_(epilogue), has_bias_(has_bias), has_residual_(has_residual), columns_(columns) {}
   std::string kind() const override { return "matmul"; }
   std::vector<TensorDesc> infer(const std::vector<TensorDesc>& in) const override;
   void record(RecordContext& ctx) const override;
@@ -51,6 +57,7 @@ class MatMul : public Op {
  private:
   Epilogue epilogue_;
   bool has_bias_, has_residual_;
+  ColumnWindow columns_;
 };
 
 struct ConvParams {

@@ -35,7 +35,8 @@ void record_gemm_kernel(RecordContext& ctx, const GemmKernel& k) {
   for (const BufferRegion* r : {&k.a, &k.b, &k.c})
     if (r->size / 4 >= (uint64_t(1) << 31)) throw Error("operand too large for 32-bit indexing");
   const bool has_bias = k.bias.buffer != VK_NULL_HANDLE, has_residual = k.residual.buffer != VK_NULL_HANDLE;
-  const bool vec_a = k.cin % 4 == 0 && k.a_batch_stride % 4 == 0;
+  const int64_t a_stride = k.a_row_stride ? k.a_row_stride : k.cin;
+  const bool vec_a = k.cin % 4 == 0 && k.a_batch_stride % 4 == 0 && a_stride % 4 == 0 && k.a_offset % 4 == 0;
   const bool vec_bc = k.N % 4 == 0 && k.b_batch_stride % 4 == 0 && k.c_batch_stride % 4 == 0;
   const int64_t oh = div_up(k.M, k.ow);  // every tap of every output pixel inside the image:
   const bool in_bounds = k.pad == 0 && (oh - 1) * k.stride + k.kh <= k.h && (k.ow - 1) * k.stride + k.kw <= k.w;
@@ -64,8 +65,8 @@ void record_gemm_kernel(RecordContext& ctx, const GemmKernel& k) {
   };
   GemmPush push{int32_t(k.M),      int32_t(k.N),      int32_t(k.K),           int32_t(k.cin),
                 int32_t(k.h),      int32_t(k.w),      int32_t(k.ow),          int32_t(k.kh),
-                int32_t(k.kw),     int32_t(k.stride), int32_t(k.pad),         int32_t(k.cin),
-                0,                 int32_t(k.N),      int32_t(k.N),           0,
+                int32_t(k.kw),     int32_t(k.stride), int32_t(k.pad),         int32_t(a_stride),
+                int32_t(k.a_offset), int32_t(k.N),    int32_t(k.N),           0,
                 int32_t(k.a_batch_stride), int32_t(k.b_batch_stride), int32_t(k.c_batch_stride), k.epilogue.alpha};
   ctx.dispatch(pipe, bindings, push, {div_up(k.N, t.cols()), div_up(k.M, t.rows()), uint32_t(k.batch)},
                k.reported_flops >= 0 ? k.reported_flops : k.flops());

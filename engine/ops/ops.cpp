@@ -16,6 +16,11 @@ Tensor matmul(Graph& g, Tensor a, Tensor b, Tensor bias, Epilogue e, const std::
   return g.add1(std::make_unique<MatMul>(e, bias.valid(), residual.valid()), operands(a, b, bias, residual), name);
 }
 
+Tensor matmul_columns(Graph& g, Tensor a, int64_t offset, Tensor b, Tensor bias, Epilogue e, const std::string& name) {
+  return g.add1(std::make_unique<MatMul>(e, bias.valid(), false, ColumnWindow{offset, g.desc(b).dim(0)}),
+                operands(a, b, bias, {}), name);
+}
+
 Tensor conv2d(Graph& g, Tensor x, Tensor w, Tensor bias, ConvParams p, Epilogue e, const std::string& name,
               Tensor residual) {
   return g.add1(std::make_unique<Conv2d>(p, e, bias.valid(), residual.valid()), operands(x, w, bias, residual), name);

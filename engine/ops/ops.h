@@ -10,6 +10,9 @@ namespace vkpose::ops {
 // Optional operands are left invalid (`Tensor{}`) when absent; `residual` is added last.
 Tensor matmul(Graph& g, Tensor a, Tensor b, Tensor bias = {}, Epilogue e = {}, const std::string& name = "",
               Tensor residual = {});
+// The same on the columns [offset, offset + B's rows) of a, read in place.
+Tensor matmul_columns(Graph& g, Tensor a, int64_t offset, Tensor b, Tensor bias = {}, Epilogue e = {},
+                      const std::string& name = "");
 Tensor conv2d(Graph& g, Tensor x, Tensor w, Tensor bias = {}, ConvParams p = {}, Epilogue e = {},
               const std::string& name = "", Tensor residual = {});
 Tensor add(Graph& g, Tensor x, Tensor y, const std::string& name = "");
