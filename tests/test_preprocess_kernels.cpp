@@ -10,6 +10,7 @@
 #include "src/preprocess/point_selection.h"
 #include "src/preprocess/preprocess_graph.h"
 #include "src/preprocess/preprocess_ops.h"
+#include "tests/normals_graph.h"
 #include "tests/reference_preprocess.h"
 #include "tests/vk_test.h"
 
@@ -37,33 +38,21 @@ TEST_F(VkTest, NormalsAnglesAndAngleImageMatchReference) {
   for (const Case& c : cases) {
     const std::vector<float> depth = random_depth(c.h, c.w, uint32_t(c.h * c.w), c.raw_per_mm);
     const float fx = 572.4114f, fy = 573.57043f;
-    Graph g(ctx(), "normals");
-    const Tensor d = g.input("depth", {DType::F32, {c.h, c.w}}), cam = g.input("camera", {DType::F32, {4}});
-    const Tensor raw = g.add1(std::make_unique<DepthNormals>(NormalParams{5, 2000, 20, c.raw_per_mm}), {d, cam});
-    const auto na = g.add(std::make_unique<NormalAngles>(), {raw});
-    const auto img = g.add(std::make_unique<AngleImage>(), {na[1], na[2]});
-    g.output("raw", raw);
-    g.output("normals", na[0]);
-    g.output("angles", na[1]);
-    g.output("image", img[0]);
-    auto prog = g.compile();
-    prog->write_input("depth", depth);
-    prog->write_input("camera", camera_f32(fx, fy, 0, 0).data(), 16);
-    prog->run();
+    const NormalOutputs out = run_normals(ctx(), depth, c.h, c.w, fx, fy, c.raw_per_mm);
     const std::string what = std::to_string(c.h) + "x" + std::to_string(c.w);
     const std::vector<float> want_raw = ref_plane_fit_normals(depth, c.h, c.w, fx, fy, 5, 2000, 20, c.raw_per_mm);
-    const std::vector<float> got_raw4 = prog->output_f32("raw");
+    const std::vector<float>& got_raw4 = out.raw;
     std::vector<float> got_raw;
     for (size_t i = 0; i < got_raw4.size(); ++i)
       if (i % 4 != 3) got_raw.push_back(got_raw4[i]);
     EXPECT_EQ(got_raw, want_raw) << "plane fit " << what;
-    const std::vector<float> normals = prog->output_f32("normals");
+    const std::vector<float>& normals = out.normals;
     EXPECT_EQ(normals, ref_median3(want_raw, c.h, c.w)) << "median " << what;
-    const std::vector<float> angles = prog->output_f32("angles");
+    const std::vector<float>& angles = out.angles;
     const std::vector<float> want_angles = ref_normal_angles(normals);
     std::vector<double> wa(want_angles.begin(), want_angles.end());
     expect_near_all(angles, wa, 4e-5, 0, "angles " + what);  // acosf vs musl's: ~2 ulp of 180
-    EXPECT_EQ(prog->output_f32("image"), ref_angle_image(angles)) << "angle image " << what;
+    EXPECT_EQ(out.image, ref_angle_image(angles)) << "angle image " << what;
   }
 }
 

@@ -10,6 +10,7 @@
 #include "src/preprocess/depth_fill.h"
 #include "src/preprocess/preprocess_graph.h"
 #include "src/preprocess/preprocess_ops.h"
+#include "tests/normals_graph.h"
 #include "tests/vk_test.h"
 
 namespace vkpose::test {
@@ -35,26 +36,6 @@ std::vector<T> read_raw(const std::string& path, size_t n) {
   f.read(reinterpret_cast<char*>(v.data()), std::streamsize(n * sizeof(T)));
   if (!f) ADD_FAILURE() << path << ": short or missing";
   return v;
-}
-
-// The normals and angle nodes alone, on the reference's filled depth.
-struct NormalOutputs {
-  std::vector<float> normals, angles, image;
-};
-NormalOutputs run_normals(Context& ctx, const std::vector<float>& depth, int h, int w, float fx, float fy, float raw_per_mm) {
-  Graph g(ctx, "normals");
-  const Tensor d = g.input("depth", {DType::F32, {h, w}}), cam = g.input("camera", {DType::F32, {4}});
-  const Tensor raw = g.add1(std::make_unique<DepthNormals>(NormalParams{5, 2000, 20, raw_per_mm}), {d, cam});
-  const auto na = g.add(std::make_unique<NormalAngles>(), {raw});
-  const auto img = g.add(std::make_unique<AngleImage>(), {na[1], na[2]});
-  g.output("normals", na[0]);
-  g.output("angles", na[1]);
-  g.output("image", img[0]);
-  auto prog = g.compile();
-  prog->write_input("depth", depth);
-  prog->write_input("camera", camera_f32(fx, fy, 0, 0).data(), 16);
-  prog->run();
-  return {prog->output_f32("normals"), prog->output_f32("angles"), prog->output_f32("image")};
 }
 
 class PreprocessReal : public VkTest, public ::testing::WithParamInterface<Frame> {};

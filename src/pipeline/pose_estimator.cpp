@@ -123,6 +123,7 @@ struct PoseEstimator::Impl {
   EstimatorOptions options;
   int height, width;
   std::vector<DumpEntry> dump;
+  std::vector<uint16_t> rescaled;  // the input depth in the model's unit, when it differs
   // The last frame, for intermediates().
   std::vector<float> filled;
   std::vector<int32_t> choose;
@@ -155,12 +156,14 @@ FrameResult PoseEstimator::estimate(const DepthImage& depth, const CameraIntrins
                 std::to_string(depth.width) + "x" + std::to_string(depth.height));
 
   // Depth in the model's own unit (LineMod: mm).
-  std::vector<uint16_t> raw = depth.data;
   if (!(depth_scale_mm > 0) || !std::isfinite(depth_scale_mm)) throw Error("the depth scale must be a positive number");
   const double factor = depth_scale_mm / (c.depth_to_m * 1000.0);
-  if (std::abs(factor - 1.0) > 1e-12)
-    for (uint16_t& d : raw) d = uint16_t(std::min(65535.0, std::round(d * factor)));
-  m.filled = fill_depth(raw, m.height, m.width, c);
+  if (std::abs(factor - 1.0) > 1e-12) {  // only a depth in another unit is copied
+    m.rescaled.resize(depth.data.size());
+    for (size_t i = 0; i < depth.data.size(); ++i)
+      m.rescaled[i] = uint16_t(std::min(65535.0, std::round(depth.data[i] * factor)));
+  }
+  m.filled = fill_depth(std::abs(factor - 1.0) > 1e-12 ? m.rescaled : depth.data, m.height, m.width, c);
   FrameResult r;
   for (float d : m.filled) r.valid_pixels += d > 0;
   if (r.valid_pixels == 0) throw Error("the depth image has no valid depth (all pixels are 0 after hole filling)");
@@ -250,7 +253,7 @@ std::vector<TensorBlob> PoseEstimator::intermediates() const {
   return out;
 }
 
-const Profile PoseEstimator::profile() const { return impl_->program->profile(); }
+Profile PoseEstimator::profile() const { return impl_->program->profile(); }
 const MemoryPlanStats& PoseEstimator::memory() const { return impl_->program->memory(); }
 
 }  // namespace vkpose

@@ -54,7 +54,7 @@ class PoseEstimator {
   // Every stage of the last frame under the reference's golden names and PyTorch layouts
   // (weights_converter/NOTES.md); needs keep_intermediates.
   std::vector<TensorBlob> intermediates() const;
-  const Profile profile() const;
+  Profile profile() const;
   const ModelWeights& weights() const { return *weights_; }
   const MemoryPlanStats& memory() const;
 
