@@ -269,7 +269,7 @@ ContextOptions ContextOptions::from_environment() {
   return o;
 }
 
-std::vector<DeviceCaps> Context::enumerate_devices(const ContextOptions& options) {
+std::vector<DeviceCaps> Context::enumerate_devices() {
   VkInstance instance = create_instance(false, nullptr);
   std::vector<DeviceCaps> out;
   auto pds = physical_devices(instance);

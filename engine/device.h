@@ -95,7 +95,7 @@ class Context {
   static int unclaimed_validation_messages();
 
   // Lists every physical device the loader sees, for `vkpose info --all`.
-  static std::vector<DeviceCaps> enumerate_devices(const ContextOptions& options);
+  static std::vector<DeviceCaps> enumerate_devices();
 
  private:
   void release();  // idempotent; also used when the constructor fails half-way

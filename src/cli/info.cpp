@@ -14,7 +14,7 @@ int cmd_info(const std::vector<std::string>& args) {
   Options o(args, {"--model"}, {"--all"});
   if (o.has("--model")) std::printf("%s", ModelWeights::load(o.get("--model")).summary().c_str());
   if (o.flag("--all")) {
-    for (const auto& caps : Context::enumerate_devices(ContextOptions::from_environment()))
+    for (const auto& caps : Context::enumerate_devices())
       std::printf("%s\n", caps.summary().c_str());
     return 0;
   }
