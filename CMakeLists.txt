@@ -46,8 +46,7 @@ target_link_libraries(vkpose_tests PRIVATE vkpose_core GTest::gtest)
 set(VKPOSE_GOLDEN_LM_DIR ${CMAKE_BINARY_DIR}/golden/lm)
 target_compile_definitions(vkpose_tests PRIVATE
   VKPOSE_TEST_DATA_DIR="${CMAKE_CURRENT_SOURCE_DIR}/tests/data"
-  VKPOSE_GOLDEN_LM_DIR="${VKPOSE_GOLDEN_LM_DIR}"
-  VKPOSE_SHARED_DIR="${CMAKE_CURRENT_SOURCE_DIR}/../shared")
+  VKPOSE_GOLDEN_LM_DIR="${VKPOSE_GOLDEN_LM_DIR}")
 # The full-size LineMod golden set (random 38 M-parameter weights, 480x640 frame) is too big to
 # commit: the reference generates it first (about 30 s), then the parity tests read it.
 add_test(NAME golden.lm COMMAND ${VKPOSE_PYTHON} weights_converter/make_golden.py
@@ -82,6 +81,8 @@ set_tests_properties(cli.no_vulkan_device PROPERTIES ENVIRONMENT "VK_ICD_FILENAM
 
 # The README's first command on the bundled example, and one-line errors for bad input.
 set(VKPOSE_EXAMPLE ${CMAKE_CURRENT_SOURCE_DIR}/examples/ape)
+add_test(NAME repo.self_contained COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/tests/cli/self_contained.sh
+         ${CMAKE_CURRENT_SOURCE_DIR})
 add_test(NAME cli.estimate_example COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/tests/cli/estimate_example.sh
          $<TARGET_FILE:vkpose> ${VKPOSE_EXAMPLE} ${CMAKE_BINARY_DIR})
 foreach(case missing_depth missing_model eight_bit_png colour_png malformed_camera camera_size_mismatch
@@ -90,7 +91,7 @@ foreach(case missing_depth missing_model eight_bit_png colour_png malformed_came
            $<TARGET_FILE:vkpose> ${VKPOSE_EXAMPLE} ${case})
 endforeach()
 add_test(NAME cli.eval_rendered COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/tests/cli/eval_rendered.sh
-         $<TARGET_FILE:vkpose> $<TARGET_FILE:render_scene> ${CMAKE_CURRENT_SOURCE_DIR}/../shared ${VKPOSE_EXAMPLE}/model.vkpw)
+         $<TARGET_FILE:vkpose> $<TARGET_FILE:render_scene> ${CMAKE_CURRENT_SOURCE_DIR}/tests/data ${VKPOSE_EXAMPLE}/model.vkpw)
 set_tests_properties(cli.eval_rendered PROPERTIES TIMEOUT 600)
 # End-to-end parity through the command line: vkpose dump against the reference's golden
 # tensors, every stage from the filled depth to the poses (weights_converter/verify.py).
@@ -135,4 +136,5 @@ set_target_properties(bench PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_D
 find_package(OpenMP REQUIRED)
 target_link_libraries(bench PRIVATE vkpose_core benchmark::benchmark OpenMP::OpenMP_CXX)
 # The Eigen baseline at full native speed, multi-threaded like lavapipe.
+target_compile_definitions(bench PRIVATE VKPOSE_TEST_DATA_DIR="${CMAKE_CURRENT_SOURCE_DIR}/tests/data")
 target_compile_options(bench PRIVATE -march=native -Wno-maybe-uninitialized)  # Eigen AVX-512 false positives

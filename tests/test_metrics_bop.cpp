@@ -1,5 +1,5 @@
 // BOP and PVN3D-style metrics against the golden values that bop_toolkit (commit cea62d6) and
-// the PVN3D evaluation code produce on the real LM-O files in shared/data/lmo (see its README):
+// the PVN3D evaluation code produce on the real LM-O files in tests/data/lmo (see its README):
 // per-estimate errors, recalls per threshold and per object, AR, ADD(S) accuracy and AUC.
 #include <gtest/gtest.h>
 
@@ -18,7 +18,7 @@
 namespace vkpose {
 namespace {
 
-const std::string kLmo = VKPOSE_SHARED_DIR "/data/lmo";
+const std::string kLmo = VKPOSE_TEST_DATA_DIR "/lmo";
 const std::string kMegaPose = kLmo + "/results/cnos-fastsammegapose_lmo-test_16ab01bd-f020-4194-9750-d42fc7f875d2.csv";
 const std::string kGtResults = kLmo + "/results/gt-pbrreal-rgb-mmodel_lmo-test_lmo.csv";
 

@@ -1,5 +1,5 @@
 // Hole filling (CPU) and normals / angles / the angle image (GPU) on real sensor depth
-// (../shared/data: Kinect v1, a stereo rig, the YCB-Video Xtion, a RealSense SR300) against the
+// (tests/data: Kinect v1, a stereo rig, the YCB-Video Xtion, a RealSense SR300) against the
 // Python reference (tests/reference_preprocess.py, run here on the same frame).
 #include <cmath>
 #include <cstdlib>
@@ -42,7 +42,7 @@ class PreprocessReal : public VkTest, public ::testing::WithParamInterface<Frame
 
 TEST_P(PreprocessReal, MatchesTheReference) {
   const Frame& fr = GetParam();
-  const std::string png = std::string(VKPOSE_SHARED_DIR) + "/data/" + fr.png;
+  const std::string png = std::string(VKPOSE_TEST_DATA_DIR) + "/" + fr.png;
   const std::string out = ::testing::TempDir() + "vkpose_pre_" + fr.name;
   const std::string cmd = "/usr/bin/python3 " + std::string(VKPOSE_TEST_DATA_DIR) + "/../reference_preprocess.py --depth " +
                           png + " --unit " + fr.unit + " --fx " + std::to_string(fr.fx) + " --fy " +

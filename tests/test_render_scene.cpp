@@ -89,7 +89,7 @@ double ray_cast(const Mesh& m, const Eigen::Matrix3d& R, const Eigen::Vector3d& 
 }
 
 TEST(RenderScene, MeshDepthMatchesRayCasting) {
-  const Mesh m = read_ply(VKPOSE_SHARED_DIR "/data/lmo/models/obj_000001.ply");  // ape, mm
+  const Mesh m = read_ply(VKPOSE_TEST_DATA_DIR "/lmo/models/obj_000001.ply");  // ape, mm
   const CameraIntrinsics c = camera();
   const Eigen::Matrix3d R = Eigen::AngleAxisd(2.0, Eigen::Vector3d(0.3, -1, 0.5).normalized()).toRotationMatrix();
   const Eigen::Vector3d t(0, 0, 600);
@@ -132,7 +132,7 @@ TEST(RenderScene, FloorNoiseAndHolesAndPngRoundTrip) {
   EXPECT_EQ(back.width, noisy.width);
   EXPECT_EQ(back.data, noisy.data);
   std::filesystem::remove(path);
-  EXPECT_THROW(read_depth_png(VKPOSE_SHARED_DIR "/data/README.md"), Error);
+  EXPECT_THROW(read_depth_png(VKPOSE_TEST_DATA_DIR "/SOURCES.md"), Error);
 }
 
 }  // namespace

@@ -2,21 +2,21 @@
 # vkpose eval on a small BOP-format dataset rendered by tools/render_scene (2 images of the LM-O
 # ape at ground-truth poses of LM-O scene 2): it must write a valid BOP'19 CSV, one row per
 # found object per image, and print the ADD(S) table.
-#   usage: eval_rendered.sh VKPOSE RENDER_SCENE SHARED_DIR MODEL
+#   usage: eval_rendered.sh VKPOSE RENDER_SCENE DATA_DIR MODEL
 set -eu
-vkpose=$1 render=$2 shared=$3 model=$4
+vkpose=$1 render=$2 data=$3 model=$4
 tmp=$(mktemp -d)
 trap 'rm -rf "$tmp"' EXIT
 bop=$tmp/bop
 mkdir -p "$bop/test/000002/depth"
-cp -r "$shared/data/lmo/models_eval" "$bop/models_eval"
+cp -r "$data/lmo/models_eval" "$bop/models_eval"
 K=572.4114,573.57043,325.2611,242.04899
 poses=("0.87547542,0.47867615,-0.06858282,0.3746311,-0.76110463,-0.52974822,-0.30574968,0.43803819,-0.84552592 161.68945982,-113.74032768,1112.83112737"
        "0.70710678,0.70710678,0,0.5,-0.5,-0.70710678,-0.5,0.5,-0.70710678 -80,40,950")
 gt="{" cams="{" targets="[" info="{"
 for im in 0 1; do
   set -- ${poses[$im]}
-  "$render" --mesh "$shared/data/lmo/models/obj_000001.ply" --obj-id 1 --camera $K --size 640x480 \
+  "$render" --mesh "$data/lmo/models/obj_000001.ply" --obj-id 1 --camera $K --size 640x480 \
             --R "$1" --t "$2" --floor auto --seed $im --out "$tmp/r$im" > /dev/null
   cp "$tmp/r$im/depth.png" "$bop/test/000002/depth/$(printf %06d $im).png"
   sep=$([ $im -eq 0 ] && echo "" || echo ",")

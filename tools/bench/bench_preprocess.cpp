@@ -1,4 +1,4 @@
-// Depth preprocessing at 480x640 on a real Kinect frame (../shared/data/real/pcl_kinect_milk_scene,
+// Depth preprocessing at 480x640 on a real Kinect frame (tests/data/real/pcl_kinect_milk_scene,
 // run from the repository root): normals + angle image and the 16-NN of each point level on
 // vkpose (GPU timestamps), against the Python reference of the same stages timed in the same run
 // (numpy normalSpeed/angles from weights_converter/reference/preprocess.py, and a KD-tree KNN —
@@ -23,7 +23,7 @@ namespace {
 
 using namespace vkpose;
 
-constexpr const char* kFrame = "../shared/data/real/pcl_kinect_milk_scene/depth_mm.png";
+constexpr const char* kFrame = VKPOSE_TEST_DATA_DIR "/real/pcl_kinect_milk_scene/depth_mm.png";
 constexpr float kFx = 525.f, kFy = 525.f, kCx = 319.5f, kCy = 239.5f;
 constexpr uint32_t kSeed = 7;
 

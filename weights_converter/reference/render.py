@@ -1,6 +1,6 @@
 """Synthetic depth scenes: numpy z-buffer of real LM-O meshes over a floor plane.
 
-Meshes: /work/shared/data/lmo/models/obj_0000XX.ply (mm).  Poses: BOP
+Meshes: tests/data/lmo/models/obj_0000XX.ply (mm).  Poses: BOP
 scene_gt.json of LM-O test scene 000002.  Everything is deterministic given
 (frame, camera, seed); the seed only drives the simulated sensor drop-outs.
 """
@@ -10,8 +10,7 @@ import os
 import numpy as np
 
 HERE = os.path.dirname(os.path.abspath(__file__))
-DATA = os.environ.get("VKPOSE_SHARED_DATA",
-                      os.path.normpath(os.path.join(HERE, "..", "..", "..", "shared", "data")))
+DATA = os.path.normpath(os.path.join(HERE, "..", "..", "tests", "data"))
 
 LM_OBJ = {"ape": 1, "benchvise": 2, "cam": 4, "can": 5, "cat": 6, "driller": 8, "duck": 9,
           "eggbox": 10, "glue": 11, "holepuncher": 12, "iron": 13, "lamp": 14, "phone": 15}

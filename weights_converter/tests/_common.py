@@ -6,14 +6,14 @@ HERE = os.path.dirname(os.path.abspath(__file__))
 WC = os.path.dirname(HERE)
 REPO = os.path.dirname(WC)
 TINY = os.path.join(REPO, "tests", "data", "tiny")
-DOCS = os.path.normpath(os.path.join(REPO, "..", "shared", "docs"))
+OFFICIAL_KEYS = os.path.join(REPO, "tests", "data", "official")
 if WC not in sys.path:
     sys.path.insert(0, WC)
 
 
 def official_key_list(name):
-    """[(key, shape list, dtype)] from shared/docs/official_state_dict_<name>.txt"""
-    path = os.path.join(DOCS, "official_state_dict_%s.txt" % name)
+    """[(key, shape list, dtype)] from tests/data/official/official_state_dict_<name>.txt"""
+    path = os.path.join(OFFICIAL_KEYS, "official_state_dict_%s.txt" % name)
     out = []
     with open(path) as f:
         for line in f:
