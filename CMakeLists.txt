@@ -100,6 +100,39 @@ add_test(NAME cli.verify_tiny COMMAND ${VKPOSE_PYTHON} weights_converter/verify.
 add_test(NAME cli.verify_lm COMMAND ${VKPOSE_PYTHON} weights_converter/verify.py
          --golden ${VKPOSE_GOLDEN_LM_DIR} --vkpose $<TARGET_FILE:vkpose> WORKING_DIRECTORY ${CMAKE_CURRENT_SOURCE_DIR})
 set_tests_properties(cli.verify_lm PROPERTIES FIXTURES_REQUIRED golden_lm TIMEOUT 900)
+# The colour path (image_modality rgb, the released YCB-Video loader): a tiny golden set made at
+# test time, its parity, and the errors around the colour image and replayed indices.
+set(VKPOSE_GOLDEN_RGB_DIR ${CMAKE_BINARY_DIR}/golden/tiny_rgb)
+add_test(NAME golden.tiny_rgb COMMAND ${VKPOSE_PYTHON} weights_converter/make_golden.py
+         --config tiny_rgb --seed 0 --out ${VKPOSE_GOLDEN_RGB_DIR} WORKING_DIRECTORY ${CMAKE_CURRENT_SOURCE_DIR})
+set_tests_properties(golden.tiny_rgb PROPERTIES FIXTURES_SETUP golden_tiny_rgb)
+add_test(NAME cli.verify_tiny_rgb COMMAND ${VKPOSE_PYTHON} weights_converter/verify.py
+         --golden ${VKPOSE_GOLDEN_RGB_DIR} --vkpose $<TARGET_FILE:vkpose> WORKING_DIRECTORY ${CMAKE_CURRENT_SOURCE_DIR})
+set_tests_properties(cli.verify_tiny_rgb PROPERTIES FIXTURES_REQUIRED golden_tiny_rgb)
+foreach(case color_missing color_not_used color_wrong_size color_not_colour indices_missing_tensor
+             indices_out_of_range indices_wrong_dtype)
+  add_test(NAME cli.input_error.${case} COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/tests/cli/expect_input_error.sh
+           $<TARGET_FILE:vkpose> ${VKPOSE_EXAMPLE} ${VKPOSE_GOLDEN_RGB_DIR} ${case})
+  set_tests_properties(cli.input_error.${case} PROPERTIES FIXTURES_REQUIRED golden_tiny_rgb)
+endforeach()
+# verify.py on real sensor frames with random official-layout checkpoints of both configurations
+# (LineMod on the normal-angle image; YCB-Video on angles, and on colour where the frame has it).
+function(vkpose_verify_real name config depth mm_per_unit camera)
+  add_test(NAME cli.verify_real.${name} COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/tests/cli/verify_real.sh
+           $<TARGET_FILE:vkpose> ${config} ${CMAKE_CURRENT_SOURCE_DIR}/tests/data/${depth} ${mm_per_unit} ${camera} ${ARGN})
+  set_tests_properties(cli.verify_real.${name} PROPERTIES TIMEOUT 900)
+endfunction()
+set(kinect real/pcl_kinect_milk_scene/depth_mm.png 1 525,525,319.5,239.5)
+set(ycbv ycbv/real_frames/000001-depth.png 0.1 1066.778,1067.487,312.9869,241.3109)
+set(sr300 real/visp_castle_sr300/depth_raw_0000.png 0.124986647 476.053619,476.053497,311.484558,246.283234)
+set(stereo real/pcl_stereo_table_mug/depth_0p1mm.png 0.1 964.3587,964.3586,319.8071,223.3641)
+foreach(frame kinect ycbv sr300 stereo)
+  vkpose_verify_real(${frame}_lm lm ${${frame}} --object ape)
+endforeach()
+foreach(frame kinect sr300 stereo)
+  vkpose_verify_real(${frame}_ycb ycb ${${frame}} --input angles)
+endforeach()
+vkpose_verify_real(ycbv_ycb_rgb ycb ${ycbv} --input rgb --color ${CMAKE_CURRENT_SOURCE_DIR}/tests/data/ycbv/real_frames/000001-color.png)
 
 # The command-line tests run under the validation layer too: vkpose fails (exit 3) when the
 # layer reported anything.

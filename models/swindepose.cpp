@@ -1,20 +1,35 @@
 #include "models/swindepose.h"
 
 namespace vkpose {
+namespace {
 
-SwinDePoseGraph add_swindepose(Graph& g, const ModelWeights& weights, int64_t height, int64_t width) {
+// The point levels with their neighbour, sub-sampling and interpolation indices replaced by graph
+// inputs "replay.nei<i>", "replay.sub<i>", "replay.interp<i>" of the same shapes.
+std::vector<PointLevel> replayed_levels(Graph& g, const std::vector<PointLevel>& own) {
+  std::vector<PointLevel> levels = own;
+  for (size_t i = 0; i < levels.size(); ++i) {
+    const std::string s = std::to_string(i);
+    levels[i].nei = g.input("replay.nei" + s, g.desc(own[i].nei));
+    levels[i].sub = g.input("replay.sub" + s, g.desc(own[i].sub));
+    levels[i].interp = g.input("replay.interp" + s, g.desc(own[i].interp));
+  }
+  return levels;
+}
+
+}  // namespace
+
+SwinDePoseGraph add_swindepose(Graph& g, const ModelWeights& weights, const SwinDePoseOptions& options) {
   const ModelConfig& c = weights.config();
   SwinDePoseGraph s;
-  s.depth = g.input("depth", {DType::F32, {height, width}});
-  s.camera = g.input("camera", {DType::F32, {4}});
-  s.choose = g.input("choose", {DType::I32, {c.n_points}});
+  s.in = add_preprocessing_inputs(g, c);
 
   g.set_scope("preprocess");
-  s.pre = add_preprocessing(g, c, s.depth, s.camera, s.choose);
+  s.pre = add_preprocessing(g, c, s.in);
   g.set_scope("");
+  s.levels = options.replay_indices ? replayed_levels(g, s.pre.levels) : s.pre.levels;
 
-  s.image = add_image_branch(WeightTensors(g, weights), s.pre.angle_image, s.choose);
-  s.points = add_randla_net(g, weights, s.pre.cld, s.pre.levels);
+  s.image = add_image_branch(WeightTensors(g, weights), s.pre.image, s.in.choose);
+  s.points = add_randla_net(g, weights, s.pre.cld, s.levels);
   s.fused = add_fused_features(g, weights, s.image.point_features, s.points.features());
   s.heads = add_heads(g, weights, s.fused);
   return s;

@@ -14,18 +14,24 @@
 
 namespace vkpose {
 
+struct SwinDePoseOptions {
+  // RandLA-Net takes its neighbour, sub-sampling and interpolation indices from graph inputs
+  // ("replay.nei<i>", "replay.sub<i>", "replay.interp<i>") instead of the KNN nodes, whose own
+  // results stay readable in `pre.levels` (parity runs: verify.py).
+  bool replay_indices = false;
+};
+
 struct SwinDePoseGraph {
-  // Graph inputs: "depth" f32 [H, W] (hole-filled, raw units), "camera" f32 [4] (fx, fy, cx, cy),
-  // "choose" i32 [N] (sampled pixel indices).
-  Tensor depth, camera, choose;
+  PreprocessInputs in;  // the frame's graph inputs
   PreprocessOutputs pre;
+  std::vector<PointLevel> levels;  // what RandLA-Net uses: pre.levels, or the replayed indices
   ImageBranch image;
   RandlaTensors points;
   Tensor fused;  // [N, uper_channels + 2 d_0], image features first
   HeadTensors heads;
 };
 
-// Adds the inputs and every stage for an H x W depth image.
-SwinDePoseGraph add_swindepose(Graph& g, const ModelWeights& weights, int64_t height, int64_t width);
+// Adds the inputs and every stage, for the model's input size.
+SwinDePoseGraph add_swindepose(Graph& g, const ModelWeights& weights, const SwinDePoseOptions& options = {});
 
 }  // namespace vkpose

@@ -44,6 +44,9 @@ ModelConfig parse_model_config(const std::string& text, const std::string& sourc
   c.depth_to_m = d("depth_to_m"), c.fill_max_depth = d("fill_max_depth"), c.meanshift_bw = d("meanshift_bw");
   c.normal_kernel = i("normal_kernel"), c.normal_dist_thr = i("normal_dist_thr"), c.normal_diff_thr = i("normal_diff_thr");
   c.min_valid_points = i("min_valid_points"), c.meanshift_max_iter = i("meanshift_max_iter");
+  c.image_modality = key("image_modality").string();
+  if (c.image_modality != "normal_angles" && c.image_modality != "rgb")
+    throw Error(source + ": 'image_modality' is '" + c.image_modality + "', expected 'normal_angles' or 'rgb'");
   if (c.depths.empty() || c.depths.size() != c.num_heads.size())
     throw Error(source + ": 'depths' and 'num_heads' must be non-empty and of equal length");
   for (int s = 0; s < c.stages(); ++s)

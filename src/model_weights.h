@@ -31,9 +31,13 @@ struct ModelConfig {
   // pre/post-processing
   double depth_to_m = 0.001, fill_max_depth = 3.0, meanshift_bw = 0.04;
   int normal_kernel = 5, normal_dist_thr = 2000, normal_diff_thr = 20, min_valid_points = 400, meanshift_max_iter = 300;
+  // What the image branch and point channels 3..5 see: "normal_angles" (the depth-only angle
+  // image, LineMod) or "rgb" (the colour image, as the released YCB-Video loader feeds it).
+  std::string image_modality = "normal_angles";
 
   int stages() const { return int(depths.size()); }
   int stage_dim(int i) const { return embed_dim << i; }
+  bool uses_color() const { return image_modality == "rgb"; }
   int point_feature_dim() const { return 2 * randla_d_out.at(0); }  // RandLA output channels
   int fused_dim() const { return uper_channels + point_feature_dim(); }
 };

@@ -93,22 +93,14 @@ std::vector<float> ref_angle_image(const std::vector<float>& angles) {
   return out;
 }
 
-std::vector<float> ref_gather_points(const std::vector<float>& depth, int h, int w, const float cam[4], float raw_per_m,
-                                     const std::vector<float>& image, const std::vector<float>& normals,
-                                     const std::vector<int32_t>& choose) {
+std::vector<float> ref_gather_points(const std::vector<float>& xyz, const std::vector<float>& image,
+                                     const std::vector<float>& normals, const std::vector<int32_t>& choose) {
   std::vector<float> out(choose.size() * 9, 0.f);
   for (size_t i = 0; i < choose.size(); ++i) {
-    const int pix = choose[i], v = pix / w, u = pix % w;
-    const float z = depth[size_t(pix)] / raw_per_m;
-    float* o = &out[i * 9];
-    if (z > 1e-8f) {
-      o[0] = (float(u) - cam[2]) * z / cam[0];
-      o[1] = (float(v) - cam[3]) * z / cam[1];
-      o[2] = z;
-    }
-    for (int c = 0; c < 3; ++c) o[3 + c] = image[size_t(pix) * 3 + c], o[6 + c] = normals[size_t(pix) * 3 + c];
+    const size_t pix = size_t(choose[i]);
+    for (int c = 0; c < 3; ++c)
+      out[i * 9 + c] = xyz[i * 3 + c], out[i * 9 + 3 + c] = image[pix * 3 + c], out[i * 9 + 6 + c] = normals[pix * 3 + c];
   }
-  (void)h;
   return out;
 }
 
@@ -179,12 +171,9 @@ int64_t expect_knn_equivalent(const std::vector<int32_t>& got, const std::vector
 }
 
 PreprocessResult run_preprocess_graph(Context& ctx, const ModelConfig& c, const std::vector<float>& filled,
-                                      const float camera[4], const std::vector<int32_t>& choose) {
+                                      const PinholeCamera& camera, const std::vector<int32_t>& choose) {
   Graph g(ctx, "preprocess");
-  const Tensor depth = g.input("depth", {DType::F32, {c.img_h, c.img_w}});
-  const Tensor cam = g.input("camera", {DType::F32, {4}});
-  const Tensor idx = g.input("choose", {DType::I32, {c.n_points}});
-  const PreprocessOutputs pre = add_preprocessing(g, c, depth, cam, idx);
+  const PreprocessOutputs pre = add_preprocessing(g, c, add_preprocessing_inputs(g, c));
   g.output("normals", pre.normals);
   g.output("angles_deg", pre.angles_deg);
   g.output("angle_image", pre.angle_image);
@@ -199,8 +188,9 @@ PreprocessResult run_preprocess_graph(Context& ctx, const ModelConfig& c, const 
   }
   auto prog = g.compile();
   prog->write_input("depth", filled);
-  prog->write_input("camera", camera, 16);
+  prog->write_input("camera", camera_f32(camera.fx, camera.fy, camera.cx, camera.cy).data(), 16);
   prog->write_input("choose", choose);
+  prog->write_input("xyz", back_project(filled, c.img_w, camera, raw_units_per_metre(c), choose));
   prog->run();
   auto ints = [&](const std::string& name) {
     std::vector<int32_t> v(size_t(prog->output_desc(name).numel()));

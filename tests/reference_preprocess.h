@@ -7,6 +7,7 @@
 
 #include "engine/device.h"
 #include "src/model_weights.h"
+#include "src/preprocess/back_projection.h"
 
 namespace vkpose::test {
 
@@ -20,9 +21,9 @@ std::vector<float> ref_normal_angles(const std::vector<float>& normals);
 // scale_pseudo + uint8 cast, with the hi == lo guard of angle_image.comp, codes as floats.
 std::vector<float> ref_angle_image(const std::vector<float>& angles);
 // [N,9] point channels: float32 back-projection with correctly rounded divisions.
-std::vector<float> ref_gather_points(const std::vector<float>& depth, int h, int w, const float cam[4], float raw_per_m,
-                                     const std::vector<float>& image, const std::vector<float>& normals,
-                                     const std::vector<int32_t>& choose);
+// The 9 point channels: the given xyz, then image codes and normals at the chosen pixels.
+std::vector<float> ref_gather_points(const std::vector<float>& xyz, const std::vector<float>& image,
+                                     const std::vector<float>& normals, const std::vector<int32_t>& choose);
 // k-NN with the kernel's float32 distance and (distance, index) order.
 std::vector<int32_t> ref_knn_f32(const std::vector<float>& support, int sc, const std::vector<float>& query, int qc, int k);
 
@@ -41,6 +42,6 @@ struct PreprocessResult {
 };
 // Builds add_preprocessing for `config`, runs it once on these inputs and reads every output.
 PreprocessResult run_preprocess_graph(Context& ctx, const ModelConfig& config, const std::vector<float>& filled,
-                                      const float camera[4], const std::vector<int32_t>& choose);
+                                      const PinholeCamera& camera, const std::vector<int32_t>& choose);
 
 }  // namespace vkpose::test

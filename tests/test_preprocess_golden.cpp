@@ -1,10 +1,12 @@
 // Preprocessing parity with the Python reference on the golden sets (tiny: committed, lm: the
 // golden.lm fixture): hole filling and point selection (CPU), normals, angles, the angle image,
-// the 9 point channels and the KNN / sub / interp indices (GPU).
+// the 9 point channels (back-projection on the CPU, bit-exact) and the KNN / sub / interp indices
+// (GPU; identical index tensors, ties broken canonically in both).
 #include <algorithm>
 #include <cmath>
 #include <cstring>
 
+#include "src/io/camera.h"
 #include "src/preprocess/depth_fill.h"
 #include "src/preprocess/point_selection.h"
 #include "src/preprocess/preprocess_graph.h"
@@ -21,6 +23,7 @@ struct Golden {
   ModelConfig config;
   uint32_t seed = 0;
   std::vector<uint16_t> raw;
+  PinholeCamera camera{};  // the float64 intrinsics the reference ran with (camera.json)
   const FileTensor& get(const std::string& n) const { return file->get(n); }
 };
 
@@ -30,6 +33,8 @@ Golden load(const std::string& dir) {
   g.config = parse_model_config(g.file->metadata("vkpose.config"), dir);
   g.seed = uint32_t(std::stoul(g.file->metadata("seed")));
   for (int32_t v : g.get("input.depth_raw").to_i32()) g.raw.push_back(uint16_t(v));
+  const CameraIntrinsics k = parse_camera(dir + "/camera.json");
+  g.camera = {k.fx, k.fy, k.cx, k.cy};
   return g;
 }
 
@@ -76,9 +81,8 @@ TEST_P(PreprocessGolden, GpuStagesMatchTheReference) {
   const Golden g = load(GetParam());
   const ModelConfig& c = g.config;
   const std::vector<float> filled = g.get("pre.depth_filled").to_f32();
-  const std::vector<float> cam = g.get("input.camera").to_f32();
   const std::vector<int32_t> choose = g.get("pre.choose").to_i32();
-  const PreprocessResult r = run_preprocess_graph(ctx(), c, filled, cam.data(), choose);
+  const PreprocessResult r = run_preprocess_graph(ctx(), c, filled, g.camera, choose);
   const int64_t pixels = int64_t(c.img_h) * c.img_w;
 
   // Normals: the integer plane fit is exact; the float tail (sqrt, 1/s, products) is IEEE.
@@ -101,8 +105,8 @@ TEST_P(PreprocessGolden, GpuStagesMatchTheReference) {
   std::printf("[ %s ] angle image: %lld of %lld codes differ, max %g\n", c.name.c_str(), (long long)di.differing,
               (long long)(3 * pixels), di.max_abs);
 
-  // The 9 point channels: xyz within a few float32 ulp of the float64 reference, then the image
-  // codes and the normals as above.
+  // The 9 point channels: xyz bit-identical to the float64 reference, then the image codes and
+  // the normals as above.
   const std::vector<float> want_cld = channels_last(g.get("pre.cld_angle_nrm"));
   ASSERT_EQ(r.cld.size(), want_cld.size());
   std::vector<float> got_xyz, want_xyz, got_rest, want_rest;
@@ -110,32 +114,31 @@ TEST_P(PreprocessGolden, GpuStagesMatchTheReference) {
     ((i % 9) < 3 ? got_xyz : got_rest).push_back(r.cld[i]);
     ((i % 9) < 3 ? want_xyz : want_rest).push_back(want_cld[i]);
   }
-  const Diff dx = diff(got_xyz, want_xyz), dr = diff(got_rest, want_rest);
-  EXPECT_LE(dx.max_abs, 1e-6) << "cld xyz (m)";
+  const Diff dr = diff(got_rest, want_rest);
+  EXPECT_EQ(got_xyz, want_xyz) << "cld xyz (m)";
   expect_parity(r.cld, want_cld, 1e-3, "cld_angle_nrm");
-  std::printf("[ %s ] cld: xyz max |Δ| %.3g m (%lld differ), codes+normals %lld differ (max %g)\n", c.name.c_str(),
-              dx.max_abs, (long long)dx.differing, (long long)dr.differing, dr.max_abs);
+  std::printf("[ %s ] cld: xyz identical; codes+normals %lld differ (max %g)\n", c.name.c_str(),
+              (long long)dr.differing, dr.max_abs);
 
-  // Levels: xyz prefixes, KNN sets equal up to ties, sub = the first rows of nei. Here the KNN
-  // runs on this xyz, up to 1.2e-7 m off the float64 reference's, which moves the squared
-  // distance of mm-scale neighbours by up to ~1e-4 relative: near-ties within 2e-4 may swap.
-  // (test_knn.cpp runs the KNN on the reference's own xyz, where only exact ties may.)
+  // Levels: xyz prefixes, and the neighbour, sub-sampling and interpolation indices identical to
+  // the reference's: the same float32 metric, ties to the lower index (knn.comp, preprocess.knn).
   const std::vector<int64_t> n = point_level_sizes(c);
   for (size_t i = 0; i < r.nei.size(); ++i) {
     const std::string s = std::to_string(i);
-    EXPECT_LE(diff(r.xyz[i], g.get("pre.cld_xyz" + s).to_f32()).max_abs, 1e-6) << "xyz" << s;
-    const int64_t ties = expect_knn_equivalent(r.nei[i], rows_i32(g.get("pre.cld_nei_idx" + s)), r.xyz[i], r.xyz[i],
-                                               c.randla_k, 2e-4, "nei" + s);
+    EXPECT_EQ(r.xyz[i], g.get("pre.cld_xyz" + s).to_f32()) << "xyz" << s;
+    const std::vector<int32_t> want_nei = rows_i32(g.get("pre.cld_nei_idx" + s));
+    int64_t rows = 0;
+    for (size_t q = 0; q < want_nei.size() / size_t(c.randla_k); ++q)
+      rows += !std::equal(want_nei.begin() + q * c.randla_k, want_nei.begin() + (q + 1) * c.randla_k,
+                          r.nei[i].begin() + q * c.randla_k);
+    EXPECT_EQ(rows, 0) << "nei" << s << ": rows that differ from the reference";
+    if (rows) expect_knn_equivalent(r.nei[i], want_nei, r.xyz[i], r.xyz[i], c.randla_k, 0.0, "nei" + s);  // which
     const std::vector<int32_t> head(r.nei[i].begin(), r.nei[i].begin() + n[i + 1] * c.randla_k);
     EXPECT_EQ(r.sub[i], head) << "sub" << s;
-    const std::vector<float> next(r.xyz[i].begin(), r.xyz[i].begin() + n[i + 1] * 3);
-    const int64_t iti = expect_knn_equivalent(r.interp[i], rows_i32(g.get("pre.cld_interp_idx" + s)), next, r.xyz[i], 1,
-                                              2e-4, "interp" + s);
-    const std::vector<int32_t> want_nei = g.get("pre.cld_nei_idx" + s).to_i32();
-    int64_t order = 0;
-    for (size_t j = 0; j < want_nei.size(); ++j) order += r.nei[i][j] != want_nei[j];
-    std::printf("[ %s ] level %zu: %lld nei rows differ as sets (ties), %lld entries differ in place; %lld interp ties\n",
-                c.name.c_str(), i, (long long)ties, (long long)order, (long long)iti);
+    EXPECT_EQ(r.sub[i], rows_i32(g.get("pre.cld_sub_idx" + s))) << "sub" << s;
+    EXPECT_EQ(r.interp[i], rows_i32(g.get("pre.cld_interp_idx" + s))) << "interp" << s;
+    std::printf("[ %s ] level %zu: %lld of %lld neighbour rows differ\n", c.name.c_str(), i, (long long)rows,
+                (long long)n[i]);
   }
 }
 

@@ -79,36 +79,60 @@ TEST_F(VkTest, AngleImageGuardsConstantAndEmptyChannels) {
 
 TEST_F(VkTest, GatherPointsMatchesReference) {
   const int h = 29, w = 43, n = 301;
-  const std::vector<float> depth = random_depth(h, w, 5, 1.f);
+  const std::vector<float> xyz = random_floats(size_t(n * 3), 5, -2.f, 2.f);
   const std::vector<float> image = random_floats(size_t(h * w * 3), 6, 0.f, 255.f),
                            normals = random_floats(size_t(h * w * 3), 7);
   std::vector<int32_t> choose(n);
   std::mt19937 rng(8);
   for (int32_t& c : choose) c = int32_t(rng() % uint32_t(h * w));
-  const float cam[4] = {572.4114f, 573.57043f, 21.3f, 14.9f};
   Graph g(ctx(), "gather");
-  const Tensor d = g.input("depth", {DType::F32, {h, w}}), tc = g.input("camera", {DType::F32, {4}});
+  const Tensor tx = g.input("xyz", {DType::F32, {n, 3}});
   const Tensor ti = g.input("image", {DType::F32, {h, w, 3}}), tn = g.input("normals", {DType::F32, {h, w, 3}});
   const Tensor ch = g.input("choose", {DType::I32, {n}});
-  const auto out = g.add(std::make_unique<GatherPoints>(1000.f), {d, tc, ti, tn, ch});
+  const auto out = g.add(std::make_unique<GatherPoints>(), {tx, ti, tn, ch});
   g.output("cld", out[0]);
   g.output("xyz", out[1]);
   g.output("xyz4", out[2]);
   auto prog = g.compile();
-  prog->write_input("depth", depth);
-  prog->write_input("camera", cam, 16);
+  prog->write_input("xyz", xyz);
   prog->write_input("image", image);
   prog->write_input("normals", normals);
   prog->write_input("choose", choose);
   prog->run();
-  const std::vector<float> want = ref_gather_points(depth, h, w, cam, 1000.f, image, normals, choose);
-  EXPECT_EQ(prog->output_f32("cld"), want);
-  const std::vector<float> xyz = prog->output_f32("xyz"), xyz4 = prog->output_f32("xyz4");
+  EXPECT_EQ(prog->output_f32("cld"), ref_gather_points(xyz, image, normals, choose));
+  EXPECT_EQ(prog->output_f32("xyz"), xyz);
+  const std::vector<float> xyz4 = prog->output_f32("xyz4");
   for (int i = 0; i < n; ++i)
-    for (int c = 0; c < 4; ++c) {
-      if (c < 3) ASSERT_EQ(xyz[size_t(i) * 3 + c], want[size_t(i) * 9 + c]) << i;
-      ASSERT_EQ(xyz4[size_t(i) * 4 + c], c < 3 ? want[size_t(i) * 9 + c] : 0.f) << i;
-    }
+    for (int c = 0; c < 4; ++c) ASSERT_EQ(xyz4[size_t(i) * 4 + c], c < 3 ? xyz[size_t(i) * 3 + c] : 0.f) << i;
+}
+
+TEST(BackProjection, IsTheFloat64FormulaCastToFloat32) {
+  // Pixels where float32 arithmetic with float32 camera values rounds differently (near the
+  // principal point, far depth): the host computes in float64 as the official dpt_2_pcld.
+  const int w = 640;
+  const PinholeCamera k{572.4114, 573.57043, 325.2611, 242.04899};
+  std::vector<float> depth(size_t(w) * 480, 0.f);
+  std::vector<int32_t> choose;
+  std::mt19937 rng(3);
+  for (int i = 0; i < 4000; ++i) {
+    const int32_t pix = int32_t(rng() % depth.size());
+    depth[size_t(pix)] = float(1 + rng() % 65535);
+    choose.push_back(pix);
+  }
+  choose.push_back(0);  // no depth: (0, 0, 0)
+  depth[0] = 0.f;
+  const std::vector<float> xyz = back_project(depth, w, k, 1000.0, choose);
+  int64_t differs_from_float32_math = 0;
+  for (size_t i = 0; i < choose.size(); ++i) {
+    const int u = choose[i] % w, v = choose[i] / w;
+    const float z = depth[size_t(choose[i])] / 1000.f;
+    const double x = (double(u) - k.cx) * double(z) / k.fx, y = (double(v) - k.cy) * double(z) / k.fy;
+    ASSERT_EQ(xyz[i * 3 + 0], z > 0 ? float(x) : 0.f) << i;
+    ASSERT_EQ(xyz[i * 3 + 1], z > 0 ? float(y) : 0.f) << i;
+    ASSERT_EQ(xyz[i * 3 + 2], z) << i;
+    differs_from_float32_math += z > 0 && (float(u) - float(k.cx)) * z / float(k.fx) != float(x);
+  }
+  EXPECT_GT(differs_from_float32_math, 0) << "the test should include pixels where float32 math is off";
 }
 
 TEST(PointSelection, WrapPadsFewValidPixelsAndRejectsBelowTheMinimum) {
@@ -131,11 +155,16 @@ TEST_F(VkTest, AddPreprocessingRejectsWrongInputs) {
   ModelConfig c;
   c.img_h = 12, c.img_w = 16, c.n_points = 64, c.randla_sub_ratio = {4, 4};
   Graph g(ctx(), "bad");
-  const Tensor d = g.input("depth", {DType::F32, {12, 15}}), cam = g.input("camera", {DType::F32, {4}});
-  const Tensor ch = g.input("choose", {DType::I32, {64}});
-  EXPECT_THROW(add_preprocessing(g, c, d, cam, ch), Error);
-  const Tensor d2 = g.input("depth2", {DType::F32, {12, 16}}), ch2 = g.input("choose2", {DType::F32, {64}});
-  EXPECT_THROW(add_preprocessing(g, c, d2, cam, ch2), Error);
+  PreprocessInputs in = add_preprocessing_inputs(g, c);
+  PreprocessInputs bad_depth = in, bad_choose = in, bad_xyz = in;
+  bad_depth.depth = g.input("depth2", {DType::F32, {12, 15}});
+  EXPECT_THROW(add_preprocessing(g, c, bad_depth), Error);
+  bad_choose.choose = g.input("choose2", {DType::F32, {64}});
+  EXPECT_THROW(add_preprocessing(g, c, bad_choose), Error);
+  bad_xyz.xyz = g.input("xyz2", {DType::F32, {64, 4}});
+  EXPECT_THROW(add_preprocessing(g, c, bad_xyz), Error);
+  c.image_modality = "rgb";  // a colour model without the colour input
+  EXPECT_THROW(add_preprocessing(g, c, in), Error);
 }
 
 }  // namespace

@@ -2,7 +2,12 @@
 """Convert an official SwinDePose checkpoint to a vkpose weights file (.vkpw).
 
     convert.py CHECKPOINT -o model.vkpw [--config lm|ycb|tiny|cfg.json]
-               [--object ape] [--fp16]
+               [--object ape] [--fp16] [--input angles|rgb]
+
+--input: what the checkpoint's image branch was trained on: the normal-angle image made
+from depth ("angles", the LineMod loader) or the colour image ("rgb", what the released
+YCB-Video loader feeds, spec §10 #1). Required for YCB-Video checkpoints, whose modality
+the checkpoint cannot tell; LineMod-style checkpoints default to angles.
 
 CHECKPOINT: the official training checkpoint (dict with model_state, epoch,
 it, best_prec, optimizer_state, amp), a bare state_dict, or either with
@@ -49,6 +54,22 @@ LAYOUT = {
 
 class ConversionError(Exception):
     pass
+
+
+INPUT_MODALITY = {"angles": "normal_angles", "rgb": "rgb"}
+
+
+def image_modality(cfg, image_input):
+    """The config's image_modality for --input (None: the default, which YCB does not have)."""
+    if image_input is None:
+        if cfg["dataset"] == "ycb":
+            raise ConversionError("a YCB-Video checkpoint needs --input angles|rgb: the released YCB loader "
+                                  "feeds the colour image (rgb), a depth-only training the normal-angle image "
+                                  "(angles), and the checkpoint cannot tell which")
+        return cfg["image_modality"]
+    if image_input not in INPUT_MODALITY:
+        raise ConversionError("--input must be angles or rgb, not %r" % image_input)
+    return INPUT_MODALITY[image_input]
 
 
 def sha256_file(path):
@@ -260,8 +281,9 @@ def resolve_config(spec, sd):
         raise ConversionError(str(e))
 
 
-def convert(src, out_path, config=None, object_name=None, fp16=False):
-    """src: checkpoint path or an in-memory checkpoint/state_dict. Returns the metadata."""
+def convert(src, out_path, config=None, object_name=None, fp16=False, image_input=None):
+    """src: checkpoint path or an in-memory checkpoint/state_dict; image_input: --input.
+    Returns the metadata."""
     if isinstance(src, str):
         sd, sha = load_checkpoint(src)
         label = src
@@ -272,7 +294,8 @@ def convert(src, out_path, config=None, object_name=None, fp16=False):
         for k, v in sd.items():
             h.update(k.encode()); h.update(v.detach().cpu().contiguous().numpy().tobytes())
         sha = h.hexdigest()
-    cfg = resolve_config(config, sd) if not isinstance(config, dict) else config
+    cfg = resolve_config(config, sd) if not isinstance(config, dict) else dict(config)
+    cfg["image_modality"] = image_modality(cfg, image_input)
     validate(sd, cfg, label)
     objects, class_names = objects_metadata(cfg, object_name)
     tensors = convert_state_dict(sd, cfg, fp16)
@@ -288,9 +311,11 @@ def main(argv=None):
     ap.add_argument("--config", default=None, help="lm | ycb | tiny | path/to/config.json (default: from class count)")
     ap.add_argument("--object", default=None, help="LineMod object name (LineMod-style checkpoints)")
     ap.add_argument("--fp16", action="store_true", help="store conv/linear weights as F16")
+    ap.add_argument("--input", default=None, choices=sorted(INPUT_MODALITY),
+                    help="the image the checkpoint was trained on (required for YCB-Video)")
     a = ap.parse_args(argv)
     try:
-        meta = convert(a.checkpoint, a.output, a.config, a.object, a.fp16)
+        meta = convert(a.checkpoint, a.output, a.config, a.object, a.fp16, a.input)
     except (ConversionError, vkpw.FormatError) as e:
         print("convert.py: error: %s" % e, file=sys.stderr)
         return 2

@@ -7,6 +7,7 @@ Writes to DIR:
   model.pth.tar       official-format training checkpoint with random, non-degenerate weights
   model.vkpw          its conversion (convert.py)
   depth.png           synthetic uint16 depth (LM: mm; YCB: 0.1 mm) of LM-O meshes over a floor
+  color.png           (colour configs only) a synthetic RGB image of the same scene
   camera.json         fx, fy, cx, cy, width, height, depth unit
   choose.bin          the sampled pixel indices, int32 little-endian, N values
   golden.safetensors  inputs, intermediates (spec §13) and poses; names in NOTES.md
@@ -25,6 +26,7 @@ import os
 import sys
 import time
 
+import cv2
 import numpy as np
 import torch
 
@@ -58,6 +60,14 @@ def camera_for(cfg, target=None):
     fx, fy, _, _ = LM_K
     c = target["t_mm"]
     return (fx, fy, cfg["img_w"] / 2.0 - fx * c[0] / c[2], cfg["img_h"] / 2.0 - fy * c[1] / c[2])
+
+
+def synthetic_color(label, seed):
+    """A colour image for colour-model parity sets: a per-object base colour with noise (uint8 RGB)."""
+    rng = np.random.RandomState(seed + 1000)
+    palette = rng.randint(0, 256, (256, 3))
+    noise = rng.randint(-40, 41, label.shape + (3,))
+    return np.clip(palette[label.astype(np.int64) % 256] + noise, 0, 255).astype(np.uint8)
 
 
 # --------------------------------------------------------------------------- weights
@@ -175,8 +185,10 @@ def build(cfg_name, seed, outdir, object_name="driller", frame=3, fit=True, log=
             raise SystemExit("object %s not in frame %d" % (object_name, frame))
     log("render %.1fs" % (time.time() - t0))
 
+    color = synthetic_color(label, seed) if cfg["image_modality"] == "rgb" else None
+
     # ---- preprocessing
-    pre = PP.preprocess(depth_raw, K, cfg, seed)
+    pre = PP.preprocess(depth_raw, K, cfg, seed, color=color)
     inputs = PP.to_torch_inputs(pre)
     choose = pre["choose"][0, 0]
     lab_pt = label.reshape(-1)[choose]
@@ -223,7 +235,8 @@ def build(cfg_name, seed, outdir, object_name="driller", frame=3, fit=True, log=
     ckpath = os.path.join(outdir, "model.pth.tar")
     torch.save(ck, ckpath)
     meta = convert.convert(ckpath, os.path.join(outdir, "model.vkpw"), cfg,
-                           object_name if cfg["dataset"] != "ycb" else None)
+                           object_name if cfg["dataset"] != "ycb" else None,
+                           image_input="rgb" if cfg["image_modality"] == "rgb" else "angles")
     objects = json.loads(meta["vkpose.objects"])
 
     # ---- post-processing
@@ -233,6 +246,8 @@ def build(cfg_name, seed, outdir, object_name="driller", frame=3, fit=True, log=
 
     # ---- files
     R.save_png_u16(os.path.join(outdir, "depth.png"), depth_raw)
+    if color is not None:
+        cv2.imwrite(os.path.join(outdir, "color.png"), color[:, :, ::-1])  # OpenCV writes BGR
     cam = {"fx": K[0], "fy": K[1], "cx": K[2], "cy": K[3], "width": W, "height": H,
            "depth_to_m": cfg["depth_to_m"], "config": cfg["name"], "seed": seed, "frame": frame,
            "object": object_name if cfg["dataset"] != "ycb" else None}

@@ -3,18 +3,28 @@
 
     verify.py CHECKPOINT --depth D.png --camera K.json|fx,fy,cx,cy
               [--depth-scale MM_PER_UNIT] [--seed S] [--config C] [--object NAME]
-              [--vkpose build/vkpose] [--rtol 1e-3]
+              [--input angles|rgb] [--color C.png] [--vkpose build/vkpose] [--rtol 1e-3]
     verify.py --golden DIR [--vkpose build/vkpose]     # compare against DIR/golden.safetensors
 
 Converts the checkpoint, runs the reference (preprocessing with --seed, forward,
-post-processing), writes the sampled pixels to choose.bin and runs
+post-processing), writes the sampled pixels to choose.bin and the reference's point-level
+indices to indices.safetensors, and runs
 
-    vkpose dump --model M.vkpw --depth D.png --camera fx,fy,cx,cy --choose choose.bin --out dump.safetensors
+    vkpose dump --model M.vkpw --depth D.png --camera fx,fy,cx,cy [--color C.png]
+                --choose choose.bin --indices indices.safetensors --out dump.safetensors
 
-which must write tensors with the golden names (NOTES.md).  Prints per stage
-max-abs and relative error (max|a-b| / max|ref|), then the pose difference
-(degrees, millimetres); exits 1 when anything is out of tolerance, 2 on usage
-errors (e.g. the vkpose executable is missing).
+which must write tensors with the golden names (NOTES.md). The preprocessing is compared as
+the engine computes it (its own KNN included: the indices must be identical, ties are broken
+canonically in both); the network runs on the replayed indices, so that a neighbour choice
+cannot hide or fake a network error. Prints per stage max-abs and relative error
+(max|a-b| / max|ref|), then the pose difference (degrees, millimetres); exits 1 when anything
+is out of tolerance, 2 on usage errors (e.g. the vkpose executable is missing).
+
+Tolerance rule: a float stage passes when every element is within rtol * max|ref|. The only
+discrete difference two correct implementations may show is an angle code off by one (a
+float32 quotient at a truncation boundary, pre.nrm_angles); where the dump reports such
+codes, the stages computed from them may hold elements beyond rtol, at most OUTLIER_FRACTION
+of them and none beyond OUTLIER_BOUND * rtol * max|ref|.
 """
 import argparse
 import json
@@ -46,17 +56,16 @@ def parse_camera(s):
     return v
 
 
-# Discrete decisions (an angle code at a rounding boundary, a KNN near-tie decided by float32
-# xyz) can differ between two correct implementations; each such difference changes the rows
-# that depend on it downstream. A float stage passes when at most OUTLIER_FRACTION of its
-# elements exceed rtol * max|ref|; angle codes may differ by 1 at that fraction of pixels.
 OUTLIER_FRACTION = 5e-3
+OUTLIER_BOUND = 30.0
+INDEX_NAMES = ("nei_idx", "sub_idx", "interp_idx")
 
 
 def compare(ref, dump, rtol=1e-3, pose_deg=1.0, pose_mm=2.0, out=print):
     """Returns number of failures. Names missing from the dump count as failures."""
     from reference import postprocess as P
     fails = 0
+    codes_differ = 0  # angle codes off by one: the discrete difference later stages may inherit
     out("%-28s %12s %12s  %s" % ("tensor", "max_abs", "rel", "status"))
     for name, r in ref.items():
         if not (name.startswith("pre.") or name.startswith("net.")):
@@ -73,13 +82,16 @@ def compare(ref, dump, rtol=1e-3, pose_deg=1.0, pose_mm=2.0, out=print):
         if r.dtype.kind in "iu" and _neighbour_level(name) is not None:
             bad, ties = neighbour_mismatches(name, d, r, ref)
             ok = bad == 0
-            out("%-28s %12d %12s  %s" % (name, bad, "rows", ("ok (%d rows differ only by equidistant neighbours)" % ties
-                                                             if ties else "ok") if ok else "FAIL"))
+            out("%-28s %12d %12s  %s" % (name, bad, "rows", "ok" if ok else
+                                         "FAIL (%d of them exact ties under the canonical metric: tie-break differs)"
+                                         % ties if ties else "FAIL"))
         elif name == "pre.nrm_angles":
             diff = np.abs(d.astype(np.int64) - r.astype(np.int64))
             bad = int(np.count_nonzero(diff))
             ok = int(diff.max()) <= 1 and bad <= OUTLIER_FRACTION * diff.size
-            out("%-28s %12d %12s  %s" % (name, bad, "off by <=1", "ok" if ok else "FAIL"))
+            codes_differ = bad
+            out("%-28s %12d %12s  %s" % (name, bad, "off by <=1", ("ok (discrete differences, reported)" if bad else "ok")
+                                         if ok else "FAIL"))
         elif r.dtype.kind in "iu":
             bad = int(np.count_nonzero(d.astype(np.int64) != r.astype(np.int64)))
             ok = bad == 0
@@ -91,8 +103,11 @@ def compare(ref, dump, rtol=1e-3, pose_deg=1.0, pose_mm=2.0, out=print):
             scale = max(float(np.max(np.abs(b))) if b.size else 0.0, 1e-12)
             rel = mx / scale
             outliers = int(np.count_nonzero(err > rtol * scale))
-            ok = bool(np.all(np.isfinite(a))) and outliers <= OUTLIER_FRACTION * a.size
-            note = "" if outliers == 0 else " (%d elements, %.3f%%, beyond rtol)" % (outliers, 100.0 * outliers / a.size)
+            # Only an inherited angle-code difference may explain elements beyond rtol, and within bounds.
+            allowed = int(OUTLIER_FRACTION * a.size) if codes_differ else 0
+            ok = bool(np.all(np.isfinite(a))) and outliers <= allowed and rel <= (OUTLIER_BOUND * rtol if codes_differ else rtol)
+            note = "" if outliers == 0 else " (%d elements, %.3f%%, beyond rtol%s)" % (
+                outliers, 100.0 * outliers / a.size, ", from the angle codes" if codes_differ else "")
             out("%-28s %12.3e %12.3e  %s%s" % (name, mx, rel, "ok" if ok else "FAIL", note))
         fails += 0 if ok else 1
     if "post.poses" in ref:
@@ -109,37 +124,45 @@ def compare(ref, dump, rtol=1e-3, pose_deg=1.0, pose_mm=2.0, out=print):
 
 
 def _neighbour_level(name):
-    for kind in ("nei_idx", "sub_idx", "interp_idx"):
+    for kind in INDEX_NAMES:
         if name.startswith("pre.cld_" + kind):
             return kind, int(name[len("pre.cld_" + kind):])
     return None
 
 
-def neighbour_mismatches(name, got, want, ref, tie_m=1e-6):
-    """KNN rows must hold the same neighbour sets; a row may differ only where the swapped
-    neighbours are within `tie_m` metres of the k-th one's distance (float32 rounding of xyz
-    decides such ties). Returns (rows that differ beyond ties, rows that differ only by ties)."""
-    # Every level is a prefix of level 0, so level-0 coordinates serve rows and indices alike.
-    query = support = ref["pre.cld_xyz0"][0].astype(np.float64)
-    bad = ties = 0
-    for row, (g, w) in enumerate(zip(got[0], want[0])):
-        sg, sw = set(int(v) for v in g), set(int(v) for v in w)
-        if sg == sw:
-            continue
-        dist = lambda j: float(np.sqrt(np.sum((support[j] - query[row]) ** 2)))  # noqa: E731
-        kth = max(dist(j) for j in sw)
-        if all(abs(dist(j) - kth) <= tie_m for j in sg ^ sw):
+def neighbour_mismatches(name, got, want, ref):
+    """Rows of an index tensor that differ from the reference's. Both sides break ties the same
+    canonical way, so any differing row is a failure; returns (differing rows, how many of them
+    differ only among points at exactly the same canonical distance, i.e. in the tie-break)."""
+    from reference import preprocess as PP
+    kind, level = _neighbour_level(name)
+    pts = ref["pre.cld_xyz%d" % level][0]
+    query, support = (pts, pts) if kind != "interp_idx" else (pts, ref["pre.cld_xyz%d" % (level + 1)][0]
+                                                           if "pre.cld_xyz%d" % (level + 1) in ref
+                                                           else pts[:len(pts) // 4])
+    if kind == "sub_idx":
+        query = pts[:got.shape[1]]
+    rows = np.nonzero(np.any(got[0] != want[0], axis=1))[0]
+    ties = 0
+    for row in rows:
+        d = PP.knn_distances(support, query[row:row + 1])[0]
+        g, w = got[0][row], want[0][row]
+        if np.array_equal(np.sort(d[g]), np.sort(d[w])):
             ties += 1
-        else:
-            bad += 1
-    return bad, ties
+    return len(rows), ties
 
 
-def run_vkpose(exe, model, depth, camera, choose, outpath):
+def write_indices(ref, path):
+    """The reference's point-level indices as int32, for vkpose dump --indices."""
+    names = [n for n in ref if _neighbour_level(n) is not None]
+    vkpw.save(path, {n: np.ascontiguousarray(ref[n], np.int32) for n in names}, {"vkpose.indices": "1"})
+
+
+def run_vkpose(exe, model, depth, camera, choose, indices, outpath, color=None):
     if not (os.path.isfile(exe) and os.access(exe, os.X_OK)):
         raise FileNotFoundError("vkpose executable not found at %s (build the engine first, or pass --vkpose)" % exe)
-    cmd = [exe, "dump", "--model", model, "--depth", depth, "--camera", ",".join("%.9g" % c for c in camera),
-           "--choose", choose, "--out", outpath]
+    cmd = [exe, "dump", "--model", model, "--depth", depth, "--camera", ",".join("%.17g" % c for c in camera),
+           "--choose", choose, "--indices", indices, "--out", outpath] + (["--color", color] if color else [])
     r = subprocess.run(cmd)
     if r.returncode != 0:
         raise RuntimeError("vkpose dump failed (exit %d): %s" % (r.returncode, " ".join(cmd)))
@@ -156,6 +179,8 @@ def main(argv=None):
     ap.add_argument("--seed", type=int, default=0)
     ap.add_argument("--config")
     ap.add_argument("--object")
+    ap.add_argument("--input", choices=("angles", "rgb"), help="convert.py --input (required for YCB-Video)")
+    ap.add_argument("--color", help="the colour image (RGB PNG), for checkpoints trained on colour")
     ap.add_argument("--vkpose", default=DEFAULT_VKPOSE)
     ap.add_argument("--rtol", type=float, default=1e-3)
     a = ap.parse_args(argv)
@@ -163,9 +188,14 @@ def main(argv=None):
     try:
         if a.golden:
             ref, _ = vkpw.load(os.path.join(a.golden, "golden.safetensors"))
-            cam = [float(x) for x in ref["input.camera"]]
+            with open(os.path.join(a.golden, "camera.json")) as f:
+                k = json.load(f)
+            cam = [float(k[n]) for n in ("fx", "fy", "cx", "cy")]
+            write_indices(ref, os.path.join(tmp, "indices.safetensors"))
+            color = os.path.join(a.golden, "color.png")
             dump = run_vkpose(a.vkpose, os.path.join(a.golden, "model.vkpw"), os.path.join(a.golden, "depth.png"),
-                              cam, os.path.join(a.golden, "choose.bin"), os.path.join(tmp, "dump.safetensors"))
+                              cam, os.path.join(a.golden, "choose.bin"), os.path.join(tmp, "indices.safetensors"),
+                              os.path.join(tmp, "dump.safetensors"), color if os.path.exists(color) else None)
         else:
             if not (a.checkpoint and a.depth and a.camera):
                 ap.error("CHECKPOINT, --depth and --camera are required (or --golden DIR)")
@@ -177,8 +207,17 @@ def main(argv=None):
             from reference import model as M, pipeline, render as R
             cam = parse_camera(a.camera)
             mpath = os.path.join(tmp, "model.vkpw")
-            meta = convert.convert(a.checkpoint, mpath, a.config, a.object)
+            meta = convert.convert(a.checkpoint, mpath, a.config, a.object, image_input=a.input)
             cfg = json.loads(meta["vkpose.config"])
+            color = None
+            if cfg["image_modality"] == "rgb":
+                if not a.color:
+                    raise FileNotFoundError("the checkpoint sees the colour image (--input rgb): give it with --color")
+                import cv2
+                bgr = cv2.imread(a.color, cv2.IMREAD_COLOR)
+                if bgr is None:
+                    raise FileNotFoundError("%s: cannot read the colour image" % a.color)
+                color = np.ascontiguousarray(bgr[:, :, ::-1])
             raw = R.load_png_u16(a.depth).astype(np.float64)
             unit_mm = cfg["depth_to_m"] * 1000.0                # model's raw unit in mm
             depth = np.clip(np.round(raw * a.depth_scale / unit_mm), 0, 65535).astype(np.uint16)
@@ -187,10 +226,13 @@ def main(argv=None):
             sd, _ = convert.load_checkpoint(a.checkpoint)
             model = M.SwinDePose(cfg)
             model.load_state_dict(sd)
-            ref, pre, _ = pipeline.run(model, cfg, depth, cam, a.seed, json.loads(meta["vkpose.objects"]))
+            ref, pre, _ = pipeline.run(model, cfg, depth, cam, a.seed, json.loads(meta["vkpose.objects"]), color=color)
             cpath = os.path.join(tmp, "choose.bin")
             pre["choose"][0, 0].astype("<i4").tofile(cpath)
-            dump = run_vkpose(a.vkpose, mpath, dpath, cam, cpath, os.path.join(tmp, "dump.safetensors"))
+            ipath = os.path.join(tmp, "indices.safetensors")
+            write_indices(ref, ipath)
+            dump = run_vkpose(a.vkpose, mpath, dpath, cam, cpath, ipath, os.path.join(tmp, "dump.safetensors"),
+                              a.color if color is not None else None)
         fails = compare(ref, dump, a.rtol)
     except FileNotFoundError as e:
         print("verify.py: error: %s" % e, file=sys.stderr)

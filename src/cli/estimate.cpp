@@ -1,5 +1,7 @@
 // vkpose estimate: one depth frame to poses (JSON on stdout), optional overlay and timings.
-// vkpose dump:     the same frame with every intermediate written for weights_converter/verify.py.
+// vkpose dump:     the same frame with every intermediate written for weights_converter/verify.py;
+//                  --choose and --indices replay the reference's point selection and point-level
+//                  indices (the dump's pre.cld_*_idx stay the engine's own KNN results).
 // vkpose bench:    frames per second and per-stage times over K frames.
 #include <cstdio>
 #include <sstream>
@@ -35,7 +37,8 @@ std::string poses_json(const Frame& f, const FrameResult& r) {
 }  // namespace
 
 int cmd_estimate(const std::vector<std::string>& args) {
-  Options o(args, {"--model", "--depth", "--camera", "--depth-scale", "--seed", "--overlay", "--mesh"}, {"--timings"});
+  Options o(args, {"--model", "--depth", "--camera", "--depth-scale", "--color", "--seed", "--overlay", "--mesh"},
+            {"--timings"});
   Frame f = load_frame(o);
   std::vector<std::vector<Eigen::Vector3d>> mesh_points;
   if (o.has("--mesh")) {  // PLY in mm, drawn in the overlay
@@ -48,9 +51,11 @@ int cmd_estimate(const std::vector<std::string>& args) {
   eo.seed = uint32_t(o.number("--seed", 0));
   eo.profile = o.flag("--timings");
   PoseEstimator est(ctx, f.weights, f.depth.height, f.depth.width, eo);
-  FrameResult r = est.estimate(f.depth, f.camera, f.depth_scale_mm);
+  FrameInputs in;
+  in.color = f.color ? &*f.color : nullptr;
+  FrameResult r = est.estimate(f.depth, f.camera, f.depth_scale_mm, in);
   const double first_frame_ms = r.times.total;
-  if (eo.profile) r = est.estimate(f.depth, f.camera, f.depth_scale_mm);  // steady state, shaders compiled
+  if (eo.profile) r = est.estimate(f.depth, f.camera, f.depth_scale_mm, in);  // steady state, shaders compiled
   if (o.has("--overlay")) write_overlay(o.get("--overlay"), f.depth, f.camera, f.weights->objects(), r.poses, mesh_points);
   std::fputs(poses_json(f, r).c_str(), stdout);
   if (eo.profile) {
@@ -62,34 +67,46 @@ int cmd_estimate(const std::vector<std::string>& args) {
 }
 
 int cmd_dump(const std::vector<std::string>& args) {
-  Options o(args, {"--model", "--depth", "--camera", "--depth-scale", "--seed", "--choose", "--out"});
+  Options o(args, {"--model", "--depth", "--camera", "--depth-scale", "--color", "--seed", "--choose", "--indices", "--out"});
   Frame f = load_frame(o);
   Context ctx;
   EstimatorOptions eo;
   eo.seed = uint32_t(o.number("--seed", 0));
   eo.keep_intermediates = true;
+  eo.replay_indices = o.has("--indices");
   PoseEstimator est(ctx, f.weights, f.depth.height, f.depth.width, eo);
   std::vector<int32_t> choose;
-  if (o.has("--choose"))
+  PointIndices indices;
+  FrameInputs in;
+  in.color = f.color ? &*f.color : nullptr;
+  if (o.has("--choose")) {
     choose = read_choose_file(o.get("--choose"), f.weights->config().n_points, int64_t(f.depth.width) * f.depth.height);
-  est.estimate(f.depth, f.camera, f.depth_scale_mm, o.has("--choose") ? &choose : nullptr);
+    in.choose = &choose;
+  }
+  if (o.has("--indices")) {
+    indices = read_point_indices(o.get("--indices"), f.weights->config());
+    in.indices = &indices;
+  }
+  est.estimate(f.depth, f.camera, f.depth_scale_mm, in);
   write_tensor_file(o.required("--out"), est.intermediates(), {{"vkpose.dump", "1"}});
   return 0;
 }
 
 int cmd_bench(const std::vector<std::string>& args) {
-  Options o(args, {"--model", "--depth", "--camera", "--depth-scale", "--frames"});
+  Options o(args, {"--model", "--depth", "--camera", "--depth-scale", "--color", "--frames"});
   Frame f = load_frame(o);
+  FrameInputs in;
+  in.color = f.color ? &*f.color : nullptr;
   const int frames = int(o.number("--frames", 5));
   if (frames < 1) throw Error("--frames must be at least 1");
   Context ctx;
   EstimatorOptions eo;
   eo.profile = true;
   PoseEstimator est(ctx, f.weights, f.depth.height, f.depth.width, eo);
-  est.estimate(f.depth, f.camera, f.depth_scale_mm);  // warm-up: pipeline compilation
+  est.estimate(f.depth, f.camera, f.depth_scale_mm, in);  // warm-up: pipeline compilation
   StageTimes sum;
   for (int i = 0; i < frames; ++i) {
-    StageTimes t = est.estimate(f.depth, f.camera, f.depth_scale_mm).times;
+    StageTimes t = est.estimate(f.depth, f.camera, f.depth_scale_mm, in).times;
     for (auto [a, b] : {std::pair{&sum.fill_and_select, t.fill_and_select}, {&sum.upload_run_readback, t.upload_run_readback},
                         {&sum.preprocess, t.preprocess}, {&sum.image_branch, t.image_branch},
                         {&sum.point_branch, t.point_branch}, {&sum.heads, t.heads}, {&sum.voting, t.voting},

@@ -1,6 +1,7 @@
 // vkpose eval --model M.vkpw --bop DIR [--split test] [--targets test_targets_bop19.json]
 //             [--models models_eval] [--out results.csv]
-// Runs every target image of a BOP-format dataset (scene_camera.json, scene_gt.json, depth/)
+// Runs every target image of a BOP-format dataset (scene_camera.json, scene_gt.json, depth/, and
+// rgb/ for models that see the colour image)
 // for the model's objects, writes a BOP'19 results CSV and prints ADD(S) accuracy at 0.1 d per
 // object and the AUC up to 0.1 m (PVN3D style).
 #include <chrono>
@@ -8,6 +9,7 @@
 #include <cstdio>
 #include <filesystem>
 #include <map>
+#include <optional>
 #include <set>
 
 #include "engine/error.h"
@@ -70,13 +72,20 @@ int cmd_eval(const std::vector<std::string>& args) {
     std::snprintf(file, sizeof file, "/depth/%06d.png", im);
     const std::string path = scene_dir(bop, split, scene) + file;
     const DepthImage depth = read_depth_png(path);
+    std::optional<ColorImage> color;  // BOP keeps the colour images beside depth/, in rgb/
+    if (weights->config().uses_color()) {
+      std::snprintf(file, sizeof file, "/rgb/%06d.png", im);
+      color = read_color_png(scene_dir(bop, split, scene) + file);
+    }
     const BopCamera& bc = data.scenes.at(scene).camera.at(im);
     CameraIntrinsics cam{bc.K(0, 0), bc.K(1, 1), bc.K(0, 2), bc.K(1, 2), 0, 0};
     if (!est) est = std::make_unique<PoseEstimator>(ctx, weights, depth.height, depth.width, eo);
     const auto t0 = std::chrono::steady_clock::now();
     FrameResult r;
     try {
-      r = est->estimate(depth, cam, bc.depth_scale);
+      FrameInputs in;
+      in.color = color ? &*color : nullptr;
+      r = est->estimate(depth, cam, bc.depth_scale, in);
     } catch (const Error& e) {
       throw Error(path + ": " + e.what());
     }

@@ -7,6 +7,7 @@
 
 #include "engine/error.h"
 #include "models/swindepose.h"
+#include "src/preprocess/back_projection.h"
 #include "src/preprocess/depth_fill.h"
 #include "src/preprocess/point_selection.h"
 
@@ -58,9 +59,12 @@ std::string StageTimes::table() const {
 
 struct PoseEstimator::Impl {
   Impl(Context& ctx, const ModelWeights& w, int h, int wd, EstimatorOptions o)
-      : graph(ctx, "swindepose"), options(o), height(h), width(wd) {
-    net = add_swindepose(graph, w, h, wd);
+      : weights(w), graph(ctx, "swindepose"), options(o), height(h), width(wd) {
     const ModelConfig& c = w.config();
+    if (h != c.img_h || wd != c.img_w)
+      throw Error("the depth image is " + std::to_string(wd) + "x" + std::to_string(h) + ", the model " + w.path() +
+                  " takes " + std::to_string(c.img_w) + "x" + std::to_string(c.img_h) + " images");
+    net = add_swindepose(graph, w, {.replay_indices = o.replay_indices});
     graph.output("xyz0", net.pre.levels[0].xyz);
     graph.output("seg", net.heads.seg);
     graph.output("ctr", net.heads.ctr);
@@ -78,7 +82,7 @@ struct PoseEstimator::Impl {
     const int64_t H = height, W = width, N = c.n_points;
     out("pre.normals", net.pre.normals, Layout::Same, {H, W, 3});
     out("pre.angles_deg", net.pre.angles_deg, Layout::Same, {H, W, 3});
-    out("pre.nrm_angles", net.pre.angle_image, Layout::AngleCodes, {1, 3, H, W});
+    out("pre.nrm_angles", net.pre.image, Layout::AngleCodes, {1, 3, H, W});
     out("pre.cld_angle_nrm", net.pre.cld, Layout::ChannelsFirst, {1, 9, N});
     for (size_t i = 0; i < net.pre.levels.size(); ++i) {
       const PointLevel& l = net.pre.levels[i];
@@ -117,6 +121,36 @@ struct PoseEstimator::Impl {
     out("net.head.pred_kp_ofs", net.heads.kp, Layout::Keypoints, {1, c.n_kps, N, 3});
   }
 
+  void write_color(const ColorImage* img) {
+    const ModelConfig& c = weights.config();
+    if (!c.uses_color()) {
+      if (img) throw Error("the model " + weights.path() + " sees the normal-angle image made from depth; it takes no colour image");
+      return;
+    }
+    if (!img) throw Error("the model " + weights.path() + " was trained on colour images (image_modality rgb): give the colour image");
+    if (img->width != width || img->height != height)
+      throw Error("the colour image is " + std::to_string(img->width) + "x" + std::to_string(img->height) +
+                  ", the depth image " + std::to_string(width) + "x" + std::to_string(height));
+    color.assign(img->rgb.begin(), img->rgb.end());
+    program->write_input("color", color);
+  }
+
+  void write_indices(const PointIndices* p) {
+    if (!options.replay_indices) {
+      if (p) throw Error("point indices to replay need EstimatorOptions::replay_indices");
+      return;
+    }
+    if (!p || p->nei.size() != net.levels.size() || p->sub.size() != net.levels.size() || p->interp.size() != net.levels.size())
+      throw Error("replaying point indices needs the indices of all " + std::to_string(net.levels.size()) + " levels");
+    for (size_t i = 0; i < net.levels.size(); ++i) {
+      const std::string s = std::to_string(i);
+      program->write_input("replay.nei" + s, p->nei[i]);
+      program->write_input("replay.sub" + s, p->sub[i]);
+      program->write_input("replay.interp" + s, p->interp[i]);
+    }
+  }
+
+  const ModelWeights& weights;
   Graph graph;
   SwinDePoseGraph net;
   std::unique_ptr<Program> program;
@@ -125,7 +159,7 @@ struct PoseEstimator::Impl {
   std::vector<DumpEntry> dump;
   std::vector<uint16_t> rescaled;  // the input depth in the model's unit, when it differs
   // The last frame, for intermediates().
-  std::vector<float> filled;
+  std::vector<float> filled, xyz, color;
   std::vector<int32_t> choose;
   std::vector<ObjectPose> poses;
 };
@@ -140,7 +174,7 @@ PoseEstimator::PoseEstimator(Context& context, std::shared_ptr<const ModelWeight
 PoseEstimator::~PoseEstimator() = default;
 
 FrameResult PoseEstimator::estimate(const DepthImage& depth, const CameraIntrinsics& cam, double depth_scale_mm,
-                                    const std::vector<int32_t>* choose) {
+                                    const FrameInputs& in) {
   Impl& m = *impl_;
   const ModelConfig& c = weights_->config();
   const auto start = Clock::now();
@@ -167,7 +201,17 @@ FrameResult PoseEstimator::estimate(const DepthImage& depth, const CameraIntrins
   FrameResult r;
   for (float d : m.filled) r.valid_pixels += d > 0;
   if (r.valid_pixels == 0) throw Error("the depth image has no valid depth (all pixels are 0 after hole filling)");
-  m.choose = choose ? *choose : select_points(m.filled, c.n_points, m.options.seed, c.min_valid_points);
+  if (in.choose) {
+    if (int64_t(in.choose->size()) != c.n_points)
+      throw Error("the point selection has " + std::to_string(in.choose->size()) + " indices, the model samples " +
+                  std::to_string(c.n_points) + " points");
+    for (int32_t p : *in.choose)
+      if (p < 0 || int64_t(p) >= int64_t(m.width) * m.height)
+        throw Error("the point selection holds pixel index " + std::to_string(p) + ", outside the " +
+                    std::to_string(m.width) + "x" + std::to_string(m.height) + " image");
+  }
+  m.choose = in.choose ? *in.choose : select_points(m.filled, c.n_points, m.options.seed, c.min_valid_points);
+  m.xyz = back_project(m.filled, m.width, {cam.fx, cam.fy, cam.cx, cam.cy}, raw_units_per_metre(c), m.choose);
   r.times.fill_and_select = ms_since(start);
 
   const auto gpu = Clock::now();
@@ -175,6 +219,9 @@ FrameResult PoseEstimator::estimate(const DepthImage& depth, const CameraIntrins
   const auto k = camera_f32(cam.fx, cam.fy, cam.cx, cam.cy);
   m.program->write_input("camera", k.data(), sizeof k);
   m.program->write_input("choose", m.choose);
+  m.program->write_input("xyz", m.xyz);
+  m.write_color(in.color);
+  m.write_indices(in.indices);
   m.program->run();
   HeadOutputs h;
   h.n_points = c.n_points, h.n_classes = c.n_classes, h.n_kps = c.n_kps;

@@ -10,9 +10,11 @@
 #include "engine/device.h"
 #include "engine/graph.h"
 #include "src/io/camera.h"
+#include "src/io/color_image.h"
 #include "src/io/depth_image.h"
 #include "src/model_weights.h"
 #include "src/pose/pose_recovery.h"
+#include "src/preprocess/point_indices.h"
 #include "src/tensor_file.h"
 
 namespace vkpose {
@@ -21,6 +23,14 @@ struct EstimatorOptions {
   uint32_t seed = 0;        // point selection
   bool profile = false;     // per-dispatch GPU timestamps
   bool keep_intermediates = false;  // every stage readable afterwards (vkpose dump, verify.py)
+  bool replay_indices = false;  // RandLA-Net uses FrameInputs::indices instead of the engine's KNN
+};
+
+// What a frame may bring besides the depth image.
+struct FrameInputs {
+  const std::vector<int32_t>* choose = nullptr;  // replaces the seeded point selection (parity runs)
+  const ColorImage* color = nullptr;             // required by models whose image_modality is rgb
+  const PointIndices* indices = nullptr;         // required with EstimatorOptions::replay_indices
 };
 
 // Milliseconds per stage of the last frame. GPU stages come from timestamps (when profiling).
@@ -45,11 +55,10 @@ class PoseEstimator {
                 EstimatorOptions options = {});
   ~PoseEstimator();
 
-  // `depth_scale_mm`: millimetres per unit of `depth`. `choose` replaces the seeded point
-  // selection (parity runs). Throws a clear Error on a depth image of the wrong size, too few
-  // valid pixels, or bad intrinsics.
+  // `depth_scale_mm`: millimetres per unit of `depth`. Throws a clear Error on a depth image of
+  // the wrong size, too few valid pixels, bad intrinsics, or a missing or mismatched input.
   FrameResult estimate(const DepthImage& depth, const CameraIntrinsics& camera, double depth_scale_mm = 1.0,
-                       const std::vector<int32_t>* choose = nullptr);
+                       const FrameInputs& inputs = {});
 
   // Every stage of the last frame under the reference's golden names and PyTorch layouts
   // (weights_converter/NOTES.md); needs keep_intermediates.

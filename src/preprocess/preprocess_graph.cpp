@@ -31,24 +31,41 @@ std::array<float, 4> camera_f32(double fx, double fy, double cx, double cy) {
   return {float(fx), float(fy), float(cx), float(cy)};
 }
 
-PreprocessOutputs add_preprocessing(Graph& g, const ModelConfig& c, Tensor filled_depth, Tensor camera, Tensor choose) {
-  expect_desc(g, filled_depth, {DType::F32, {c.img_h, c.img_w}}, "filled_depth");
-  expect_desc(g, camera, {DType::F32, {4}}, "camera");
-  expect_desc(g, choose, {DType::I32, {c.n_points}}, "choose");
-  const double raw_per_m = std::round(1.0 / c.depth_to_m), raw_per_mm = std::round(raw_per_m / 1000.0);
+double raw_units_per_metre(const ModelConfig& c) { return std::round(1.0 / c.depth_to_m); }
+
+PreprocessInputs add_preprocessing_inputs(Graph& g, const ModelConfig& c) {
+  PreprocessInputs in;
+  in.depth = g.input("depth", {DType::F32, {c.img_h, c.img_w}});
+  in.camera = g.input("camera", {DType::F32, {4}});
+  in.choose = g.input("choose", {DType::I32, {c.n_points}});
+  in.xyz = g.input("xyz", {DType::F32, {c.n_points, 3}});
+  if (c.uses_color()) in.color = g.input("color", {DType::F32, {c.img_h, c.img_w, 3}});
+  return in;
+}
+
+PreprocessOutputs add_preprocessing(Graph& g, const ModelConfig& c, const PreprocessInputs& in) {
+  expect_desc(g, in.depth, {DType::F32, {c.img_h, c.img_w}}, "filled_depth");
+  expect_desc(g, in.camera, {DType::F32, {4}}, "camera");
+  expect_desc(g, in.choose, {DType::I32, {c.n_points}}, "choose");
+  expect_desc(g, in.xyz, {DType::F32, {c.n_points, 3}}, "xyz");
+  if (c.uses_color()) expect_desc(g, in.color, {DType::F32, {c.img_h, c.img_w, 3}}, "color");
+  const double raw_per_mm = std::round(raw_units_per_metre(c) / 1000.0);
   if (raw_per_mm < 1) throw Error("add_preprocessing: depth_to_m must be at most 0.001 (got " + std::to_string(c.depth_to_m) + ")");
 
   PreprocessOutputs out;
   NormalParams np{c.normal_kernel, c.normal_dist_thr, c.normal_diff_thr, float(raw_per_mm)};
-  const Tensor raw = g.add1(std::make_unique<DepthNormals>(np), {filled_depth, camera}, "normals.plane_fit");
+  const Tensor raw = g.add1(std::make_unique<DepthNormals>(np), {in.depth, in.camera}, "normals.plane_fit");
   const auto na = g.add(std::make_unique<NormalAngles>(), {raw}, "normals.median_angles");
   out.normals = na[0];
   out.angles_deg = na[1];
-  const auto img = g.add(std::make_unique<AngleImage>(), {na[1], na[2]}, "angle_image");
-  out.angle_image = img[0];
-  out.angle_scale = img[1];
-  const auto pts = g.add(std::make_unique<GatherPoints>(float(raw_per_m)),
-                         {filled_depth, camera, out.angle_image, out.normals, choose}, "gather_points");
+  if (c.uses_color()) {
+    out.image = in.color;
+  } else {
+    const auto img = g.add(std::make_unique<AngleImage>(), {na[1], na[2]}, "angle_image");
+    out.angle_image = out.image = img[0];
+    out.angle_scale = img[1];
+  }
+  const auto pts = g.add(std::make_unique<GatherPoints>(), {in.xyz, out.image, out.normals, in.choose}, "gather_points");
   out.cld = pts[0];
 
   const std::vector<int64_t> n = point_level_sizes(c);

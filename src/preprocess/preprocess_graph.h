@@ -2,19 +2,19 @@
 // that precede it. A frame goes:
 //
 //   raw uint16 depth --fill_depth (CPU, OpenCV)--> filled depth --select_points (CPU)--> choose
-//        filled depth, camera, choose --add_preprocessing (GPU)--> angle image, cld, levels
+//        filled depth, choose --back_project (CPU, float64)--> xyz of the chosen pixels
+//        filled depth, camera, choose, xyz (, colour) --add_preprocessing (GPU)--> image, cld, levels
 //
 //   ModelConfig c = weights.config();
 //   std::vector<float> filled = fill_depth(raw, c.img_h, c.img_w, c);      // depth_fill.h
 //   std::vector<int32_t> choose = select_points(filled, c.n_points, seed);  // point_selection.h
+//   std::vector<float> xyz = back_project(filled, c.img_w, camera, raw_per_m, choose);
 //   Graph g(ctx, "swindepose");
-//   Tensor depth = g.input("depth", {DType::F32, {c.img_h, c.img_w}});
-//   Tensor cam = g.input("camera", {DType::F32, {4}});        // fx, fy, cx, cy as float32
-//   Tensor idx = g.input("choose", {DType::I32, {c.n_points}});
-//   PreprocessOutputs pre = add_preprocessing(g, c, depth, cam, idx);
-//   ... pre.angle_image -> Swin, pre.cld + pre.levels -> RandLA-Net ...
+//   PreprocessInputs in = add_preprocessing_inputs(g, c);
+//   PreprocessOutputs pre = add_preprocessing(g, c, in);
+//   ... pre.image -> Swin, pre.cld + pre.levels -> RandLA-Net ...
 //   prog->write_input("depth", filled); prog->write_input("camera", camera_f32(fx, fy, cx, cy));
-//   prog->write_input("choose", choose);
+//   prog->write_input("choose", choose); prog->write_input("xyz", xyz);
 #pragma once
 #include <array>
 #include <vector>
@@ -25,21 +25,32 @@
 
 namespace vkpose {
 
+// The graph inputs of one frame (their names in quotes).
+struct PreprocessInputs {
+  Tensor depth;   // "depth" f32 [H, W]: fill_depth's filled depth, raw units
+  Tensor camera;  // "camera" f32 [4]: fx, fy, cx, cy float32-rounded, as normalSpeed receives them
+  Tensor choose;  // "choose" i32 [N]: pixel indices row * W + col (the host checks the range)
+  Tensor xyz;     // "xyz" f32 [N, 3]: back_project() of the chosen pixels, metres
+  Tensor color;   // "color" f32 [H, W, 3]: RGB 0..255, only for models whose image_modality is rgb
+};
+
+PreprocessInputs add_preprocessing_inputs(Graph& g, const ModelConfig& config);
+
 struct PreprocessOutputs {
+  Tensor image;        // f32 [H, W, 3]: what the image branch sees, angle_image or the colour input
   Tensor normals;      // f32 [H, W, 3]: normalSpeed normals after the 3x3 medians
   Tensor angles_deg;   // f32 [H, W, 3]: acos angles in degrees, 360 = invalid
-  Tensor angle_image;  // f32 [H, W, 3]: the per-image min-max codes 0..254, 255 = invalid (Swin input)
-  Tensor angle_scale;  // f32 [6]: per channel lo[3] and factor[3] of the min-max scaling
+  Tensor angle_image;  // f32 [H, W, 3]: the per-image min-max codes 0..254, 255 = invalid (angle models)
+  Tensor angle_scale;  // f32 [6]: per channel lo[3] and factor[3] of the min-max scaling (angle models)
   Tensor cld;          // f32 [N, 9]: xyz (m) | angle codes | normal, at the chosen pixels
   std::vector<PointLevel> levels;  // config.randla_sub_ratio.size() levels (4)
 };
 
-// Adds the preprocessing nodes. filled_depth: f32 [img_h, img_w] from fill_depth (raw units);
-// camera: f32 [4] = fx, fy, cx, cy (float32-rounded, as normalSpeed receives them);
-// choose: i32 [n_points] pixel indices row * W + col (select_points or choose.bin; the host
-// checks the range, the kernel clamps). Throws an Error naming the tensor on a shape mismatch.
-PreprocessOutputs add_preprocessing(Graph& g, const ModelConfig& config, Tensor filled_depth, Tensor camera,
-                                    Tensor choose);
+// Adds the preprocessing nodes. Throws an Error naming the tensor on a shape mismatch.
+PreprocessOutputs add_preprocessing(Graph& g, const ModelConfig& config, const PreprocessInputs& in);
+
+// Raw depth units per metre of the model's depth (LineMod 1000, YCB-Video 10000).
+double raw_units_per_metre(const ModelConfig& config);
 
 // Level sizes: {n_points, n_points / r0, ...}, one more entry than there are levels.
 std::vector<int64_t> point_level_sizes(const ModelConfig& config);

@@ -17,8 +17,7 @@ struct AngleImagePush {
   int32_t n;
 };
 struct GatherPush {
-  int32_t n, h, w;
-  float cam_scale;
+  int32_t n, pixels;
 };
 
 void expect_image(const std::string& op, const std::vector<TensorDesc>& in, size_t i, int64_t channels) {
@@ -105,28 +104,26 @@ void AngleImage::record(RecordContext& ctx) const {
 }
 
 std::vector<TensorDesc> GatherPoints::infer(const std::vector<TensorDesc>& in) const {
-  expect_inputs(kind(), in, 5);
-  expect_image(kind(), in, 0, 0);
-  expect_camera(kind(), in, 1);
+  expect_inputs(kind(), in, 4);
+  expect_dtype(kind(), in, 0, DType::F32);
+  expect_image(kind(), in, 1, 3);
   expect_image(kind(), in, 2, 3);
-  expect_image(kind(), in, 3, 3);
-  expect_same_hw(kind(), in, 0, 2);
-  expect_same_hw(kind(), in, 0, 3);
-  expect_dtype(kind(), in, 4, DType::I32);
-  if (in[4].rank() != 1 || in[4].dim(0) < 1) shape_error(kind(), "choose must be i32[N]", in);
-  if (!(raw_per_m_ > 0.f)) shape_error(kind(), "the depth scale (raw units per metre) must be positive", in);
-  const int64_t n = in[4].dim(0);
+  expect_same_hw(kind(), in, 1, 2);
+  expect_dtype(kind(), in, 3, DType::I32);
+  if (in[3].rank() != 1 || in[3].dim(0) < 1) shape_error(kind(), "choose must be i32[N]", in);
+  const int64_t n = in[3].dim(0);
+  if (in[0].shape != Shape{n, 3}) shape_error(kind(), "xyz must be f32[N,3] for the N chosen pixels", in);
   return {{DType::F32, {n, 9}}, {DType::F32, {n, 3}}, {DType::F32, {n, 4}}};
 }
 
 void GatherPoints::record(RecordContext& ctx) const {
-  const int64_t n = ctx.in_desc[4].dim(0), h = ctx.in_desc[0].dim(0), w = ctx.in_desc[0].dim(1);
+  const int64_t n = ctx.in_desc[3].dim(0), pixels = ctx.in_desc[1].dim(0) * ctx.in_desc[1].dim(1);
   const Pipeline& pipe =
-      ctx.pipeline({"preprocess_gather_points", std::vector<BindingType>(8, BindingType::Storage), sizeof(GatherPush), {kLocal}});
+      ctx.pipeline({"preprocess_gather_points", std::vector<BindingType>(7, BindingType::Storage), sizeof(GatherPush), {kLocal}});
   ctx.dispatch(pipe,
-               {{ctx.in[0]}, {ctx.in[1]}, {ctx.in[2]}, {ctx.in[3]}, {ctx.in[4]}, {ctx.out[0], Access::Write},
-                {ctx.out[1], Access::Write}, {ctx.out[2], Access::Write}},
-               GatherPush{int32_t(n), int32_t(h), int32_t(w), raw_per_m_}, {div_up(n, kLocal), 1, 1}, 20.0 * double(n));
+               {{ctx.in[0]}, {ctx.in[1]}, {ctx.in[2]}, {ctx.in[3]}, {ctx.out[0], Access::Write}, {ctx.out[1], Access::Write},
+                {ctx.out[2], Access::Write}},
+               GatherPush{int32_t(n), int32_t(pixels)}, {div_up(n, kLocal), 1, 1}, 0.0);
 }
 
 }  // namespace vkpose

@@ -41,18 +41,14 @@ class AngleImage : public Op {
   void record(RecordContext& ctx) const override;
 };
 
-// Back-projection and gathering at the chosen pixels: {depth f32 [H,W] raw units, camera f32 [4],
-// image f32 [H,W,3], normals f32 [H,W,3], choose i32 [N]} -> {cld f32 [N,9] = xyz m | angle
-// codes | normal, xyz f32 [N,3], xyz f32 [N,4] (w = 0, for texel reads)}.
+// The point channels at the chosen pixels: {xyz f32 [N,3] (metres, back_projection.h), image
+// f32 [H,W,3] (angle codes or RGB), normals f32 [H,W,3], choose i32 [N]} -> {cld f32 [N,9] =
+// xyz | image codes | normal, xyz f32 [N,3], xyz f32 [N,4] (w = 0, for texel reads)}.
 class GatherPoints : public Op {
  public:
-  explicit GatherPoints(float raw_per_m) : raw_per_m_(raw_per_m) {}
   std::string kind() const override { return "gather_points"; }
   std::vector<TensorDesc> infer(const std::vector<TensorDesc>& in) const override;
   void record(RecordContext& ctx) const override;
-
- private:
-  float raw_per_m_;
 };
 
 }  // namespace vkpose

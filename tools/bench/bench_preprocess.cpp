@@ -14,6 +14,7 @@
 #include "engine/device.h"
 #include "engine/graph.h"
 #include "engine/ops/knn.h"
+#include "src/preprocess/back_projection.h"
 #include "src/preprocess/depth_fill.h"
 #include "src/preprocess/point_selection.h"
 #include "src/preprocess/preprocess_graph.h"
@@ -53,20 +54,10 @@ const Frame& frame() {
     Frame fr;
     fr.filled = fill_depth(std::vector<uint16_t>(img.begin<uint16_t>(), img.end<uint16_t>()), 480, 640, c);
     fr.choose = select_points(fr.filled, c.n_points, kSeed);
-    Graph g(context(), "bench points");
-    const Tensor d = g.input("depth", {DType::F32, {480, 640}}), cam = g.input("camera", {DType::F32, {4}});
-    const Tensor ch = g.input("choose", {DType::I32, {c.n_points}});
-    const PreprocessOutputs pre = add_preprocessing(g, c, d, cam, ch);
-    for (size_t i = 0; i < pre.levels.size(); ++i) g.output("xyz" + std::to_string(i), pre.levels[i].xyz);
-    auto prog = g.compile();
-    prog->write_input("depth", fr.filled);
-    prog->write_input("camera", camera_f32(kFx, kFy, kCx, kCy).data(), 16);
-    prog->write_input("choose", fr.choose);
-    prog->run();
-    for (size_t i = 0; i < pre.levels.size(); ++i) {
-      const std::vector<float> x3 = prog->output_f32("xyz" + std::to_string(i));
+    const std::vector<float> x3 = back_project(fr.filled, 640, {kFx, kFy, kCx, kCy}, 1000.0, fr.choose);
+    for (int64_t n : point_level_sizes(c)) {  // levels are prefixes of level 0
       std::vector<float> x4;
-      for (size_t p = 0; p < x3.size() / 3; ++p) x4.insert(x4.end(), {x3[3 * p], x3[3 * p + 1], x3[3 * p + 2], 0.f});
+      for (int64_t p = 0; p < n; ++p) x4.insert(x4.end(), {x3[3 * p], x3[3 * p + 1], x3[3 * p + 2], 0.f});
       fr.xyz.push_back(x4);
     }
     return fr;

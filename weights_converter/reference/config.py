@@ -53,7 +53,7 @@ _BASE = {
     "min_valid_points": 400,
     "meanshift_bw": 0.04,
     "meanshift_max_iter": 300,
-    "image_modality": "normal_angles",
+    "image_modality": "normal_angles",  # normal_angles | rgb (what the image branch sees)
 }
 
 
@@ -80,6 +80,10 @@ CONFIGS = {
         n_points=1024,
     ),
 }
+# The tiny network on the colour image (image_modality rgb, as the released YCB-Video loader
+# feeds it): the parity set of the engine's colour path.
+CONFIGS["tiny_rgb"] = _mk("tiny_rgb", **{k: v for k, v in CONFIGS["tiny"].items() if k != "name"})
+CONFIGS["tiny_rgb"]["image_modality"] = "rgb"
 # The bundled example's network: the tiny architecture on full LineMod frames (480x640, the
 # LineMod camera) with 4096 points. Its random weights make its poses meaningless.
 CONFIGS["example"] = _mk("example", **{k: v for k, v in CONFIGS["tiny"].items()

@@ -36,7 +36,7 @@ def postprocess(cfg, pre, out, objects):
 def golden_dict(cfg, pre, out, post):
     g = {}
     g["input.depth_raw"] = np.asarray(pre["depth_raw"]).astype(np.int32)
-    g["input.camera"] = np.asarray(pre["camera"], np.float32)
+    g["input.camera"] = np.asarray(pre["camera"], np.float64)
     g["pre.depth_filled"] = (pre["depth_filled"].astype(np.int32) if cfg["dataset"] != "ycb"
                              else pre["depth_filled"].astype(np.float32))
     g["pre.normals"] = pre["normals"].astype(np.float32)
@@ -58,9 +58,9 @@ def golden_dict(cfg, pre, out, post):
     return g
 
 
-def run(model, cfg, depth_raw, K, seed, objects, choose=None):
+def run(model, cfg, depth_raw, K, seed, objects, choose=None, color=None):
     """Preprocess + forward + post-process; returns (golden-style dict, pre, out)."""
-    pre = PP.preprocess(depth_raw, K, cfg, seed, choose=choose)
+    pre = PP.preprocess(depth_raw, K, cfg, seed, choose=choose, color=color)
     model.eval()
     with torch.no_grad():
         out = model(PP.to_torch_inputs(pre))

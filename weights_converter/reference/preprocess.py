@@ -183,34 +183,44 @@ def sample_points(valid_flat, n, rng):
     return choose[sf].astype(np.int64)
 
 
+def knn_distances(support, query):
+    """The canonical KNN metric (the engine's shaders compute exactly this): float32 coordinates,
+    d = (dx*dx + dy*dy) + dz*dz with dx = q_x - s_x, every operation float32 rounded to nearest
+    (no fused multiply-add). [len(query), len(support)] float32."""
+    s = np.asarray(support, np.float32)
+    q = np.asarray(query, np.float32)
+    d = np.square(q[:, None, 0] - s[None, :, 0])
+    d += np.square(q[:, None, 1] - s[None, :, 1])
+    d += np.square(q[:, None, 2] - s[None, :, 2])
+    return d
+
+
 def knn(support, query, k, chunk=256):
-    """Exact KNN, squared L2 in float64 on float32 coords; ties -> lower index first.
-    Returns int64 [len(query), k] sorted by distance."""
-    s = np.asarray(support, np.float32).astype(np.float64)
-    q = np.asarray(query, np.float32).astype(np.float64)
-    n = s.shape[0]
+    """Exact KNN under knn_distances, ties broken by the lower support index: the k smallest
+    (distance, index) pairs in lexicographic order. Returns int64 [len(query), k]. (The official
+    code uses a nanoflann KD-tree, whose choice among exactly equidistant points depends on its
+    traversal order, not on anything the network learnt.)"""
+    n = np.asarray(support).shape[0]
     if k > n:
         raise ValueError("knn: k=%d > %d support points" % (k, n))
-    out = np.empty((q.shape[0], k), np.int64)
-    kk = min(n, k + 8)
-    for b in range(0, q.shape[0], chunk):
-        qq = q[b:b + chunk]
-        d = (qq[:, None, 0] - s[None, :, 0]) ** 2
-        d += (qq[:, None, 1] - s[None, :, 1]) ** 2
-        d += (qq[:, None, 2] - s[None, :, 2]) ** 2
-        if kk < n:
-            cand = np.argpartition(d, kk - 1, axis=1)[:, :kk]
+    out = np.empty((np.asarray(query).shape[0], k), np.int64)
+    for b in range(0, out.shape[0], chunk):
+        d = knn_distances(support, np.asarray(query)[b:b + chunk])
+        if k < n:
+            cand = np.argpartition(d, k - 1, axis=1)[:, :k]
+            kth = np.take_along_axis(d, cand, 1).max(1)
         else:
-            cand = np.broadcast_to(np.arange(n), (d.shape[0], n))
+            cand = np.broadcast_to(np.arange(n), d.shape)
+            kth = None
         cd = np.take_along_axis(d, cand, 1)
         order = np.lexsort((cand, cd), axis=1)
-        cand = np.take_along_axis(cand, order, 1)
-        cd = np.take_along_axis(cd, order, 1)
-        res = cand[:, :k].copy()
-        if kk < n:
-            amb = cd[:, k - 1] >= cd[:, -1]        # tie reaching the candidate boundary
+        res = np.take_along_axis(cand, order, 1)
+        if kth is not None:
+            # argpartition picks arbitrarily among points tied with the k-th distance: such rows
+            # take the lowest indices at that distance.
+            amb = np.count_nonzero(d <= kth[:, None], axis=1) > k
             for r in np.nonzero(amb)[0]:
-                res[r] = np.argsort(d[r], kind="stable")[:k]
+                res[r] = np.lexsort((np.arange(n), d[r]))[:k]
         out[b:b + chunk] = res
     return out
 
@@ -229,12 +239,14 @@ def multilevel_indices(cld, k=16, ratios=(4, 4, 4, 4)):
     return res
 
 
-def preprocess(depth_raw, K, cfg, seed, choose=None):
+def preprocess(depth_raw, K, cfg, seed, choose=None, color=None):
     """Full reference pre-processing of one frame.
 
     depth_raw: HxW uint16 in the dataset's raw unit (LM: mm; YCB: 1/10000 m).
-    K: 3x3 (or fx,fy,cx,cy). Returns a dict of numpy arrays (batch dim added
-    to the network inputs, like the official DataLoader)."""
+    K: 3x3 (or fx,fy,cx,cy). color: HxWx3 uint8 RGB, required when cfg["image_modality"]
+    is "rgb" (the released YCB loader: the colour image replaces the angle image as the Swin
+    input and in point channels 3..5). Returns a dict of numpy arrays (batch dim added to the
+    network inputs, like the official DataLoader)."""
     K = np.asarray(K, np.float64)
     if K.shape == (4,):
         K = np.array([[K[0], 0, K[2]], [0, K[1], K[3]], [0, 0, 1]], np.float64)
@@ -260,6 +272,12 @@ def preprocess(depth_raw, K, cfg, seed, choose=None):
     nrm = depth_normal(dpt_mm, K[0][0], K[1][1], cfg["normal_kernel"], cfg["normal_dist_thr"], cfg["normal_diff_thr"])
     angles = pseudo_nrm_angle(nrm)
     nrm_angles = scale_pseudo(angles)                                   # HxWx3 uint8
+    if cfg["image_modality"] == "rgb":
+        color = np.asarray(color) if color is not None else None
+        if color is None or color.shape != (H, W, 3) or color.dtype != np.uint8:
+            raise ValueError("config %s sees the colour image: an %dx%dx3 uint8 RGB image is required"
+                             % (cfg["name"], H, W))
+        nrm_angles = color                                              # ycb_dataset.py get_item
     xyz = dpt_2_pcld(dpt_m, K)
     rng = np.random.RandomState(seed)
     if choose is None:

@@ -24,9 +24,13 @@ import numpy as np, vkpw
 a = sys.argv[1:]
 assert a[0] == "dump", a
 opt = dict(zip(a[1::2], a[2::2]))
-for k in ("--model", "--depth", "--camera", "--choose", "--out"):
+for k in ("--model", "--depth", "--camera", "--choose", "--indices", "--out"):
     assert k in opt, k
 T, _ = vkpw.load(%(gold)r)
+I, _ = vkpw.load(opt["--indices"])  # the reference's indices, replayed
+for n in T:
+    if "_idx" in n:
+        assert np.array_equal(I[n], T[n]) and I[n].dtype == np.int32, n
 if %(perturb)r:
     T["net.uper.out"] = T["net.uper.out"] * 1.01
 vkpw.save(opt["--out"], T)
@@ -74,6 +78,32 @@ class VerifyTest(unittest.TestCase):
         self.assertIn("pre.cld_nei_idx1", text)
         self.assertIn("MISSING", text)
         self.assertIn("10.000 mm  FAIL", text)
+
+    def test_tolerance_rule(self):
+        """Beyond rtol only where reported angle codes explain it, and never beyond the bound."""
+        quiet = lambda *a: None  # noqa: E731
+        scale = np.abs(self.g["net.rndla.enc1"]).max()
+        d = dict(self.g)
+        e = d["net.rndla.enc1"].copy(); e.flat[7] += 2e-3 * scale; d["net.rndla.enc1"] = e
+        self.assertEqual(verify.compare(self.g, d, out=quiet), 1)  # one element, no discrete difference
+        c = d["pre.nrm_angles"].copy(); c.flat[123] = c.flat[123] + 1 if c.flat[123] < 255 else 254
+        d["pre.nrm_angles"] = c
+        self.assertEqual(verify.compare(self.g, d, out=quiet), 0)  # explained by the reported code
+        e = e.copy(); e.flat[7] += 0.1 * scale; d["net.rndla.enc1"] = e
+        self.assertEqual(verify.compare(self.g, d, out=quiet), 1)  # beyond the bound
+        c = c.copy(); c.flat[500] = (int(c.flat[500]) + 2) % 256; d["pre.nrm_angles"] = c
+        d["net.rndla.enc1"] = self.g["net.rndla.enc1"]
+        self.assertEqual(verify.compare(self.g, d, out=quiet), 1)  # a code off by 2 is no rounding
+
+    def test_neighbour_rows(self):
+        """Any differing neighbour row fails; one that only reorders equidistant points is named a tie."""
+        d = dict(self.g)
+        n = d["pre.cld_nei_idx0"].copy()
+        n[0, 5, [3, 4]] = n[0, 5, [4, 3]]  # same set, other order
+        d["pre.cld_nei_idx0"] = n
+        lines = []
+        self.assertEqual(verify.compare(self.g, d, out=lines.append), 1)
+        self.assertIn("pre.cld_nei_idx0", "\n".join(l for l in lines if "FAIL" in l))
 
     def test_golden_mode(self):
         r = self.run_verify("--golden", _common.TINY, "--vkpose", self.fake(False))
