@@ -117,22 +117,34 @@ foreach(case color_missing color_not_used color_wrong_size color_not_colour indi
 endforeach()
 # verify.py on real sensor frames with random official-layout checkpoints of both configurations
 # (LineMod on the normal-angle image; YCB-Video on angles, and on colour where the frame has it).
-function(vkpose_verify_real name config depth mm_per_unit camera)
-  add_test(NAME cli.verify_real.${name} COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/tests/cli/verify_real.sh
-           $<TARGET_FILE:vkpose> ${config} ${CMAKE_CURRENT_SOURCE_DIR}/tests/data/${depth} ${mm_per_unit} ${camera} ${ARGN})
-  set_tests_properties(cli.verify_real.${name} PROPERTIES TIMEOUT 900)
+# Every frame runs once in the default suite; VKPOSE_EXTENDED_TESTS adds the other configuration
+# of each (each LineMod-size run takes 1-3 minutes on 2 cores).
+option(VKPOSE_EXTENDED_TESTS "also run verify.py on every real frame with both configurations" OFF)
+set(VKPOSE_FRAME_kinect real/pcl_kinect_milk_scene/depth_mm.png 1 525,525,319.5,239.5)
+set(VKPOSE_FRAME_ycbv ycbv/real_frames/000001-depth.png 0.1 1066.778,1067.487,312.9869,241.3109)
+set(VKPOSE_FRAME_sr300 real/visp_castle_sr300/depth_raw_0000.png 0.124986647 476.053619,476.053497,311.484558,246.283234)
+set(VKPOSE_FRAME_stereo real/pcl_stereo_table_mug/depth_0p1mm.png 0.1 964.3587,964.3586,319.8071,223.3641)
+function(vkpose_verify_real frame config input)  # ARGN: [COLOR_PNG] -- [verify.py options]
+  list(GET VKPOSE_FRAME_${frame} 0 depth)
+  list(GET VKPOSE_FRAME_${frame} 1 mm_per_unit)
+  list(GET VKPOSE_FRAME_${frame} 2 camera)
+  set(name cli.verify_real.${frame}_${config}_${input})
+  add_test(NAME ${name} COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/tests/cli/verify_real.sh $<TARGET_FILE:vkpose>
+           ${config} ${CMAKE_CURRENT_SOURCE_DIR}/tests/data/${depth} ${mm_per_unit} ${camera} ${input} ${ARGN})
+  set_tests_properties(${name} PROPERTIES TIMEOUT 1200 ENVIRONMENT "VKPOSE_VALIDATION=1")
 endfunction()
-set(kinect real/pcl_kinect_milk_scene/depth_mm.png 1 525,525,319.5,239.5)
-set(ycbv ycbv/real_frames/000001-depth.png 0.1 1066.778,1067.487,312.9869,241.3109)
-set(sr300 real/visp_castle_sr300/depth_raw_0000.png 0.124986647 476.053619,476.053497,311.484558,246.283234)
-set(stereo real/pcl_stereo_table_mug/depth_0p1mm.png 0.1 964.3587,964.3586,319.8071,223.3641)
-foreach(frame kinect ycbv sr300 stereo)
-  vkpose_verify_real(${frame}_lm lm ${${frame}} --object ape)
-endforeach()
-foreach(frame kinect sr300 stereo)
-  vkpose_verify_real(${frame}_ycb ycb ${${frame}} --input angles)
-endforeach()
-vkpose_verify_real(ycbv_ycb_rgb ycb ${ycbv} --input rgb --color ${CMAKE_CURRENT_SOURCE_DIR}/tests/data/ycbv/real_frames/000001-color.png)
+set(ycbv_color ${CMAKE_CURRENT_SOURCE_DIR}/tests/data/ycbv/real_frames/000001-color.png)
+vkpose_verify_real(kinect lm angles -- --object ape)
+vkpose_verify_real(ycbv ycb rgb ${ycbv_color} --)
+vkpose_verify_real(sr300 ycb angles --)
+vkpose_verify_real(stereo lm angles -- --object ape)
+if(VKPOSE_EXTENDED_TESTS)
+  vkpose_verify_real(kinect ycb angles --)
+  vkpose_verify_real(ycbv lm angles -- --object ape)
+  vkpose_verify_real(ycbv ycb angles --)
+  vkpose_verify_real(sr300 lm angles -- --object ape)
+  vkpose_verify_real(stereo ycb angles --)
+endif()
 
 # The command-line tests run under the validation layer too: vkpose fails (exit 3) when the
 # layer reported anything.
