@@ -24,7 +24,9 @@ Tolerance rule: a float stage passes when every element is within rtol * max|ref
 discrete difference two correct implementations may show is an angle code off by one (a
 float32 quotient at a truncation boundary, pre.nrm_angles); where the dump reports such
 codes, the stages computed from them may hold elements beyond rtol, at most OUTLIER_FRACTION
-of them and none beyond OUTLIER_BOUND * rtol * max|ref|.
+of them and none beyond OUTLIER_BOUND * rtol * max|ref|, and a pose may differ by up to
+OUTLIER_BOUND_POSE times the pose tolerance (a point whose codes differ can move a mode of the
+voting a few millimetres).
 """
 import argparse
 import json
@@ -58,6 +60,7 @@ def parse_camera(s):
 
 OUTLIER_FRACTION = 5e-3
 OUTLIER_BOUND = 30.0
+OUTLIER_BOUND_POSE = 5.0
 INDEX_NAMES = ("nei_idx", "sub_idx", "interp_idx")
 
 
@@ -118,7 +121,10 @@ def compare(ref, dump, rtol=1e-3, pose_deg=1.0, pose_mm=2.0, out=print):
             rd = P.rotation_error_deg(a, b)
             tm = float(np.linalg.norm(a[:, 3].astype(np.float64) - b[:, 3])) * 1000.0
             ok = rd <= pose_deg and tm <= pose_mm
-            out("pose %d: %.4f deg, %.3f mm  %s" % (i, rd, tm, "ok" if ok else "FAIL"))
+            explained = not ok and codes_differ and rd <= OUTLIER_BOUND_POSE * pose_deg and tm <= OUTLIER_BOUND_POSE * pose_mm
+            out("pose %d: %.4f deg, %.3f mm  %s" % (i, rd, tm, "ok" if ok else
+                                                   "ok (beyond tolerance, from the angle codes)" if explained else "FAIL"))
+            ok = ok or explained
             fails += 0 if ok else 1
     return fails
 

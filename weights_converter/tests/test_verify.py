@@ -91,6 +91,12 @@ class VerifyTest(unittest.TestCase):
         self.assertEqual(verify.compare(self.g, d, out=quiet), 0)  # explained by the reported code
         e = e.copy(); e.flat[7] += 0.1 * scale; d["net.rndla.enc1"] = e
         self.assertEqual(verify.compare(self.g, d, out=quiet), 1)  # beyond the bound
+        d["net.rndla.enc1"] = self.g["net.rndla.enc1"]
+        p = d["post.poses"].copy(); p[0, 0, 3] += 0.006; d["post.poses"] = p
+        self.assertEqual(verify.compare(self.g, d, out=quiet), 0)  # 6 mm: within the bound, from the codes
+        p = p.copy(); p[0, 0, 3] += 0.006; d["post.poses"] = p
+        self.assertEqual(verify.compare(self.g, d, out=quiet), 1)  # 12 mm: beyond it
+        d["post.poses"] = self.g["post.poses"]
         c = c.copy(); c.flat[500] = (int(c.flat[500]) + 2) % 256; d["pre.nrm_angles"] = c
         d["net.rndla.enc1"] = self.g["net.rndla.enc1"]
         self.assertEqual(verify.compare(self.g, d, out=quiet), 1)  # a code off by 2 is no rounding
