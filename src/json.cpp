@@ -1,11 +1,15 @@
 #include "src/json.h"
 
+#include <cctype>
 #include <cmath>
+#include <cstdio>
 #include <cstdlib>
 #include <fstream>
 #include <sstream>
 
 #include "engine/error.h"
+#include "src/io/input_file.h"
+#include "src/numbers.h"
 
 namespace vkpose {
 
@@ -85,13 +89,15 @@ class JsonParser {
     if (literal("NaN")) { v.type_ = Json::Type::Number; v.number_ = NAN; return v; }  // Python's json writes these
     if (literal("Infinity")) { v.type_ = Json::Type::Number; v.number_ = INFINITY; return v; }
     if (literal("-Infinity")) { v.type_ = Json::Type::Number; v.number_ = -INFINITY; return v; }
-    if (c == '-' || (c >= '0' && c <= '9')) {
-      const char* begin = s_.c_str() + pos_;
-      char* end = nullptr;
+    if (c == '-' || (c >= '0' && c <= '9')) {  // RFC 8259 number: no hex, no leading '+'
+      size_t end = pos_ + 1;
+      while (end < s_.size() && (std::isdigit(static_cast<unsigned char>(s_[end])) || s_[end] == '.' || s_[end] == 'e' ||
+                                 s_[end] == 'E' || s_[end] == '+' || s_[end] == '-'))
+        ++end;
       v.type_ = Json::Type::Number;
-      v.number_ = std::strtod(begin, &end);
-      if (end == begin) fail("bad number");
-      pos_ += size_t(end - begin);
+      if (!parse_decimal(std::string_view(s_).substr(pos_, end - pos_), &v.number_))
+        fail("bad number '" + s_.substr(pos_, end - pos_) + "'");
+      pos_ = end;
       return v;
     }
     fail(std::string("unexpected character '") + c + "'");
@@ -138,6 +144,7 @@ class JsonParser {
 Json Json::parse(const std::string& text, const std::string& source) { return JsonParser(text, source).document(); }
 
 Json Json::parse_file(const std::string& path) {
+  require_regular_file(path, "JSON file");
   std::ifstream f(path, std::ios::binary);
   if (!f) throw Error(path + ": cannot open file");
   std::ostringstream ss;
@@ -182,10 +189,11 @@ const std::map<std::string, Json>& Json::object(const std::string& what) const {
 
 bool Json::has(const std::string& key) const { return type_ == Type::Object && object_.count(key); }
 
-const Json& Json::at(const std::string& key) const {
-  if (type_ != Type::Object) throw Error("JSON value is not an object (looking up '" + key + "')");
+const Json& Json::at(const std::string& key, const std::string& what) const {
+  const std::string prefix = what.empty() ? "" : what + ": ";
+  if (type_ != Type::Object) throw Error(prefix + "JSON value is not an object (looking up '" + key + "')");
   auto it = object_.find(key);
-  if (it == object_.end()) throw Error("missing key '" + key + "'");
+  if (it == object_.end()) throw Error(prefix + "missing key '" + key + "'");
   return it->second;
 }
 
@@ -200,6 +208,20 @@ std::vector<double> Json::numbers(const std::string& what) const {
   std::vector<double> out;
   for (const Json& v : array(what)) out.push_back(v.number(what));
   return out;
+}
+
+std::string json_quote(const std::string& s) {
+  std::string o = "\"";
+  for (char c : s) {
+    if (c == '"' || c == '\\') o += '\\', o += c;
+    else if (c == '\n') o += "\\n";
+    else if (static_cast<unsigned char>(c) < 0x20) {
+      char buf[8];
+      std::snprintf(buf, sizeof buf, "\\u%04x", c);
+      o += buf;
+    } else o += c;
+  }
+  return o + "\"";
 }
 
 }  // namespace vkpose

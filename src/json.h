@@ -33,7 +33,7 @@ class Json {
   const std::map<std::string, Json>& object(const std::string& what = "value") const;
 
   bool has(const std::string& key) const;
-  const Json& at(const std::string& key) const;  // throws naming the key
+  const Json& at(const std::string& key, const std::string& what = "") const;  // throws naming `what` and the key
   const Json& operator[](size_t i) const;
   size_t size() const;
   std::vector<double> numbers(const std::string& what = "value") const;  // array of numbers
@@ -47,5 +47,8 @@ class Json {
   std::vector<Json> array_;
   std::map<std::string, Json> object_;
 };
+
+// `s` as a JSON string literal, quotes included (", \\ and control characters escaped).
+std::string json_quote(const std::string& s);
 
 }  // namespace vkpose

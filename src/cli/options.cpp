@@ -1,8 +1,9 @@
 #include "src/cli/options.h"
 
-#include <cstdlib>
+#include <filesystem>
 
 #include "engine/error.h"
+#include "src/numbers.h"
 
 namespace vkpose {
 
@@ -11,10 +12,10 @@ Options::Options(const std::vector<std::string>& args, const std::set<std::strin
   for (size_t i = 0; i < args.size(); ++i) {
     const std::string& a = args[i];
     if (known_flags.count(a)) {
-      flags_.insert(a);
+      if (!flags_.insert(a).second) throw Error("option " + a + " is given twice");
     } else if (known_values.count(a)) {
       if (i + 1 >= args.size()) throw Error("option " + a + " needs a value");
-      values_[a] = args[++i];
+      if (!values_.emplace(a, args[++i]).second) throw Error("option " + a + " is given twice");
     } else {
       throw Error("unknown option '" + a + "'");
     }
@@ -35,10 +36,33 @@ std::string Options::get(const std::string& name, const std::string& fallback) c
 double Options::number(const std::string& name, double fallback) const {
   auto it = values_.find(name);
   if (it == values_.end()) return fallback;
-  char* end = nullptr;
-  const double v = std::strtod(it->second.c_str(), &end);
-  if (!end || *end || it->second.empty()) throw Error("option " + name + " expects a number, got '" + it->second + "'");
+  double v;
+  if (!parse_decimal(it->second, &v))
+    throw Error("option " + name + " expects a finite decimal number, got '" + it->second + "'");
   return v;
+}
+
+int64_t Options::integer(const std::string& name, int64_t fallback, int64_t min, int64_t max) const {
+  auto it = values_.find(name);
+  if (it == values_.end()) return fallback;
+  int64_t v;
+  if (!parse_integer(it->second, min, max, &v))
+    throw Error("option " + name + " expects an integer in [" + std::to_string(min) + ", " + std::to_string(max) +
+                "], got '" + it->second + "'");
+  return v;
+}
+
+void Options::require_distinct(const std::string& output, const std::vector<std::string>& inputs) const {
+  auto out = values_.find(output);
+  if (out == values_.end()) return;
+  std::error_code ec;
+  for (const std::string& in : inputs) {
+    auto it = values_.find(in);
+    if (it == values_.end()) continue;
+    const bool same = std::filesystem::exists(out->second, ec) ? std::filesystem::equivalent(out->second, it->second, ec)
+                                                               : out->second == it->second;
+    if (same) throw Error(output + " " + out->second + " is the " + in + " input; refusing to overwrite it");
+  }
 }
 
 }  // namespace vkpose

@@ -1,6 +1,8 @@
 // Command-line options of the vkpose subcommands: "--name value" pairs and "--flag"s. Unknown
-// options, missing values and missing required options are one-line errors.
+// options, repeated options, missing values and missing required options are one-line errors;
+// numbers parse strictly (src/numbers.h) and integers are range-checked.
 #pragma once
+#include <cstdint>
 #include <map>
 #include <set>
 #include <string>
@@ -15,9 +17,12 @@ class Options {
           const std::set<std::string>& known_flags = {});
   const std::string& required(const std::string& name) const;
   std::string get(const std::string& name, const std::string& fallback = "") const;
-  double number(const std::string& name, double fallback) const;
+  double number(const std::string& name, double fallback) const;  // finite decimal
+  int64_t integer(const std::string& name, int64_t fallback, int64_t min, int64_t max) const;
   bool has(const std::string& name) const { return values_.count(name) > 0; }
   bool flag(const std::string& name) const { return flags_.count(name) > 0; }
+  // Throws when the file an output option names is the file of one of the input options.
+  void require_distinct(const std::string& output, const std::vector<std::string>& inputs) const;
 
  private:
   std::map<std::string, std::string> values_;

@@ -4,6 +4,7 @@
 #include <sstream>
 
 #include "engine/error.h"
+#include "src/cli/options.h"
 #include "src/io/bop_results.h"
 #include "src/metrics/bop_evaluation.h"
 #include "src/metrics/pvn3d_metrics.h"
@@ -22,26 +23,19 @@ std::vector<std::string> split_commas(const std::string& s) {
 }  // namespace
 
 int cmd_score(const std::vector<std::string>& args) {
-  std::string bop, results, errors = "mssd,mspd,add,adi,ad";
+  const Options opt(args, {"--bop", "--results", "--split", "--targets", "--models", "--errors"});
+  const std::string bop = opt.required("--bop"), results = opt.required("--results");
+  const std::string errors = opt.get("--errors", "mssd,mspd,add,adi,ad");
   BopDatasetOptions o;
-  for (size_t i = 0; i < args.size(); ++i) {
-    auto value = [&]() -> const std::string& {
-      if (i + 1 >= args.size()) throw Error("option '" + args[i] + "' needs a value");
-      return args[++i];
-    };
-    if (args[i] == "--bop") bop = value();
-    else if (args[i] == "--results") results = value();
-    else if (args[i] == "--split") o.split = value();
-    else if (args[i] == "--targets") o.targets = value();
-    else if (args[i] == "--models") o.models = value();
-    else if (args[i] == "--errors") errors = value();
-    else throw Error("unknown option '" + args[i] + "'");
-  }
-  if (bop.empty() || results.empty()) throw Error("score needs --bop DIR and --results R.csv");
+  o.split = opt.get("--split", o.split);
+  o.targets = opt.get("--targets", o.targets);
+  o.models = opt.get("--models", o.models);
   std::vector<BopErrorType> types;
   for (const std::string& e : split_commas(errors)) types.push_back(parse_bop_error(e));
 
   const std::vector<BopEstimate> estimates = read_bop_results(results);
+  if (estimates.empty())
+    std::fprintf(stderr, "vkpose score: warning: %s holds no estimates; every target scores 0\n", results.c_str());
   const BopDataset data = load_bop_dataset(bop, o);
   std::printf("%s: %zu estimates, %zu targets, %zu objects\n", results.c_str(), estimates.size(), data.targets.size(),
               data.models.size());

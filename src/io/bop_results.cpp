@@ -6,6 +6,8 @@
 #include <sstream>
 
 #include "engine/error.h"
+#include "src/io/input_file.h"
+#include "src/numbers.h"
 
 namespace vkpose {
 namespace {
@@ -14,15 +16,28 @@ std::vector<double> numbers(const std::string& field, size_t n, const std::strin
   std::istringstream s(field);
   std::vector<double> v;
   double x;
-  while (s >> x) v.push_back(x);
-  if (!s.eof() || v.size() != n)
-    throw Error(what + ": expected " + std::to_string(n) + " space-separated numbers in '" + field + "'");
+  for (std::string item; s >> item; v.push_back(x))
+    if (!parse_decimal(item, &x)) throw Error(what + ": '" + item + "' is not a finite decimal number");
+  if (v.size() != n) throw Error(what + ": expected " + std::to_string(n) + " space-separated numbers in '" + field + "'");
+  return v;
+}
+
+int integer_field(const std::string& field, const char* name, const std::string& what) {
+  int64_t v;
+  if (!parse_integer(field, INT32_MIN, INT32_MAX, &v)) throw Error(what + ": " + name + " '" + field + "' is not an integer");
+  return int(v);
+}
+
+double number_field(const std::string& field, const char* name, const std::string& what) {
+  double v;
+  if (!parse_decimal(field, &v)) throw Error(what + ": " + name + " '" + field + "' is not a finite decimal number");
   return v;
 }
 
 }  // namespace
 
 std::vector<BopEstimate> read_bop_results(const std::string& path) {
+  require_regular_file(path, "results file");
   std::ifstream in(path);
   if (!in) throw Error(path + ": cannot open results file");
   std::vector<BopEstimate> out;
@@ -35,17 +50,14 @@ std::vector<BopEstimate> read_bop_results(const std::string& path) {
     std::vector<std::string> f;
     std::stringstream ss(line);
     for (std::string item; std::getline(ss, item, ',');) f.push_back(item);
+    if (line.back() == ',') f.push_back("");  // getline drops a trailing empty field
     if (f.size() != 7) throw Error(what + ": a line must have 7 comma-separated fields, this has " + std::to_string(f.size()));
     BopEstimate e;
-    try {
-      e.scene_id = std::stoi(f[0]);
-      e.im_id = std::stoi(f[1]);
-      e.obj_id = std::stoi(f[2]);
-      e.score = std::stod(f[3]);
-      e.time = std::stod(f[6]);
-    } catch (const std::exception&) {
-      throw Error(what + ": scene_id, im_id, obj_id, score and time must be numbers");
-    }
+    e.scene_id = integer_field(f[0], "scene_id", what);
+    e.im_id = integer_field(f[1], "im_id", what);
+    e.obj_id = integer_field(f[2], "obj_id", what);
+    e.score = number_field(f[3], "score", what);
+    e.time = number_field(f[6], "time", what);
     auto R = numbers(f[4], 9, what + " R");
     auto t = numbers(f[5], 3, what + " t");
     for (int r = 0; r < 3; ++r)

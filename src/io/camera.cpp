@@ -8,17 +8,28 @@
 
 #include "engine/error.h"
 #include "src/json.h"
+#include "src/numbers.h"
 
 namespace vkpose {
 namespace {
 
-void check(const CameraIntrinsics& c, const std::string& what) {
-  if (!(c.fx > 0) || !(c.fy > 0) || !std::isfinite(c.fx) || !std::isfinite(c.fy) || !std::isfinite(c.cx) ||
-      !std::isfinite(c.cy))
-    throw Error(what + ": camera focal lengths must be positive and all intrinsics finite");
+std::string str(double v) {
+  std::ostringstream s;
+  s.precision(9);
+  s << v;
+  return s.str();
 }
 
 }  // namespace
+
+void validate_intrinsics(const CameraIntrinsics& c, const std::string& what) {
+  for (auto [name, v] : {std::pair{"fx", c.fx}, {"fy", c.fy}})
+    if (!(v >= 1 && v <= 1e5))
+      throw Error(what + ": camera focal length " + name + " = " + str(v) + ", allowed: [1, 100000] pixels");
+  for (auto [name, v] : {std::pair{"cx", c.cx}, {"cy", c.cy}})
+    if (!(v >= -1e5 && v <= 1e5))
+      throw Error(what + ": camera principal point " + name + " = " + str(v) + ", allowed: [-100000, 100000] pixels");
+}
 
 CameraIntrinsics parse_camera(const std::string& spec) {
   CameraIntrinsics c;
@@ -28,15 +39,15 @@ CameraIntrinsics parse_camera(const std::string& spec) {
     std::stringstream ss(spec);
     std::string item;
     while (std::getline(ss, item, ',')) {
-      char* end = nullptr;
-      const double x = std::strtod(item.c_str(), &end);
-      if (item.empty() || end == item.c_str() || *end != 0)
+      double x;
+      if (!parse_decimal(item, &x))
         throw Error("camera '" + spec + "': neither a file nor 'fx,fy,cx,cy' (bad number '" + item + "')");
       v.push_back(x);
     }
+    if (!spec.empty() && spec.back() == ',') throw Error("camera '" + spec + "': trailing comma (expected 'fx,fy,cx,cy')");
     if (v.size() != 4) throw Error("camera '" + spec + "': neither a file nor 'fx,fy,cx,cy' (4 numbers)");
     c.fx = v[0], c.fy = v[1], c.cx = v[2], c.cy = v[3];
-    check(c, "camera '" + spec + "'");
+    validate_intrinsics(c, "camera '" + spec + "'");
     return c;
   }
   const Json j = Json::parse_file(spec);
@@ -55,7 +66,7 @@ CameraIntrinsics parse_camera(const std::string& spec) {
   }
   if (j.has("width")) c.width = int(j.at("width").integer(spec + " width"));
   if (j.has("height")) c.height = int(j.at("height").integer(spec + " height"));
-  check(c, spec);
+  validate_intrinsics(c, spec);
   return c;
 }
 

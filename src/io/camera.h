@@ -13,5 +13,8 @@ struct CameraIntrinsics {
 // `spec` is either "fx,fy,cx,cy" or a JSON file with numbers fx, fy, cx, cy (optional width,
 // height) or a BOP "cam_K" (row-major 3x3). Throws naming the file/argument and the key.
 CameraIntrinsics parse_camera(const std::string& spec);
+// Plausible intrinsics, else an Error "<what>: ..." naming the value and the range: fx, fy in
+// [1, 1e5] pixels, cx, cy in [-1e5, 1e5] pixels (the float32 the GPU reads stays exact enough).
+void validate_intrinsics(const CameraIntrinsics& c, const std::string& what);
 
 }  // namespace vkpose
