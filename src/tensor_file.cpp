@@ -12,6 +12,7 @@
 #include <unistd.h>
 
 #include "engine/error.h"
+#include "src/io/input_file.h"
 #include "src/json.h"
 
 namespace vkpose {
@@ -127,6 +128,7 @@ void FileTensor::expect_shape(const Shape& want_shape) const {
 std::shared_ptr<const TensorFile> TensorFile::open(const std::string& path) {
   std::shared_ptr<TensorFile> f(new TensorFile);
   f->path_ = path;
+  require_regular_file(path, "weights/tensor file");
   int fd = ::open(path.c_str(), O_RDONLY);
   if (fd < 0) throw Error(path + ": cannot open file (" + std::strerror(errno) + ")");
   struct stat st;
@@ -165,19 +167,19 @@ std::shared_ptr<const TensorFile> TensorFile::open(const std::string& path) {
     FileTensor t;
     t.name = name;
     t.file = path;
-    const std::string& dt = entry.at("dtype").string(what + " dtype");
+    const std::string& dt = entry.at("dtype", what).string(what + " dtype");
     auto d = std::find_if(std::begin(kDTypes), std::end(kDTypes), [&](const DTypeInfo& i) { return dt == i.name; });
     if (d == std::end(kDTypes)) throw Error(what + ": unknown dtype '" + dt + "'");
     t.dtype = d->type;
     uint64_t count = 1;
-    for (const Json& s : entry.at("shape").array(what + " shape")) {
+    for (const Json& s : entry.at("shape", what).array(what + " shape")) {
       int64_t v = s.integer(what + " shape");
       if (v < 0) throw Error(what + ": negative dimension");
       if (__builtin_mul_overflow(count, uint64_t(v), &count) || count > (uint64_t(1) << 48))
         throw Error(what + ": shape has more elements than any file can hold");
       t.shape.push_back(v);
     }
-    const Json& offs = entry.at("data_offsets");
+    const Json& offs = entry.at("data_offsets", what);
     if (offs.size() != 2) throw Error(what + ": data_offsets must be [begin, end]");
     const int64_t b = offs[0].integer(what + " data_offsets"), e = offs[1].integer(what + " data_offsets");
     if (b < 0 || e < b || uint64_t(e) > blob_bytes)
@@ -235,20 +237,6 @@ void TensorFile::check_finite() const {
 }
 
 namespace {
-std::string json_string(const std::string& s) {
-  std::string o = "\"";
-  for (char c : s) {
-    if (c == '"' || c == '\\') o += '\\', o += c;
-    else if (c == '\n') o += "\\n";
-    else if (static_cast<unsigned char>(c) < 0x20) {
-      char buf[8];
-      std::snprintf(buf, sizeof buf, "\\u%04x", c);
-      o += buf;
-    } else o += c;
-  }
-  return o + "\"";
-}
-
 template <class T>
 TensorBlob blob(std::string name, FileDType dtype, Shape shape, const std::vector<T>& v) {
   TensorBlob b{std::move(name), dtype, std::move(shape), std::vector<uint8_t>(v.size() * sizeof(T))};
@@ -273,7 +261,7 @@ void write_tensor_file(const std::string& path, const std::vector<TensorBlob>& t
   if (!metadata.empty()) {
     header += "\"__metadata__\":{";
     bool first = true;
-    for (const auto& [k, v] : metadata) header += (first ? "" : ",") + json_string(k) + ":" + json_string(v), first = false;
+    for (const auto& [k, v] : metadata) header += (first ? "" : ",") + json_quote(k) + ":" + json_quote(v), first = false;
     header += "}";
   }
   uint64_t offset = 0;
@@ -282,7 +270,7 @@ void write_tensor_file(const std::string& path, const std::vector<TensorBlob>& t
       throw Error(path + ": tensor '" + t.name + "' has " + std::to_string(t.bytes.size()) + " bytes for " +
                   file_dtype_name(t.dtype) + shape_str(t.shape));
     offset = (offset + 63) / 64 * 64;
-    header += std::string(header.size() > 1 ? "," : "") + json_string(t.name) + ":{\"dtype\":\"" + file_dtype_name(t.dtype) +
+    header += std::string(header.size() > 1 ? "," : "") + json_quote(t.name) + ":{\"dtype\":\"" + file_dtype_name(t.dtype) +
               "\",\"shape\":[";
     for (size_t i = 0; i < t.shape.size(); ++i) header += (i ? "," : "") + std::to_string(t.shape[i]);
     header += "],\"data_offsets\":[" + std::to_string(offset) + "," + std::to_string(offset + t.bytes.size()) + "]}";

@@ -5,11 +5,12 @@
 #include <opencv2/imgcodecs.hpp>
 
 #include "engine/error.h"
+#include "src/io/input_file.h"
 
 namespace vkpose {
 
 DepthImage read_depth_png(const std::string& path) {
-  if (!std::filesystem::exists(path)) throw Error(path + ": depth image not found");
+  require_regular_file(path, "depth image");
   cv::Mat m = cv::imread(path, cv::IMREAD_UNCHANGED);
   if (m.empty()) throw Error(path + ": cannot decode the depth image");
   if (m.channels() != 1)

@@ -5,6 +5,7 @@
 #include <sstream>
 
 #include "engine/error.h"
+#include "src/io/input_file.h"
 
 namespace vkpose {
 namespace {
@@ -81,6 +82,7 @@ class ValueReader {
 }  // namespace
 
 Mesh read_ply(const std::string& path) {
+  require_regular_file(path, "PLY file");
   std::ifstream in(path, std::ios::binary);
   if (!in) throw Error(path + ": cannot open PLY file");
   std::string line;

@@ -4,6 +4,7 @@
 #include <iterator>
 
 #include "engine/error.h"
+#include "src/io/input_file.h"
 
 namespace vkpose {
 
@@ -67,6 +68,7 @@ std::vector<int32_t> select_points(const std::vector<float>& filled_depth, int n
 }
 
 std::vector<int32_t> read_choose_file(const std::string& path, int n, int64_t pixels) {
+  require_regular_file(path, "choose file");
   std::ifstream f(path, std::ios::binary);
   if (!f) throw Error(path + ": cannot open the choose file");
   std::vector<char> bytes((std::istreambuf_iterator<char>(f)), std::istreambuf_iterator<char>());
