@@ -4,13 +4,21 @@
 
 #include "engine/error.h"
 #include "src/json.h"
+#include "src/model_validation.h"
 
 namespace vkpose {
 namespace {
 
+// A JSON integer that fits an int (the ranges are validate_model_config's).
+int int32(const Json& v, const std::string& what) {
+  const int64_t i = v.integer(what);
+  if (i < INT32_MIN || i > INT32_MAX) throw Error(what + ": " + std::to_string(i) + " does not fit a 32-bit integer");
+  return int(i);
+}
+
 std::vector<int> ints(const Json& j, const std::string& what) {
   std::vector<int> out;
-  for (const Json& v : j.array(what)) out.push_back(int(v.integer(what)));
+  for (const Json& v : j.array(what)) out.push_back(int32(v, what));
   return out;
 }
 
@@ -26,7 +34,7 @@ ModelConfig parse_model_config(const std::string& text, const std::string& sourc
       throw Error(source + ": configuration has no '" + k + "'");
     }
   };
-  auto i = [&](const char* k) { return int(key(k).integer(source + " '" + k + "'")); };
+  auto i = [&](const char* k) { return int32(key(k), source + " '" + k + "'"); };
   auto d = [&](const char* k) { return key(k).number(source + " '" + k + "'"); };
   auto v = [&](const char* k) { return ints(key(k), source + " '" + k + "'"); };
   c.name = key("name").string();
@@ -44,16 +52,7 @@ ModelConfig parse_model_config(const std::string& text, const std::string& sourc
   c.depth_to_m = d("depth_to_m"), c.fill_max_depth = d("fill_max_depth"), c.meanshift_bw = d("meanshift_bw");
   c.normal_kernel = i("normal_kernel"), c.normal_dist_thr = i("normal_dist_thr"), c.normal_diff_thr = i("normal_diff_thr");
   c.min_valid_points = i("min_valid_points"), c.meanshift_max_iter = i("meanshift_max_iter");
-  if (c.depths.empty() || c.depths.size() != c.num_heads.size())
-    throw Error(source + ": 'depths' and 'num_heads' must be non-empty and of equal length");
-  for (int s = 0; s < c.stages(); ++s)
-    if (c.num_heads[s] <= 0 || c.stage_dim(s) % c.num_heads[s])
-      throw Error(source + ": stage " + std::to_string(s) + " width " + std::to_string(c.stage_dim(s)) +
-                  " is not divisible by its " + std::to_string(c.num_heads[s]) + " heads");
-  if (c.randla_d_out.size() != c.randla_sub_ratio.size() || c.randla_d_out.empty())
-    throw Error(source + ": 'randla_d_out' and 'randla_sub_ratio' must be non-empty and of equal length");
-  if (c.img_h <= 0 || c.img_w <= 0 || c.n_points <= 0 || c.n_classes < 2 || c.n_kps <= 0 || c.window_size <= 0)
-    throw Error(source + ": image size, n_points, n_classes, n_kps and window_size must be positive");
+  validate_model_config(c, source);
   return c;
 }
 
@@ -162,29 +161,23 @@ ModelWeights ModelWeights::load(const std::string& path) {
   for (const Json& o : objects.array(path + " vkpose.objects")) {
     ObjectInfo info;
     const std::string what = path + " vkpose.objects";
-    info.name = o.at("name").string(what);
-    info.id = int(o.at("id").integer(what));
-    info.class_index = int(o.at("class_index").integer(what));
-    for (const Json& k : o.at("keypoints").array(what)) {
+    info.name = o.at("name", what).string(what);
+    info.id = int32(o.at("id", what), what + " id");
+    info.class_index = int32(o.at("class_index", what), what + " class_index");
+    for (const Json& k : o.at("keypoints", what).array(what)) {
       auto p = k.numbers(what);
       if (p.size() != 3) throw Error(what + ": keypoint of object '" + info.name + "' is not 3-D");
       info.keypoints.push_back({p[0], p[1], p[2]});
     }
-    auto ctr = o.at("center").numbers(what);
+    auto ctr = o.at("center", what).numbers(what);
     if (ctr.size() != 3) throw Error(what + ": centre of object '" + info.name + "' is not 3-D");
     info.center = {ctr[0], ctr[1], ctr[2]};
-    info.diameter = o.at("diameter").number(what);
-    info.symmetric = o.at("symmetric").boolean(what);
-    if (o.has("radius") && !o.at("radius").is_null()) info.radius = o.at("radius").number(what);
-    if (int(info.keypoints.size()) != c.n_kps)
-      throw Error(what + ": object '" + info.name + "' has " + std::to_string(info.keypoints.size()) +
-                  " keypoints, the model predicts " + std::to_string(c.n_kps));
-    if (info.class_index <= 0 || info.class_index >= c.n_classes)
-      throw Error(what + ": object '" + info.name + "' has class index " + std::to_string(info.class_index) +
-                  " outside 1.." + std::to_string(c.n_classes - 1));
+    info.diameter = o.at("diameter", what).number(what);
+    info.symmetric = o.at("symmetric", what).boolean(what);
+    if (o.has("radius") && !o.at("radius", what).is_null()) info.radius = o.at("radius", what).number(what);
     w.objects_.push_back(std::move(info));
   }
-  if (w.objects_.empty()) throw Error(path + ": vkpose.objects lists no object");
+  validate_model_objects(w.objects_, c, path + " vkpose.objects");
   if (f.metadata().count("vkpose.source_sha256")) w.sha256_ = f.metadata("vkpose.source_sha256");
 
   // Every expected tensor present with its shape and a float dtype; nothing else.
