@@ -9,6 +9,7 @@
 #include "src/cli/frame_setup.h"
 #include "src/io/overlay.h"
 #include "src/io/ply_mesh.h"
+#include "src/json.h"
 #include "src/preprocess/point_selection.h"
 
 namespace vkpose {
@@ -17,12 +18,15 @@ namespace {
 std::string poses_json(const Frame& f, const FrameResult& r) {
   std::ostringstream s;
   s.precision(9);
-  s << "{\n  \"model\": \"" << f.weights->path() << "\",\n  \"valid_pixels\": " << r.valid_pixels
+  s << "{\n  \"model\": " << json_quote(f.weights->path()) << ",\n  \"valid_pixels\": " << r.valid_pixels
     << ",\n  \"objects\": [";
   for (size_t i = 0; i < r.poses.size(); ++i) {
     const ObjectPose& p = r.poses[i];
-    s << (i ? "," : "") << "\n    {\"id\": " << p.object_id << ", \"name\": \"" << p.name << "\", \"found\": "
-      << (p.found ? "true" : "false") << ",\n     \"R\": [";
+    // Not-found poses are the identity and found poses finite (recover_poses), so the JSON is valid.
+    s << (i ? "," : "") << "\n    {\"id\": " << p.object_id << ", \"name\": " << json_quote(p.name) << ", \"found\": "
+      << (p.found ? "true" : "false");
+    if (!p.found) s << ", \"reason\": " << json_quote(p.reason);
+    s << ",\n     \"R\": [";
     for (int a = 0; a < 3; ++a)
       s << (a ? ", " : "") << "[" << p.R(a, 0) << ", " << p.R(a, 1) << ", " << p.R(a, 2) << "]";
     s << "],\n     \"t\": [" << p.t(0) << ", " << p.t(1) << ", " << p.t(2) << "], \"n_points\": " << p.n_points
@@ -36,6 +40,7 @@ std::string poses_json(const Frame& f, const FrameResult& r) {
 
 int cmd_estimate(const std::vector<std::string>& args) {
   Options o(args, {"--model", "--depth", "--camera", "--depth-scale", "--seed", "--overlay", "--mesh"}, {"--timings"});
+  o.require_distinct("--overlay", {"--model", "--depth", "--camera", "--mesh"});
   Frame f = load_frame(o);
   std::vector<std::vector<Eigen::Vector3d>> mesh_points;
   if (o.has("--mesh")) {  // PLY in mm, drawn in the overlay
@@ -45,7 +50,7 @@ int cmd_estimate(const std::vector<std::string>& args) {
   }
   Context ctx;
   EstimatorOptions eo;
-  eo.seed = uint32_t(o.number("--seed", 0));
+  eo.seed = uint32_t(o.integer("--seed", 0, 0, UINT32_MAX));
   eo.profile = o.flag("--timings");
   PoseEstimator est(ctx, f.weights, f.depth.height, f.depth.width, eo);
   FrameResult r = est.estimate(f.depth, f.camera, f.depth_scale_mm);
@@ -63,10 +68,11 @@ int cmd_estimate(const std::vector<std::string>& args) {
 
 int cmd_dump(const std::vector<std::string>& args) {
   Options o(args, {"--model", "--depth", "--camera", "--depth-scale", "--seed", "--choose", "--out"});
+  o.require_distinct("--out", {"--model", "--depth", "--camera", "--choose"});
   Frame f = load_frame(o);
   Context ctx;
   EstimatorOptions eo;
-  eo.seed = uint32_t(o.number("--seed", 0));
+  eo.seed = uint32_t(o.integer("--seed", 0, 0, UINT32_MAX));
   eo.keep_intermediates = true;
   PoseEstimator est(ctx, f.weights, f.depth.height, f.depth.width, eo);
   std::vector<int32_t> choose;
@@ -80,8 +86,7 @@ int cmd_dump(const std::vector<std::string>& args) {
 int cmd_bench(const std::vector<std::string>& args) {
   Options o(args, {"--model", "--depth", "--camera", "--depth-scale", "--frames"});
   Frame f = load_frame(o);
-  const int frames = int(o.number("--frames", 5));
-  if (frames < 1) throw Error("--frames must be at least 1");
+  const int frames = int(o.integer("--frames", 5, 1, 1000000));
   Context ctx;
   EstimatorOptions eo;
   eo.profile = true;

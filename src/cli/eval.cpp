@@ -39,6 +39,7 @@ void progress(size_t done, size_t total, double seconds) {
 
 int cmd_eval(const std::vector<std::string>& args) {
   Options o(args, {"--model", "--bop", "--split", "--targets", "--models", "--out", "--seed"});
+  o.require_distinct("--out", {"--model", "--targets"});
   auto weights = std::make_shared<const ModelWeights>(ModelWeights::load(o.required("--model")));
   const std::string bop = o.required("--bop"), split = o.get("--split", "test");
   BopDatasetOptions dopt;
@@ -60,7 +61,7 @@ int cmd_eval(const std::vector<std::string>& args) {
 
   Context ctx;
   EstimatorOptions eo;
-  eo.seed = uint32_t(o.number("--seed", 0));
+  eo.seed = uint32_t(o.integer("--seed", 0, 0, UINT32_MAX));
   std::unique_ptr<PoseEstimator> est;
   std::vector<BopEstimate> estimates;
   const auto start = std::chrono::steady_clock::now();

@@ -5,6 +5,9 @@
 #include <bit>
 #include <cmath>
 #include <cstring>
+#include <string>
+
+#include "engine/error.h"
 
 namespace vkpose {
 namespace {
@@ -142,6 +145,8 @@ MeanShiftResult mean_shift(const float* points, int M, const MeanShiftOptions& o
   MeanShiftResult r;
   if (M <= 0) return r;
   const float bw = options.bandwidth;
+  if (!(bw > 0) || !std::isfinite(bw * bw))  // else the loops below never end
+    throw Error("MeanShift bandwidth must be a positive finite number, got " + std::to_string(bw));
   const float k = -0.5f / (bw * bw);
   Soa c(M), next(M);
   for (int i = 0; i < M; ++i) c.x[i] = points[3 * i], c.y[i] = points[3 * i + 1], c.z[i] = points[3 * i + 2];

@@ -40,7 +40,10 @@ ObjectPose vote_object(const HeadOutputs& h, const std::vector<Eigen::Vector3f>&
   p.name = obj.name;
   p.n_points = int(members.size());
   p.keypoints.assign(h.n_kps + 1, Eigen::Vector3f::Zero());
-  if (members.empty()) return p;
+  if (members.empty()) {
+    p.reason = "no point was labelled with this class";
+    return p;
+  }
   const MeanShiftOptions ms{o.bandwidth, o.max_iter};
   std::vector<Eigen::Vector3f> votes(members.size());
   for (size_t i = 0; i < members.size(); ++i) votes[i] = ctr_votes[members[i]];
@@ -65,12 +68,18 @@ ObjectPose vote_object(const HeadOutputs& h, const std::vector<Eigen::Vector3f>&
   model.emplace_back(obj.center[0], obj.center[1], obj.center[2]);
   for (const auto& v : p.keypoints) voted.push_back(v.cast<double>());
   const RigidTransform T = fit_rigid_transform(model, voted);
+  if (o.timings)
+    o.timings->fit_ms += std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - fit_start).count();
+  bool finite = T.R.allFinite() && T.t.allFinite();
+  for (const auto& v : p.keypoints) finite = finite && v.allFinite();
+  if (!finite) {
+    p.reason = "the voted keypoints or the fitted pose are not finite";
+    return p;
+  }
   p.R = T.R;
   p.t = T.t;
   p.found = true;
   p.score = double(p.n_inliers) / double(p.n_points);
-  if (o.timings)
-    o.timings->fit_ms += std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - fit_start).count();
   return p;
 }
 

@@ -5,7 +5,8 @@
 //   centre  = MeanShift mode of the object's centre votes; its inliers select the points whose
 //             keypoint votes are used; keypoint k = MeanShift mode of those votes
 //   pose    = Kabsch fit of the object's 8 keypoints + centre onto the 9 voted points
-// An object with no segmented points gets the identity pose and found = false.
+// An object with no segmented points, or whose votes or fit are not finite (NaN/inf never
+// reach a found pose), gets the identity pose, found = false and the reason.
 //
 // HeadOutputs layout (channels-last, float32, row-major, as the GPU heads produce [N, C]):
 //   points     [N, 3]            x, y, z in metres (camera frame, the sampled cloud `cld_xyz0`)
@@ -57,7 +58,8 @@ struct ObjectPose {
   std::string name;
   Eigen::Matrix3d R = Eigen::Matrix3d::Identity();  // object -> camera: p_cam = R p_obj + t
   Eigen::Vector3d t = Eigen::Vector3d::Zero();      // metres
-  bool found = false;   // false: no point was labelled with this class; R, t are the identity
+  bool found = false;   // false: no pose (see `reason`); R, t are the identity
+  std::string reason;   // why not found: no point labelled with the class, or a non-finite vote or fit
   int n_points = 0;     // points labelled with this class (after the YCB refinement)
   int n_inliers = 0;    // of them, centre-vote inliers (the keypoint votes used)
   double score = 0;     // n_inliers / n_points (0 when not found)
