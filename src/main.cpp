@@ -1,4 +1,5 @@
 // The vkpose command line.
+#include <cerrno>
 #include <cstdio>
 #include <cstring>
 #include <exception>
@@ -11,47 +12,76 @@
 
 namespace {
 
-const char* kUsage =
-    "usage: vkpose <command> [options]\n"
-    "  estimate --model M.vkpw --depth D.png --camera K.json|fx,fy,cx,cy [--depth-scale MM_PER_UNIT]\n"
-    "           [--seed S] [--overlay out.png [--mesh M.ply]] [--timings]\n"
-    "                  poses of the model's objects in one depth frame, as JSON on stdout\n"
-    "  eval --model M.vkpw --bop DIR [--split test] [--targets F.json] [--models models_eval] [--out R.csv]\n"
-    "                  a BOP dataset: results CSV + ADD(S) accuracy and AUC per object\n"
-    "  score --bop DIR --results R.csv [--split test] [--targets F.json] [--models models_eval]\n"
-    "                  BOP'19 (MSSD, MSPD, ADD, ADD-S, AR) and PVN3D-style scores of a results CSV\n"
-    "  bench --model M.vkpw --depth D.png --camera K [--frames K]\n"
-    "                  frames per second and per-stage times\n"
-    "  dump --model M.vkpw --depth D.png --camera K --choose choose.bin --out dump.safetensors\n"
-    "                  every intermediate of one frame (for weights_converter/verify.py)\n"
-    "  info [--all] [--model M.vkpw]\n"
-    "                  the Vulkan device vkpose would use (--all: every device), a weights file\n"
-    "environment: VKPOSE_DEVICE=<index|name substring>, VKPOSE_VALIDATION=1, VKPOSE_NO_PIPELINE_CACHE=1\n";
-
 struct Command {
   const char* name;
   int (*run)(const std::vector<std::string>&);
+  const char* usage;  // options and what the command does
 };
-const Command kCommands[] = {{"estimate", vkpose::cmd_estimate}, {"eval", vkpose::cmd_eval},
-                             {"score", vkpose::cmd_score},       {"bench", vkpose::cmd_bench},
-                             {"dump", vkpose::cmd_dump},         {"info", vkpose::cmd_info}};
+const Command kCommands[] = {
+    {"estimate", vkpose::cmd_estimate,
+     "--model M.vkpw --depth D.png --camera K.json|fx,fy,cx,cy [--depth-scale MM_PER_UNIT]\n"
+     "           [--seed S] [--overlay out.png [--mesh M.ply]] [--timings]\n"
+     "                  poses of the model's objects in one depth frame, as JSON on stdout\n"},
+    {"eval", vkpose::cmd_eval,
+     "--model M.vkpw --bop DIR [--split test] [--targets F.json] [--models models_eval] [--out R.csv] [--seed S]\n"
+     "                  a BOP dataset: results CSV + ADD(S) accuracy and AUC per object\n"},
+    {"score", vkpose::cmd_score,
+     "--bop DIR --results R.csv [--split test] [--targets F.json] [--models models_eval] [--errors mssd,mspd,add,adi,ad]\n"
+     "                  BOP'19 (MSSD, MSPD, ADD, ADD-S, AR) and PVN3D-style scores of a results CSV\n"},
+    {"bench", vkpose::cmd_bench,
+     "--model M.vkpw --depth D.png --camera K [--depth-scale MM_PER_UNIT] [--frames K]\n"
+     "                  frames per second and per-stage times\n"},
+    {"dump", vkpose::cmd_dump,
+     "--model M.vkpw --depth D.png --camera K [--depth-scale MM_PER_UNIT] [--seed S] [--choose choose.bin]\n"
+     "           --out dump.safetensors\n"
+     "                  every intermediate of one frame (for weights_converter/verify.py)\n"},
+    {"info", vkpose::cmd_info,
+     "[--all] [--model M.vkpw [--verify]]\n"
+     "                  the Vulkan device vkpose would use (--all: every device), a weights file\n"
+     "                  (--verify: its data checksum)\n"},
+};
+const char* kEnvironment =
+    "environment: VKPOSE_DEVICE=<index|name substring>, VKPOSE_VALIDATION=1, VKPOSE_NO_PIPELINE_CACHE=1\n";
+
+std::string usage() {
+  std::string u = "usage: vkpose <command> [options]\n";
+  for (const Command& c : kCommands) u += std::string("  ") + c.name + " " + c.usage;
+  return u + kEnvironment;
+}
+
+bool asks_for_help(const std::vector<std::string>& args) {
+  for (const std::string& a : args)
+    if (a == "--help" || a == "-h") return true;
+  return false;
+}
+
+// Everything printed must have reached stdout: a full disk or a closed stdout is an error.
+bool stdout_written() { return std::fflush(stdout) == 0 && !std::ferror(stdout); }
 
 }  // namespace
 
 int main(int argc, char** argv) {
   if (argc < 2 || !std::strcmp(argv[1], "--help") || !std::strcmp(argv[1], "-h")) {
-    std::fputs(kUsage, argc < 2 ? stderr : stdout);
-    return argc < 2 ? 2 : 0;
+    std::fputs(usage().c_str(), argc < 2 ? stderr : stdout);
+    return argc < 2 ? 2 : stdout_written() ? 0 : 1;
   }
   const std::string name = argv[1];
   const std::vector<std::string> args(argv + 2, argv + argc);
   for (const Command& c : kCommands) {
     if (name != c.name) continue;
+    if (asks_for_help(args)) {
+      std::printf("usage: vkpose %s %s%s", c.name, c.usage, kEnvironment);
+      return stdout_written() ? 0 : 1;
+    }
     int rc;
     try {
       rc = c.run(args);
     } catch (const std::exception& e) {
       std::fprintf(stderr, "vkpose %s: error: %s\n", c.name, e.what());
+      rc = 1;
+    }
+    if (!stdout_written() && rc == 0) {
+      std::fprintf(stderr, "vkpose %s: error: cannot write the output to stdout (%s)\n", c.name, std::strerror(errno));
       rc = 1;
     }
     // Under VKPOSE_VALIDATION=1 any validation message (printed above) fails the run.
@@ -62,6 +92,6 @@ int main(int argc, char** argv) {
     }
     return rc;
   }
-  std::fprintf(stderr, "vkpose: unknown command '%s'\n%s", name.c_str(), kUsage);
+  std::fprintf(stderr, "vkpose: unknown command '%s'\n%s", name.c_str(), usage().c_str());
   return 2;
 }

@@ -4,6 +4,7 @@
 #include <cmath>
 #include <cstdio>
 #include <functional>
+#include <sstream>
 
 #include "engine/error.h"
 #include "models/swindepose.h"
@@ -26,6 +27,21 @@ std::vector<float> channels_first(const std::vector<float>& v, int64_t c) {
 }
 
 bool starts_with(const std::string& s, const char* p) { return s.rfind(p, 0) == 0; }
+
+// Before the hole filling, which would grow a few measurements into many: at least
+// min_valid_points raw pixels must hold a depth in (0, fill_max_depth]. (The official loader
+// counts the filled depth, spec §3.2; select_points repeats that check after filling.)
+void check_depth_range(const DepthImage& depth, double depth_scale_mm, const ModelConfig& c) {
+  const double max_units = c.fill_max_depth * 1000.0 / depth_scale_mm;
+  int64_t measured = 0, in_range = 0;
+  for (uint16_t d : depth.data) measured += d > 0, in_range += d > 0 && d <= max_units;
+  if (in_range >= c.min_valid_points) return;
+  std::ostringstream s;
+  s << "the depth image has " << (in_range ? "only " + std::to_string(in_range) : std::string("no"))
+    << " valid depth pixels in (0, " << c.fill_max_depth << " m] (" << measured << " non-zero at "
+    << depth_scale_mm << " mm per unit); the model needs at least " << c.min_valid_points;
+  throw Error(s.str());
+}
 
 // How a graph output becomes a golden tensor (PyTorch layout).
 enum class Layout { Same, ChannelsFirst, AngleCodes, Keypoints };
@@ -133,7 +149,10 @@ struct PoseEstimator::Impl {
 PoseEstimator::PoseEstimator(Context& context, std::shared_ptr<const ModelWeights> weights, int height, int width,
                              EstimatorOptions options)
     : weights_(std::move(weights)) {
-  if (height <= 0 || width <= 0) throw Error("depth image size must be positive");
+  const ModelConfig& c = weights_->config();
+  if (height != c.img_h || width != c.img_w)
+    throw Error("the depth image is " + std::to_string(width) + "x" + std::to_string(height) + ", the model '" + c.name +
+                "' takes " + std::to_string(c.img_w) + "x" + std::to_string(c.img_h) + " depth images");
   impl_ = std::make_unique<Impl>(context, *weights_, height, width, options);
 }
 
@@ -148,15 +167,14 @@ FrameResult PoseEstimator::estimate(const DepthImage& depth, const CameraIntrins
     throw Error("depth image is " + std::to_string(depth.width) + "x" + std::to_string(depth.height) +
                 ", the estimator was built for " + std::to_string(m.width) + "x" + std::to_string(m.height));
   if (int64_t(depth.data.size()) != int64_t(depth.width) * depth.height) throw Error("depth image data has the wrong size");
-  for (double v : {cam.fx, cam.fy, cam.cx, cam.cy})
-    if (!std::isfinite(v)) throw Error("camera intrinsics must be finite numbers");
-  if (!(cam.fx > 0 && cam.fy > 0)) throw Error("camera focal lengths fx, fy must be positive");
+  validate_intrinsics(cam, "camera");
   if ((cam.width && cam.width != depth.width) || (cam.height && cam.height != depth.height))
     throw Error("camera is for " + std::to_string(cam.width) + "x" + std::to_string(cam.height) + " images, the depth image is " +
                 std::to_string(depth.width) + "x" + std::to_string(depth.height));
 
   // Depth in the model's own unit (LineMod: mm).
   if (!(depth_scale_mm > 0) || !std::isfinite(depth_scale_mm)) throw Error("the depth scale must be a positive number");
+  check_depth_range(depth, depth_scale_mm, c);
   const double factor = depth_scale_mm / (c.depth_to_m * 1000.0);
   if (std::abs(factor - 1.0) > 1e-12) {  // only a depth in another unit is copied
     m.rescaled.resize(depth.data.size());
