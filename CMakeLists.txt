@@ -90,6 +90,19 @@ foreach(case missing_depth missing_model eight_bit_png colour_png malformed_came
   add_test(NAME cli.error.${case} COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/tests/cli/expect_error.sh
            $<TARGET_FILE:vkpose> ${VKPOSE_EXAMPLE} ${case})
 endforeach()
+# Hostile input (tests/cli/hostile_input.sh): model metadata, container rules, honest exit codes,
+# non-regular files, strict numbers and options.
+foreach(case config_fill_max_depth_nan config_fill_max_depth_huge config_meanshift_bw_zero config_meanshift_bw_inf
+             config_meanshift_bw_nan config_depths_huge config_dataset_unknown object_keypoint_nan object_diameter_zero
+             container_misaligned container_missing_key verify_checksum verify_no_checksum
+             stdout_full_info stdout_closed_score stdout_full_estimate results_directory results_dev_zero results_empty
+             results_header_only results_trailing_comma results_hex overlay_is_input dump_out_is_model model_fifo
+             depth_fifo camera_directory depth_50_pixels depth_399_pixels depth_65m depth_wrong_size camera_fx_huge
+             camera_hex camera_trailing_comma camera_json_hex depth_scale_trailing seed_negative seed_2_32 seed_fraction
+             repeated_option repeated_option_score help)
+  add_test(NAME cli.hostile.${case} COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/tests/cli/hostile_input.sh
+           $<TARGET_FILE:vkpose> ${CMAKE_CURRENT_SOURCE_DIR} ${case})
+endforeach()
 add_test(NAME cli.eval_rendered COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/tests/cli/eval_rendered.sh
          $<TARGET_FILE:vkpose> $<TARGET_FILE:render_scene> ${CMAKE_CURRENT_SOURCE_DIR}/tests/data ${VKPOSE_EXAMPLE}/model.vkpw)
 set_tests_properties(cli.eval_rendered PROPERTIES TIMEOUT 600)

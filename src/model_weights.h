@@ -63,6 +63,9 @@ class ModelWeights {
   std::vector<float> f32(const std::string& name) const { return tensor(name).to_f32(); }
   size_t tensor_count() const { return file_->tensors().size(); }
   uint64_t parameter_count() const;
+  // Throws unless the file records a data checksum and the data matches it.
+  void verify_data_checksum() const { file_->verify_data_checksum(); }
+  const std::string& data_sha256() const { return file_->metadata("vkpose.data_sha256"); }
   std::string summary() const;
 
  private:

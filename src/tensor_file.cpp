@@ -14,6 +14,7 @@
 #include "engine/error.h"
 #include "src/io/input_file.h"
 #include "src/json.h"
+#include "src/sha256.h"
 
 namespace vkpose {
 namespace {
@@ -29,6 +30,7 @@ constexpr DTypeInfo kDTypes[] = {
     {FileDType::U32, "U32", 4}, {FileDType::U16, "U16", 2}, {FileDType::U8, "U8", 1},   {FileDType::BOOL, "BOOL", 1},
 };
 constexpr uint64_t kMaxHeader = 100u << 20;
+constexpr uint64_t kAlign = 64;  // weights_converter/NOTES.md
 
 float half_to_float(uint16_t h) {
   uint32_t sign = uint32_t(h & 0x8000) << 16, exp = (h >> 10) & 0x1f, mant = h & 0x3ff, bits;
@@ -153,6 +155,8 @@ std::shared_ptr<const TensorFile> TensorFile::open(const std::string& path) {
   if (header_len > kMaxHeader || 8 + header_len > f->map_bytes_)
     throw Error(path + ": header length " + std::to_string(header_len) + " does not fit the " +
                 std::to_string(f->map_bytes_) + "-byte file (truncated or not a safetensors/.vkpw file)");
+  if ((8 + header_len) % kAlign)
+    throw Error(path + ": header of " + std::to_string(header_len) + " bytes is not padded to a 64-byte boundary (8 + length)");
   const std::string header(reinterpret_cast<const char*>(base + 8), size_t(header_len));
   Json j = Json::parse(header, path + " header");
   if (!j.is_object()) throw Error(path + ": header is not a JSON object");
@@ -189,22 +193,38 @@ std::shared_ptr<const TensorFile> TensorFile::open(const std::string& path) {
     if (uint64_t(e - b) != want)
       throw Error(what + ": " + t.describe() + " needs " + std::to_string(want) + " bytes, its range holds " +
                   std::to_string(e - b));
+    if (b % kAlign) throw Error(what + ": data offset " + std::to_string(b) + " is not 64-byte aligned");
     t.data = blob + b;
     t.bytes = size_t(e - b);
     f->tensors_.push_back(std::move(t));
   }
-  // No two tensors may share bytes.
+  // In offset order the tensors tile the data section: each starts at the first 64-byte
+  // boundary after the previous one, the padding is zero, and the last one ends the file.
   std::vector<size_t> order(f->tensors_.size());
   for (size_t i = 0; i < order.size(); ++i) order[i] = i;
-  std::sort(order.begin(), order.end(), [&](size_t a, size_t b) { return f->tensors_[a].data < f->tensors_[b].data; });
-  const FileTensor* furthest = nullptr;  // the tensor reaching furthest so far
+  std::sort(order.begin(), order.end(), [&](size_t a, size_t b) {
+    const FileTensor &p = f->tensors_[a], &q = f->tensors_[b];
+    return p.data != q.data ? p.data < q.data : p.bytes < q.bytes;
+  });
+  const FileTensor* previous = nullptr;
+  uint64_t end = 0;  // where the previous tensor ends, relative to the data section
   for (size_t i : order) {
     const FileTensor& q = f->tensors_[i];
-    if (!q.bytes) continue;
-    if (furthest && furthest->data + furthest->bytes > q.data)
-      throw Error(path + ": tensors '" + furthest->name + "' and '" + q.name + "' overlap");
-    if (!furthest || q.data + q.bytes > furthest->data + furthest->bytes) furthest = &q;
+    const uint64_t begin = uint64_t(q.data - blob), aligned = (end + kAlign - 1) / kAlign * kAlign;
+    if (begin < end) throw Error(path + ": tensors '" + previous->name + "' and '" + q.name + "' overlap");
+    if (begin != aligned)
+      throw Error(path + ": " + std::to_string(begin - end) + " bytes between tensor '" + (previous ? previous->name : "") +
+                  "' and tensor '" + q.name + "' (padding must end at the next 64-byte boundary)");
+    for (uint64_t p = end; p < begin; ++p)
+      if (blob[p]) throw Error(path + ": non-zero padding before tensor '" + q.name + "'");
+    end = begin + q.bytes;
+    previous = &q;
   }
+  if (end != blob_bytes)
+    throw Error(path + ": " + std::to_string(blob_bytes - end) + " bytes after the last tensor (data section of " +
+                std::to_string(blob_bytes) + " bytes)");
+  f->blob_ = blob;
+  f->blob_bytes_ = size_t(blob_bytes);
   for (size_t i = 0; i < f->tensors_.size(); ++i) f->index_[f->tensors_[i].name] = i;
   return f;
 }
@@ -223,6 +243,15 @@ const std::string& TensorFile::metadata(const std::string& key) const {
   auto it = metadata_.find(key);
   if (it == metadata_.end()) throw Error(path_ + ": metadata has no '" + key + "' (not a vkpose file?)");
   return it->second;
+}
+
+void TensorFile::verify_data_checksum() const {
+  auto it = metadata_.find("vkpose.data_sha256");
+  if (it == metadata_.end())
+    throw Error(path_ + ": no data checksum recorded (metadata vkpose.data_sha256; convert.py records it), nothing to verify");
+  const std::string actual = sha256_hex(blob_, blob_bytes_);
+  if (actual != it->second)
+    throw Error(path_ + ": data checksum mismatch: recorded " + it->second + ", the data hashes to " + actual + " (corrupt file)");
 }
 
 void TensorFile::check_finite() const {

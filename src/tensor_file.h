@@ -1,6 +1,7 @@
 // Reader of safetensors-compatible files: vkpose weights (.vkpw) and golden dumps. The file is
 // memory-mapped and validated as a whole before anything uses it: header length, header JSON,
-// every tensor's dtype, shape and byte range (inside the file, no overlaps). Every error names
+// every tensor's dtype, shape and byte range (64-byte aligned, tiling the data section in offset
+// order with zero padding, as weights_converter/NOTES.md specifies). Every error names
 // the file and, where there is one, the tensor.
 #pragma once
 #include <cstdint>
@@ -47,12 +48,17 @@ class TensorFile {
   const std::string& metadata(const std::string& key) const;  // throws when absent
   // Throws naming the first float tensor holding a NaN or an infinity.
   void check_finite() const;
+  // Throws unless metadata vkpose.data_sha256 is present and equals the SHA-256 of the data
+  // section (every byte after the header).
+  void verify_data_checksum() const;
 
  private:
   TensorFile() = default;
   std::string path_;
   void* map_ = nullptr;
   size_t map_bytes_ = 0;
+  const uint8_t* blob_ = nullptr;  // the data section
+  size_t blob_bytes_ = 0;
   std::vector<FileTensor> tensors_;
   std::map<std::string, size_t> index_;
   std::map<std::string, std::string> metadata_;

@@ -277,7 +277,7 @@ def convert(src, out_path, config=None, object_name=None, fp16=False):
     objects, class_names = objects_metadata(cfg, object_name)
     tensors = convert_state_dict(sd, cfg, fp16)
     meta = build_metadata(cfg, objects, class_names, sha, fp16)
-    vkpw.save(out_path, tensors, meta)
+    vkpw.save(out_path, tensors, meta, data_checksum=True)
     return meta
 
 

@@ -11,6 +11,7 @@ The container is safetensors-compatible:
 Header: {"__metadata__": {str: str}, name: {"dtype", "shape", "data_offsets"}}.
 Only numpy is needed; torch tensors are accepted on write.
 """
+import hashlib
 import json
 import struct
 
@@ -44,8 +45,9 @@ def _as_numpy(t):
     return np.ascontiguousarray(np.asarray(t))
 
 
-def save(path, tensors, metadata=None):
-    """tensors: ordered mapping name -> array; written in the given order."""
+def save(path, tensors, metadata=None, data_checksum=False):
+    """tensors: ordered mapping name -> array; written in the given order. data_checksum: record
+    the SHA-256 of the data blob as metadata vkpose.data_sha256 (`vkpose info --verify`)."""
     entries = {}
     blobs = []
     off = 0
@@ -63,6 +65,9 @@ def save(path, tensors, metadata=None):
         blobs.append(b)
         off += len(b)
     header = {}
+    if data_checksum:
+        metadata = dict(metadata or {})
+        metadata["vkpose.data_sha256"] = hashlib.sha256(b"".join(blobs)).hexdigest()
     if metadata:
         for k, v in metadata.items():
             if not isinstance(k, str) or not isinstance(v, str):

@@ -2,6 +2,7 @@
 #include <cstdio>
 
 #include "engine/device.h"
+#include "engine/error.h"
 #include "engine/ops/gemm.h"
 #include "engine/pipeline.h"
 #include "src/cli/commands.h"
@@ -11,8 +12,16 @@
 namespace vkpose {
 
 int cmd_info(const std::vector<std::string>& args) {
-  Options o(args, {"--model"}, {"--all"});
-  if (o.has("--model")) std::printf("%s", ModelWeights::load(o.get("--model")).summary().c_str());
+  Options o(args, {"--model"}, {"--all", "--verify"});
+  if (o.flag("--verify") && !o.has("--model")) throw Error("--verify needs --model M.vkpw");
+  if (o.has("--model")) {
+    const ModelWeights w = ModelWeights::load(o.get("--model"));
+    std::printf("%s", w.summary().c_str());
+    if (o.flag("--verify")) {
+      w.verify_data_checksum();
+      std::printf("  data sha256 %s verified\n", w.data_sha256().c_str());
+    }
+  }
   if (o.flag("--all")) {
     for (const auto& caps : Context::enumerate_devices())
       std::printf("%s\n", caps.summary().c_str());
