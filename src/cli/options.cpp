@@ -59,8 +59,10 @@ void Options::require_distinct(const std::string& output, const std::vector<std:
   for (const std::string& in : inputs) {
     auto it = values_.find(in);
     if (it == values_.end()) continue;
-    const bool same = std::filesystem::exists(out->second, ec) ? std::filesystem::equivalent(out->second, it->second, ec)
-                                                               : out->second == it->second;
+    // The same file (hard links included) or, while the output does not exist yet, the same path.
+    const bool same = std::filesystem::exists(out->second, ec)
+                          ? std::filesystem::equivalent(out->second, it->second, ec)
+                          : std::filesystem::weakly_canonical(out->second, ec) == std::filesystem::weakly_canonical(it->second, ec);
     if (same) throw Error(output + " " + out->second + " is the " + in + " input; refusing to overwrite it");
   }
 }
