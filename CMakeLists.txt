@@ -123,6 +123,27 @@ foreach(t ${vkpose_all_tests})
   endif()
 endforeach()
 
+# ASan + UBSan tree of the CPU parts (tests/fuzz/CMakeLists.txt, clang): its unit tests, and each
+# libFuzzer target for VKPOSE_FUZZ_SECONDS from the committed corpus (tests/fuzz/corpus/<name>).
+find_program(VKPOSE_CLANGXX clang++-14 REQUIRED)
+set(VKPOSE_FUZZ_SECONDS 20 CACHE STRING "seconds each fuzz target runs in ctest")
+set(VKPOSE_SANITIZE_DIR ${CMAKE_BINARY_DIR}/sanitize)
+add_test(NAME sanitize.build COMMAND bash -c "${CMAKE_COMMAND} -S tests/fuzz -B ${VKPOSE_SANITIZE_DIR} -G Ninja \
+  -DCMAKE_CXX_COMPILER=${VKPOSE_CLANGXX} -DVKPOSE_GOLDEN_LM_DIR=${VKPOSE_GOLDEN_LM_DIR} > /dev/null && \
+  ${CMAKE_COMMAND} --build ${VKPOSE_SANITIZE_DIR}" WORKING_DIRECTORY ${CMAKE_CURRENT_SOURCE_DIR})
+set_tests_properties(sanitize.build PROPERTIES FIXTURES_SETUP sanitize_tree TIMEOUT 1800)
+add_test(NAME sanitize.unit_tests COMMAND ${VKPOSE_SANITIZE_DIR}/vkpose_cpu_tests)
+set_tests_properties(sanitize.unit_tests PROPERTIES FIXTURES_REQUIRED "sanitize_tree;golden_lm" TIMEOUT 900
+                     ENVIRONMENT "ASAN_OPTIONS=detect_leaks=1;UBSAN_OPTIONS=halt_on_error=1:print_stacktrace=1")
+file(GLOB VKPOSE_FUZZ_TARGETS CONFIGURE_DEPENDS tests/fuzz/fuzz_*.cpp)
+foreach(src ${VKPOSE_FUZZ_TARGETS})
+  get_filename_component(target ${src} NAME_WE)
+  string(REPLACE "fuzz_" "" name ${target})
+  add_test(NAME fuzz.${name} COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/tests/fuzz/run_fuzzer.sh ${VKPOSE_SANITIZE_DIR}/${target}
+           ${name} ${CMAKE_CURRENT_SOURCE_DIR}/tests/fuzz ${VKPOSE_FUZZ_SECONDS})
+  set_tests_properties(fuzz.${name} PROPERTIES FIXTURES_REQUIRED sanitize_tree TIMEOUT 300)
+endforeach()
+
 file(GLOB VKPOSE_PY_TESTS CONFIGURE_DEPENDS weights_converter/tests/test_*.py)
 foreach(py_test ${VKPOSE_PY_TESTS})
   get_filename_component(py_name ${py_test} NAME_WE)

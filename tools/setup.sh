@@ -10,6 +10,7 @@ packages=(
   glslang-tools spirv-tools
   libeigen3-dev libopencv-dev libstb-dev
   libgtest-dev libbenchmark-dev
+  clang-14 libclang-rt-14-dev
   python3-torch python3-numpy python3-opencv python3-scipy
   libopenblas0-pthread
 )

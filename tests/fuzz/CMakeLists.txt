@@ -1,0 +1,59 @@
+# The CPU parts of vkpose built with clang, AddressSanitizer and UndefinedBehaviorSanitizer: their
+# unit tests (vkpose_cpu_tests) and the libFuzzer targets fuzz_<name> (one per fuzz_<name>.cpp).
+# The main build's CTest configures, builds and runs this tree (sanitize.* and fuzz.* tests):
+#   cmake -S tests/fuzz -B build/sanitize -G Ninja -DCMAKE_CXX_COMPILER=clang++-14
+cmake_minimum_required(VERSION 3.25)
+project(vkpose_sanitize LANGUAGES CXX)
+
+set(CMAKE_CXX_STANDARD 20)
+set(CMAKE_CXX_STANDARD_REQUIRED ON)
+if(NOT CMAKE_CXX_COMPILER_ID STREQUAL "Clang")
+  message(FATAL_ERROR "tests/fuzz needs clang (libFuzzer): -DCMAKE_CXX_COMPILER=clang++-14")
+endif()
+if(NOT CMAKE_BUILD_TYPE)
+  set(CMAKE_BUILD_TYPE RelWithDebInfo)
+endif()
+get_filename_component(VKPOSE_ROOT ${CMAKE_CURRENT_SOURCE_DIR}/../.. ABSOLUTE)
+
+find_package(Vulkan REQUIRED)  # headers only: engine/error.h names VkResult
+find_package(Eigen3 3.3 REQUIRED NO_MODULE)
+find_package(GTest REQUIRED)
+find_package(OpenCV REQUIRED COMPONENTS core imgproc imgcodecs)
+
+set(VKPOSE_SAN -fsanitize=address,undefined -fno-sanitize-recover=all -fno-omit-frame-pointer)
+add_compile_options(-Wall -Wno-unknown-warning-option -Wno-unused-parameter ${VKPOSE_SAN})
+add_link_options(${VKPOSE_SAN})
+
+# Everything in src/ that runs on the CPU (no engine graph, no Vulkan device).
+file(GLOB VKPOSE_CPU_SOURCES CONFIGURE_DEPENDS
+     ${VKPOSE_ROOT}/src/*.cpp ${VKPOSE_ROOT}/src/io/*.cpp ${VKPOSE_ROOT}/src/pose/*.cpp ${VKPOSE_ROOT}/src/metrics/*.cpp)
+list(APPEND VKPOSE_CPU_SOURCES ${VKPOSE_ROOT}/src/preprocess/depth_fill.cpp ${VKPOSE_ROOT}/src/preprocess/point_selection.cpp
+     ${VKPOSE_ROOT}/src/cli/options.cpp ${VKPOSE_ROOT}/src/cli/score.cpp ${VKPOSE_ROOT}/engine/error.cpp ${VKPOSE_ROOT}/engine/tensor.cpp)
+list(FILTER VKPOSE_CPU_SOURCES EXCLUDE REGEX ".*/src/main\\.cpp$")
+add_library(vkpose_cpu STATIC ${VKPOSE_CPU_SOURCES})
+target_compile_options(vkpose_cpu PRIVATE -fsanitize=fuzzer-no-link)  # coverage for the fuzzers
+target_include_directories(vkpose_cpu PUBLIC ${VKPOSE_ROOT} ${OpenCV_INCLUDE_DIRS} ${Vulkan_INCLUDE_DIRS})
+target_link_libraries(vkpose_cpu PUBLIC Eigen3::Eigen ${OpenCV_LIBS})
+
+# The unit tests of those parts.
+set(VKPOSE_CPU_TESTS test_container_rules test_metrics_bop test_model_validation test_pose_guards test_pose_mean_shift
+    test_pose_recovery test_render_scene test_strict_input test_weights_file)
+set(cpu_test_sources ${VKPOSE_ROOT}/tests/reference_pose.cpp)
+foreach(t ${VKPOSE_CPU_TESTS})
+  list(APPEND cpu_test_sources ${VKPOSE_ROOT}/tests/${t}.cpp)
+endforeach()
+add_executable(vkpose_cpu_tests ${cpu_test_sources})
+target_link_libraries(vkpose_cpu_tests PRIVATE vkpose_cpu GTest::gtest GTest::gtest_main)
+set(VKPOSE_GOLDEN_LM_DIR "${VKPOSE_ROOT}/build/golden/lm" CACHE PATH "the main build's LineMod golden set")
+target_compile_definitions(vkpose_cpu_tests PRIVATE VKPOSE_TEST_DATA_DIR="${VKPOSE_ROOT}/tests/data"
+                           VKPOSE_GOLDEN_LM_DIR="${VKPOSE_GOLDEN_LM_DIR}")
+
+# One libFuzzer binary per fuzz_<name>.cpp.
+file(GLOB VKPOSE_FUZZ_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/fuzz_*.cpp)
+foreach(src ${VKPOSE_FUZZ_SOURCES})
+  get_filename_component(name ${src} NAME_WE)
+  add_executable(${name} ${src})
+  target_compile_options(${name} PRIVATE -fsanitize=fuzzer)
+  target_link_options(${name} PRIVATE -fsanitize=fuzzer)
+  target_link_libraries(${name} PRIVATE vkpose_cpu)
+endforeach()
