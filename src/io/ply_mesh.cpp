@@ -1,5 +1,7 @@
 #include "src/io/ply_mesh.h"
 
+#include <cmath>
+#include <cstdint>
 #include <cstring>
 #include <fstream>
 #include <sstream>
@@ -147,10 +149,17 @@ Mesh read_ply(const std::string& path) {
           continue;
         }
         const double n = reader.read(p.count_type);
-        if (n < 0 || n > 1e6) throw Error(path + ": PLY list of bad length in element '" + e.name + "'");
+        if (!(n >= 0 && n <= 1e6)) throw Error(path + ": PLY list of bad length in element '" + e.name + "'");
+        const bool faces = int(k) == iface && e.name == "face";
         poly.resize(size_t(n));
-        for (int& v : poly) v = int(reader.read(p.type));
-        if (int(k) != iface || e.name != "face") continue;
+        for (int& v : poly) {
+          const double value = reader.read(p.type);  // any numeric type: a face index is checked before the cast
+          if (!faces) continue;
+          if (!(value >= 0 && value <= INT32_MAX) || value != std::floor(value))
+            throw Error(path + ": PLY face index " + std::to_string(value) + " is not a vertex index");
+          v = int(value);
+        }
+        if (!faces) continue;
         for (size_t j = 2; j < poly.size(); ++j) mesh.triangles.push_back({poly[0], poly[j - 1], poly[j]});
       }
       if (e.name == "vertex") mesh.vertices.emplace_back(values[ix], values[iy], values[iz]);
