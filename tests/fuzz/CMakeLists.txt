@@ -44,9 +44,9 @@ foreach(t ${VKPOSE_CPU_TESTS})
 endforeach()
 add_executable(vkpose_cpu_tests ${cpu_test_sources})
 target_link_libraries(vkpose_cpu_tests PRIVATE vkpose_cpu GTest::gtest GTest::gtest_main)
-set(VKPOSE_GOLDEN_LM_DIR "${VKPOSE_ROOT}/build/golden/lm" CACHE PATH "the main build's LineMod golden set")
+# The LineMod golden tests are skipped in this tree (CMakeLists.txt, VKPOSE_SANITIZE_SKIP).
 target_compile_definitions(vkpose_cpu_tests PRIVATE VKPOSE_TEST_DATA_DIR="${VKPOSE_ROOT}/tests/data"
-                           VKPOSE_GOLDEN_LM_DIR="${VKPOSE_GOLDEN_LM_DIR}")
+                           VKPOSE_GOLDEN_LM_DIR="${VKPOSE_ROOT}/build/golden/lm")
 
 # One libFuzzer binary per fuzz_<name>.cpp.
 file(GLOB VKPOSE_FUZZ_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/fuzz_*.cpp)
