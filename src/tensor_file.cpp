@@ -322,6 +322,7 @@ void write_tensor_file(const std::string& path, const std::vector<TensorBlob>& t
       f.write(reinterpret_cast<const char*>(t.bytes.data()), std::streamsize(t.bytes.size()));
       at = aligned + t.bytes.size();
     }
+    f.close();  // the last buffered bytes are written here: a full disk shows now
     if (!f) {
       std::remove(tmp.c_str());
       throw Error(path + ": write failed");

@@ -40,9 +40,9 @@ std::map<int, std::vector<BopGt>> read_scene_gt(const std::string& path) {
     auto& im = out[parse_int_key(key, path)];
     for (const Json& g : list.array(what)) {
       BopGt gt;
-      gt.obj_id = int(g.at("obj_id").integer(what + " obj_id"));
-      gt.R = matrix3(g.at("cam_R_m2c"), what + " cam_R_m2c");
-      gt.t = vector3(g.at("cam_t_m2c"), what + " cam_t_m2c");
+      gt.obj_id = int(g.at("obj_id", what).integer(what + " obj_id"));
+      gt.R = matrix3(g.at("cam_R_m2c", what), what + " cam_R_m2c");
+      gt.t = vector3(g.at("cam_t_m2c", what), what + " cam_t_m2c");
       im.push_back(gt);
     }
   }
@@ -55,8 +55,8 @@ std::map<int, BopCamera> read_scene_camera(const std::string& path) {
   for (const auto& [key, c] : root.object(path)) {
     const std::string what = path + " [" + key + "]";
     BopCamera cam;
-    cam.K = matrix3(c.at("cam_K"), what + " cam_K");
-    if (c.has("depth_scale")) cam.depth_scale = c.at("depth_scale").number(what + " depth_scale");
+    cam.K = matrix3(c.at("cam_K", what), what + " cam_K");
+    if (c.has("depth_scale")) cam.depth_scale = c.at("depth_scale", what).number(what + " depth_scale");
     out[parse_int_key(key, path)] = cam;
   }
   return out;
@@ -67,7 +67,7 @@ std::map<int, std::vector<double>> read_scene_gt_visib_fract(const std::string& 
   const Json root = Json::parse_file(path);
   for (const auto& [key, list] : root.object(path)) {
     auto& im = out[parse_int_key(key, path)];
-    for (const Json& g : list.array(path)) im.push_back(g.at("visib_fract").number(path + " [" + key + "] visib_fract"));
+    for (const Json& g : list.array(path)) im.push_back(g.at("visib_fract", path + " [" + key + "]").number(path + " [" + key + "] visib_fract"));
   }
   return out;
 }
@@ -78,9 +78,9 @@ std::map<int, BopModelInfo> read_models_info(const std::string& path) {
   for (const auto& [key, m] : root.object(path)) {
     const std::string what = path + " [" + key + "]";
     BopModelInfo info;
-    info.diameter = m.at("diameter").number(what + " diameter");
+    info.diameter = m.at("diameter", what).number(what + " diameter");
     if (m.has("symmetries_discrete"))
-      for (const Json& s : m.at("symmetries_discrete").array(what)) {
+      for (const Json& s : m.at("symmetries_discrete", what).array(what)) {
         auto v = s.numbers(what + " symmetries_discrete");
         if (v.size() != 16) throw Error(what + ": a discrete symmetry must be 16 numbers (4x4 row-major)");
         BopSymmetry sym;
@@ -91,10 +91,10 @@ std::map<int, BopModelInfo> read_models_info(const std::string& path) {
         info.symmetries_discrete.push_back(sym);
       }
     if (m.has("symmetries_continuous"))
-      for (const Json& s : m.at("symmetries_continuous").array(what)) {
+      for (const Json& s : m.at("symmetries_continuous", what).array(what)) {
         BopContinuousSymmetry sym;
-        sym.axis = vector3(s.at("axis"), what + " axis");
-        sym.offset = vector3(s.at("offset"), what + " offset");
+        sym.axis = vector3(s.at("axis", what), what + " axis");
+        sym.offset = vector3(s.at("offset", what), what + " offset");
         info.symmetries_continuous.push_back(sym);
       }
     out[parse_int_key(key, path)] = info;
@@ -107,10 +107,10 @@ std::vector<BopTarget> read_targets(const std::string& path) {
   const Json root = Json::parse_file(path);
   for (const Json& t : root.array(path)) {
     BopTarget b;
-    b.scene_id = int(t.at("scene_id").integer(path + " scene_id"));
-    b.im_id = int(t.at("im_id").integer(path + " im_id"));
-    b.obj_id = int(t.at("obj_id").integer(path + " obj_id"));
-    b.inst_count = int(t.at("inst_count").integer(path + " inst_count"));
+    b.scene_id = int(t.at("scene_id", path).integer(path + " scene_id"));
+    b.im_id = int(t.at("im_id", path).integer(path + " im_id"));
+    b.obj_id = int(t.at("obj_id", path).integer(path + " obj_id"));
+    b.inst_count = int(t.at("inst_count", path).integer(path + " inst_count"));
     out.push_back(b);
   }
   return out;

@@ -80,8 +80,8 @@ void write_bop_results(const std::string& path, const std::vector<BopEstimate>& 
       for (int i = 0; i < 9; ++i) out << (i ? " " : "") << e.R(i / 3, i % 3);
       out << ',' << e.t(0) << ' ' << e.t(1) << ' ' << e.t(2) << ',' << e.time << '\n';
     }
+    out.close();  // flushes: a full disk shows here
     if (!out) {
-      out.close();
       std::remove(tmp.c_str());
       throw Error(path + ": write failed");
     }

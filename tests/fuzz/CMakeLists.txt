@@ -36,7 +36,7 @@ target_include_directories(vkpose_cpu PUBLIC ${VKPOSE_ROOT} ${OpenCV_INCLUDE_DIR
 target_link_libraries(vkpose_cpu PUBLIC Eigen3::Eigen ${OpenCV_LIBS})
 
 # The unit tests of those parts.
-set(VKPOSE_CPU_TESTS test_container_rules test_metrics_bop test_model_validation test_pose_guards test_pose_mean_shift
+set(VKPOSE_CPU_TESTS test_container_rules test_metrics_bop test_model_validation test_output_writes test_pose_guards test_pose_mean_shift
     test_pose_recovery test_render_scene test_strict_input test_weights_file)
 set(cpu_test_sources ${VKPOSE_ROOT}/tests/reference_pose.cpp)
 foreach(t ${VKPOSE_CPU_TESTS})
