@@ -95,7 +95,7 @@ endforeach()
 # non-regular files, strict numbers and options.
 foreach(case config_fill_max_depth_nan config_fill_max_depth_huge config_meanshift_bw_zero config_meanshift_bw_inf
              config_meanshift_bw_nan config_depths_huge config_dataset_unknown object_keypoint_nan object_diameter_zero
-             container_misaligned container_missing_key verify_checksum verify_no_checksum
+             json_escaped_name container_misaligned container_missing_key verify_checksum verify_no_checksum
              stdout_full_info stdout_closed_score stdout_full_estimate results_directory results_dev_zero results_empty
              results_header_only results_trailing_comma results_hex overlay_is_input dump_out_is_model model_fifo
              depth_fifo camera_directory depth_50_pixels depth_399_pixels depth_65m depth_wrong_size camera_fx_huge

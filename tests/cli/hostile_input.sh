@@ -47,6 +47,10 @@ case $case in
     expect_error "vkpose.objects: 'objects\[0\] ('driller').keypoints\[3\]\[1\]' = nan" estimate --model "$tmp/m.vkpw" --depth "$depth" --camera "$camera" ;;
   object_diameter_zero) patch --edit 'objects[0]["diameter"] = 0'
     expect_error "'objects\[0\] ('driller').diameter' = 0, allowed: a finite number in (0, 10\]" info --model "$tmp/m.vkpw" ;;
+  json_escaped_name) patch --edit 'objects[0]["name"] = "dri\"ll\\er"'
+    "$vkpose" estimate --model "$tmp/m.vkpw" --depth "$depth" --camera "$camera" > "$tmp/out" || fail "exit code $?"
+    $py -c "import json, sys; o = json.load(open(sys.argv[1]))['objects'][0]; assert o['name'] == 'dri\"ll\\\\er', o" "$tmp/out" ||
+      fail "the pose JSON is not valid JSON naming the object" ;;
   # ---- the container's own rules and its checksum
   container_misaligned) patch --misalign
     expect_error "m.vkpw: tensor '.*': data offset [0-9]* is not 64-byte aligned" info --model "$tmp/m.vkpw" ;;
