@@ -1,6 +1,8 @@
 #include "src/io/depth_image.h"
 
 #include <cstdio>
+#include <cstring>
+#include <fstream>
 #include <filesystem>
 #include <opencv2/imgcodecs.hpp>
 
@@ -11,6 +13,10 @@ namespace vkpose {
 
 DepthImage read_depth_png(const std::string& path) {
   require_regular_file(path, "depth image");
+  // Only PNG reaches OpenCV: imread would also run its TIFF, JPEG 2000, EXR, ... decoders.
+  char magic[8] = {};
+  std::ifstream(path, std::ios::binary).read(magic, 8);
+  if (std::memcmp(magic, "\x89PNG\r\n\x1a\n", 8) != 0) throw Error(path + ": depth image is not a PNG file");
   cv::Mat m = cv::imread(path, cv::IMREAD_UNCHANGED);
   if (m.empty()) throw Error(path + ": cannot decode the depth image");
   if (m.channels() != 1)

@@ -12,7 +12,8 @@ struct DepthImage {
   uint16_t at(int row, int col) const { return data[size_t(row) * width + col]; }
 };
 
-// Throws naming the file when it is missing, not a PNG, not single-channel or not 16-bit.
+// Throws naming the file when it is missing, not a regular file, not a PNG (checked by its
+// signature before OpenCV decodes anything), not single-channel or not 16-bit.
 DepthImage read_depth_png(const std::string& path);
 // Writes a 16-bit grey PNG; writes to a temporary name first so that a failure leaves nothing.
 void write_depth_png(const std::string& path, const DepthImage& depth);
