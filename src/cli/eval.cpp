@@ -39,7 +39,7 @@ void progress(size_t done, size_t total, double seconds) {
 
 int cmd_eval(const std::vector<std::string>& args) {
   Options o(args, {"--model", "--bop", "--split", "--targets", "--models", "--out", "--seed"});
-  o.require_distinct("--out", {"--model", "--targets"});
+  o.require_distinct("--out", {"--model"});
   auto weights = std::make_shared<const ModelWeights>(ModelWeights::load(o.required("--model")));
   const std::string bop = o.required("--bop"), split = o.get("--split", "test");
   BopDatasetOptions dopt;
