@@ -41,6 +41,7 @@ target_link_libraries(vkpose PRIVATE vkpose_core)
 enable_testing()
 include(GoogleTest)
 file(GLOB_RECURSE VKPOSE_TEST_SOURCES CONFIGURE_DEPENDS tests/*.cpp)
+list(FILTER VKPOSE_TEST_SOURCES EXCLUDE REGEX ".*/tests/fuzz/.*")  # the sanitizer tree's (below)
 add_executable(vkpose_tests ${VKPOSE_TEST_SOURCES})
 target_link_libraries(vkpose_tests PRIVATE vkpose_core GTest::gtest)
 set(VKPOSE_GOLDEN_LM_DIR ${CMAKE_BINARY_DIR}/golden/lm)
@@ -89,6 +90,19 @@ foreach(case missing_depth missing_model eight_bit_png colour_png malformed_came
              all_zero_depth bad_camera_values unknown_option truncated_model)
   add_test(NAME cli.error.${case} COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/tests/cli/expect_error.sh
            $<TARGET_FILE:vkpose> ${VKPOSE_EXAMPLE} ${case})
+endforeach()
+# Hostile input (tests/cli/hostile_input.sh): model metadata, container rules, honest exit codes,
+# non-regular files, strict numbers and options.
+foreach(case config_fill_max_depth_nan config_fill_max_depth_huge config_meanshift_bw_zero config_meanshift_bw_inf
+             config_meanshift_bw_nan config_depths_huge config_dataset_unknown object_keypoint_nan object_diameter_zero
+             json_escaped_name container_misaligned container_missing_key verify_checksum verify_no_checksum
+             stdout_full_info stdout_closed_score stdout_full_estimate results_directory results_dev_zero results_empty
+             results_header_only results_trailing_comma results_hex overlay_is_input dump_out_is_model model_fifo
+             depth_fifo camera_directory depth_50_pixels depth_399_pixels depth_65m depth_tiff depth_wrong_size camera_fx_huge
+             camera_hex camera_trailing_comma camera_json_hex depth_scale_trailing seed_negative seed_2_32 seed_fraction
+             repeated_option repeated_option_score help)
+  add_test(NAME cli.hostile.${case} COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/tests/cli/hostile_input.sh
+           $<TARGET_FILE:vkpose> ${CMAKE_CURRENT_SOURCE_DIR} ${case})
 endforeach()
 add_test(NAME cli.eval_rendered COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/tests/cli/eval_rendered.sh
          $<TARGET_FILE:vkpose> $<TARGET_FILE:render_scene> ${CMAKE_CURRENT_SOURCE_DIR}/tests/data ${VKPOSE_EXAMPLE}/model.vkpw)
@@ -153,6 +167,32 @@ foreach(t ${vkpose_all_tests})
   if(t MATCHES "^cli\\.")
     set_property(TEST ${t} APPEND PROPERTY ENVIRONMENT "VKPOSE_VALIDATION=1")
   endif()
+endforeach()
+
+# ASan + UBSan tree of the CPU parts (tests/fuzz/CMakeLists.txt, clang): its unit tests, and each
+# libFuzzer target for VKPOSE_FUZZ_SECONDS from the committed corpus (tests/fuzz/corpus/<name>).
+find_program(VKPOSE_CLANGXX clang++-14 REQUIRED)
+set(VKPOSE_FUZZ_SECONDS 20 CACHE STRING "seconds each fuzz target runs in ctest")
+set(VKPOSE_SANITIZE_DIR ${CMAKE_BINARY_DIR}/sanitize)
+add_test(NAME sanitize.build COMMAND bash -c "${CMAKE_COMMAND} -S tests/fuzz -B ${VKPOSE_SANITIZE_DIR} -G Ninja \
+  -DCMAKE_CXX_COMPILER=${VKPOSE_CLANGXX} > /dev/null && \
+  ${CMAKE_COMMAND} --build ${VKPOSE_SANITIZE_DIR}" WORKING_DIRECTORY ${CMAKE_CURRENT_SOURCE_DIR})
+set_tests_properties(sanitize.build PROPERTIES FIXTURES_SETUP sanitize_tree TIMEOUT 1800)
+# Left to the main build: the float parity tests against the reference (clang rounds the
+# MeanShift sums differently in the last bits) and the three long BOP scoring runs (75 s in
+# Release, over 10 min under ASan), whose code paths the other metric tests cover.
+set(VKPOSE_SANITIZE_SKIP "PoseRecovery.MatchesReference*:FullWeights.*:BopMetrics.PerEstimateErrorsMatchBopToolkit:\
+BopMetrics.Pvn3dAddAccuracyAndAucMatchGolden:BopMetrics.RecallsAndAverageRecallMatchBopToolkit")
+add_test(NAME sanitize.unit_tests COMMAND ${VKPOSE_SANITIZE_DIR}/vkpose_cpu_tests --gtest_filter=-${VKPOSE_SANITIZE_SKIP})
+set_tests_properties(sanitize.unit_tests PROPERTIES FIXTURES_REQUIRED sanitize_tree TIMEOUT 900
+                     ENVIRONMENT "ASAN_OPTIONS=detect_leaks=1;UBSAN_OPTIONS=halt_on_error=1:print_stacktrace=1")
+file(GLOB VKPOSE_FUZZ_TARGETS CONFIGURE_DEPENDS tests/fuzz/fuzz_*.cpp)
+foreach(src ${VKPOSE_FUZZ_TARGETS})
+  get_filename_component(target ${src} NAME_WE)
+  string(REPLACE "fuzz_" "" name ${target})
+  add_test(NAME fuzz.${name} COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/tests/fuzz/run_fuzzer.sh ${VKPOSE_SANITIZE_DIR}/${target}
+           ${name} ${CMAKE_CURRENT_SOURCE_DIR}/tests/fuzz ${VKPOSE_FUZZ_SECONDS})
+  set_tests_properties(fuzz.${name} PROPERTIES FIXTURES_REQUIRED sanitize_tree TIMEOUT 300)
 endforeach()
 
 file(GLOB VKPOSE_PY_TESTS CONFIGURE_DEPENDS weights_converter/tests/test_*.py)

@@ -12,7 +12,9 @@
 #include <unistd.h>
 
 #include "engine/error.h"
+#include "src/io/input_file.h"
 #include "src/json.h"
+#include "src/sha256.h"
 
 namespace vkpose {
 namespace {
@@ -28,6 +30,7 @@ constexpr DTypeInfo kDTypes[] = {
     {FileDType::U32, "U32", 4}, {FileDType::U16, "U16", 2}, {FileDType::U8, "U8", 1},   {FileDType::BOOL, "BOOL", 1},
 };
 constexpr uint64_t kMaxHeader = 100u << 20;
+constexpr uint64_t kAlign = 64;  // weights_converter/NOTES.md
 
 float half_to_float(uint16_t h) {
   uint32_t sign = uint32_t(h & 0x8000) << 16, exp = (h >> 10) & 0x1f, mant = h & 0x3ff, bits;
@@ -127,6 +130,7 @@ void FileTensor::expect_shape(const Shape& want_shape) const {
 std::shared_ptr<const TensorFile> TensorFile::open(const std::string& path) {
   std::shared_ptr<TensorFile> f(new TensorFile);
   f->path_ = path;
+  require_regular_file(path, "weights/tensor file");
   int fd = ::open(path.c_str(), O_RDONLY);
   if (fd < 0) throw Error(path + ": cannot open file (" + std::strerror(errno) + ")");
   struct stat st;
@@ -151,6 +155,8 @@ std::shared_ptr<const TensorFile> TensorFile::open(const std::string& path) {
   if (header_len > kMaxHeader || 8 + header_len > f->map_bytes_)
     throw Error(path + ": header length " + std::to_string(header_len) + " does not fit the " +
                 std::to_string(f->map_bytes_) + "-byte file (truncated or not a safetensors/.vkpw file)");
+  if ((8 + header_len) % kAlign)
+    throw Error(path + ": header of " + std::to_string(header_len) + " bytes is not padded to a 64-byte boundary (8 + length)");
   const std::string header(reinterpret_cast<const char*>(base + 8), size_t(header_len));
   Json j = Json::parse(header, path + " header");
   if (!j.is_object()) throw Error(path + ": header is not a JSON object");
@@ -165,19 +171,19 @@ std::shared_ptr<const TensorFile> TensorFile::open(const std::string& path) {
     FileTensor t;
     t.name = name;
     t.file = path;
-    const std::string& dt = entry.at("dtype").string(what + " dtype");
+    const std::string& dt = entry.at("dtype", what).string(what + " dtype");
     auto d = std::find_if(std::begin(kDTypes), std::end(kDTypes), [&](const DTypeInfo& i) { return dt == i.name; });
     if (d == std::end(kDTypes)) throw Error(what + ": unknown dtype '" + dt + "'");
     t.dtype = d->type;
     uint64_t count = 1;
-    for (const Json& s : entry.at("shape").array(what + " shape")) {
+    for (const Json& s : entry.at("shape", what).array(what + " shape")) {
       int64_t v = s.integer(what + " shape");
       if (v < 0) throw Error(what + ": negative dimension");
       if (__builtin_mul_overflow(count, uint64_t(v), &count) || count > (uint64_t(1) << 48))
         throw Error(what + ": shape has more elements than any file can hold");
       t.shape.push_back(v);
     }
-    const Json& offs = entry.at("data_offsets");
+    const Json& offs = entry.at("data_offsets", what);
     if (offs.size() != 2) throw Error(what + ": data_offsets must be [begin, end]");
     const int64_t b = offs[0].integer(what + " data_offsets"), e = offs[1].integer(what + " data_offsets");
     if (b < 0 || e < b || uint64_t(e) > blob_bytes)
@@ -187,22 +193,38 @@ std::shared_ptr<const TensorFile> TensorFile::open(const std::string& path) {
     if (uint64_t(e - b) != want)
       throw Error(what + ": " + t.describe() + " needs " + std::to_string(want) + " bytes, its range holds " +
                   std::to_string(e - b));
+    if (b % kAlign) throw Error(what + ": data offset " + std::to_string(b) + " is not 64-byte aligned");
     t.data = blob + b;
     t.bytes = size_t(e - b);
     f->tensors_.push_back(std::move(t));
   }
-  // No two tensors may share bytes.
+  // In offset order the tensors tile the data section: each starts at the first 64-byte
+  // boundary after the previous one, the padding is zero, and the last one ends the file.
   std::vector<size_t> order(f->tensors_.size());
   for (size_t i = 0; i < order.size(); ++i) order[i] = i;
-  std::sort(order.begin(), order.end(), [&](size_t a, size_t b) { return f->tensors_[a].data < f->tensors_[b].data; });
-  const FileTensor* furthest = nullptr;  // the tensor reaching furthest so far
+  std::sort(order.begin(), order.end(), [&](size_t a, size_t b) {
+    const FileTensor &p = f->tensors_[a], &q = f->tensors_[b];
+    return p.data != q.data ? p.data < q.data : p.bytes < q.bytes;
+  });
+  const FileTensor* previous = nullptr;
+  uint64_t end = 0;  // where the previous tensor ends, relative to the data section
   for (size_t i : order) {
     const FileTensor& q = f->tensors_[i];
-    if (!q.bytes) continue;
-    if (furthest && furthest->data + furthest->bytes > q.data)
-      throw Error(path + ": tensors '" + furthest->name + "' and '" + q.name + "' overlap");
-    if (!furthest || q.data + q.bytes > furthest->data + furthest->bytes) furthest = &q;
+    const uint64_t begin = uint64_t(q.data - blob), aligned = (end + kAlign - 1) / kAlign * kAlign;
+    if (begin < end) throw Error(path + ": tensors '" + previous->name + "' and '" + q.name + "' overlap");
+    if (begin != aligned)
+      throw Error(path + ": " + std::to_string(begin - end) + " bytes between tensor '" + (previous ? previous->name : "") +
+                  "' and tensor '" + q.name + "' (padding must end at the next 64-byte boundary)");
+    for (uint64_t p = end; p < begin; ++p)
+      if (blob[p]) throw Error(path + ": non-zero padding before tensor '" + q.name + "'");
+    end = begin + q.bytes;
+    previous = &q;
   }
+  if (end != blob_bytes)
+    throw Error(path + ": " + std::to_string(blob_bytes - end) + " bytes after the last tensor (data section of " +
+                std::to_string(blob_bytes) + " bytes)");
+  f->blob_ = blob;
+  f->blob_bytes_ = size_t(blob_bytes);
   for (size_t i = 0; i < f->tensors_.size(); ++i) f->index_[f->tensors_[i].name] = i;
   return f;
 }
@@ -223,6 +245,15 @@ const std::string& TensorFile::metadata(const std::string& key) const {
   return it->second;
 }
 
+void TensorFile::verify_data_checksum() const {
+  auto it = metadata_.find("vkpose.data_sha256");
+  if (it == metadata_.end())
+    throw Error(path_ + ": no data checksum recorded (metadata vkpose.data_sha256; convert.py records it), nothing to verify");
+  const std::string actual = sha256_hex(blob_, blob_bytes_);
+  if (actual != it->second)
+    throw Error(path_ + ": data checksum mismatch: recorded " + it->second + ", the data hashes to " + actual + " (corrupt file)");
+}
+
 void TensorFile::check_finite() const {
   for (const FileTensor& t : tensors_) {
     if (t.dtype != FileDType::F32 && t.dtype != FileDType::F16 && t.dtype != FileDType::F64) continue;
@@ -235,20 +266,6 @@ void TensorFile::check_finite() const {
 }
 
 namespace {
-std::string json_string(const std::string& s) {
-  std::string o = "\"";
-  for (char c : s) {
-    if (c == '"' || c == '\\') o += '\\', o += c;
-    else if (c == '\n') o += "\\n";
-    else if (static_cast<unsigned char>(c) < 0x20) {
-      char buf[8];
-      std::snprintf(buf, sizeof buf, "\\u%04x", c);
-      o += buf;
-    } else o += c;
-  }
-  return o + "\"";
-}
-
 template <class T>
 TensorBlob blob(std::string name, FileDType dtype, Shape shape, const std::vector<T>& v) {
   TensorBlob b{std::move(name), dtype, std::move(shape), std::vector<uint8_t>(v.size() * sizeof(T))};
@@ -273,7 +290,7 @@ void write_tensor_file(const std::string& path, const std::vector<TensorBlob>& t
   if (!metadata.empty()) {
     header += "\"__metadata__\":{";
     bool first = true;
-    for (const auto& [k, v] : metadata) header += (first ? "" : ",") + json_string(k) + ":" + json_string(v), first = false;
+    for (const auto& [k, v] : metadata) header += (first ? "" : ",") + json_quote(k) + ":" + json_quote(v), first = false;
     header += "}";
   }
   uint64_t offset = 0;
@@ -282,7 +299,7 @@ void write_tensor_file(const std::string& path, const std::vector<TensorBlob>& t
       throw Error(path + ": tensor '" + t.name + "' has " + std::to_string(t.bytes.size()) + " bytes for " +
                   file_dtype_name(t.dtype) + shape_str(t.shape));
     offset = (offset + 63) / 64 * 64;
-    header += std::string(header.size() > 1 ? "," : "") + json_string(t.name) + ":{\"dtype\":\"" + file_dtype_name(t.dtype) +
+    header += std::string(header.size() > 1 ? "," : "") + json_quote(t.name) + ":{\"dtype\":\"" + file_dtype_name(t.dtype) +
               "\",\"shape\":[";
     for (size_t i = 0; i < t.shape.size(); ++i) header += (i ? "," : "") + std::to_string(t.shape[i]);
     header += "],\"data_offsets\":[" + std::to_string(offset) + "," + std::to_string(offset + t.bytes.size()) + "]}";
@@ -305,6 +322,7 @@ void write_tensor_file(const std::string& path, const std::vector<TensorBlob>& t
       f.write(reinterpret_cast<const char*>(t.bytes.data()), std::streamsize(t.bytes.size()));
       at = aligned + t.bytes.size();
     }
+    f.close();  // the last buffered bytes are written here: a full disk shows now
     if (!f) {
       std::remove(tmp.c_str());
       throw Error(path + ": write failed");

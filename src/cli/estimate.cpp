@@ -11,6 +11,7 @@
 #include "src/cli/frame_setup.h"
 #include "src/io/overlay.h"
 #include "src/io/ply_mesh.h"
+#include "src/json.h"
 #include "src/preprocess/point_selection.h"
 
 namespace vkpose {
@@ -19,12 +20,15 @@ namespace {
 std::string poses_json(const Frame& f, const FrameResult& r) {
   std::ostringstream s;
   s.precision(9);
-  s << "{\n  \"model\": \"" << f.weights->path() << "\",\n  \"valid_pixels\": " << r.valid_pixels
+  s << "{\n  \"model\": " << json_quote(f.weights->path()) << ",\n  \"valid_pixels\": " << r.valid_pixels
     << ",\n  \"objects\": [";
   for (size_t i = 0; i < r.poses.size(); ++i) {
     const ObjectPose& p = r.poses[i];
-    s << (i ? "," : "") << "\n    {\"id\": " << p.object_id << ", \"name\": \"" << p.name << "\", \"found\": "
-      << (p.found ? "true" : "false") << ",\n     \"R\": [";
+    // Not-found poses are the identity and found poses finite (recover_poses), so the JSON is valid.
+    s << (i ? "," : "") << "\n    {\"id\": " << p.object_id << ", \"name\": " << json_quote(p.name) << ", \"found\": "
+      << (p.found ? "true" : "false");
+    if (!p.found) s << ", \"reason\": " << json_quote(p.reason);
+    s << ",\n     \"R\": [";
     for (int a = 0; a < 3; ++a)
       s << (a ? ", " : "") << "[" << p.R(a, 0) << ", " << p.R(a, 1) << ", " << p.R(a, 2) << "]";
     s << "],\n     \"t\": [" << p.t(0) << ", " << p.t(1) << ", " << p.t(2) << "], \"n_points\": " << p.n_points
@@ -39,6 +43,7 @@ std::string poses_json(const Frame& f, const FrameResult& r) {
 int cmd_estimate(const std::vector<std::string>& args) {
   Options o(args, {"--model", "--depth", "--camera", "--depth-scale", "--color", "--seed", "--overlay", "--mesh"},
             {"--timings"});
+  o.require_distinct("--overlay", {"--model", "--depth", "--camera", "--color", "--mesh"});
   Frame f = load_frame(o);
   std::vector<std::vector<Eigen::Vector3d>> mesh_points;
   if (o.has("--mesh")) {  // PLY in mm, drawn in the overlay
@@ -48,7 +53,7 @@ int cmd_estimate(const std::vector<std::string>& args) {
   }
   Context ctx;
   EstimatorOptions eo;
-  eo.seed = uint32_t(o.number("--seed", 0));
+  eo.seed = uint32_t(o.integer("--seed", 0, 0, UINT32_MAX));
   eo.profile = o.flag("--timings");
   PoseEstimator est(ctx, f.weights, f.depth.height, f.depth.width, eo);
   FrameInputs in;
@@ -68,10 +73,11 @@ int cmd_estimate(const std::vector<std::string>& args) {
 
 int cmd_dump(const std::vector<std::string>& args) {
   Options o(args, {"--model", "--depth", "--camera", "--depth-scale", "--color", "--seed", "--choose", "--indices", "--out"});
+  o.require_distinct("--out", {"--model", "--depth", "--camera", "--color", "--choose", "--indices"});
   Frame f = load_frame(o);
   Context ctx;
   EstimatorOptions eo;
-  eo.seed = uint32_t(o.number("--seed", 0));
+  eo.seed = uint32_t(o.integer("--seed", 0, 0, UINT32_MAX));
   eo.keep_intermediates = true;
   eo.replay_indices = o.has("--indices");
   PoseEstimator est(ctx, f.weights, f.depth.height, f.depth.width, eo);
@@ -97,8 +103,7 @@ int cmd_bench(const std::vector<std::string>& args) {
   Frame f = load_frame(o);
   FrameInputs in;
   in.color = f.color ? &*f.color : nullptr;
-  const int frames = int(o.number("--frames", 5));
-  if (frames < 1) throw Error("--frames must be at least 1");
+  const int frames = int(o.integer("--frames", 5, 1, 1000000));
   Context ctx;
   EstimatorOptions eo;
   eo.profile = true;

@@ -1,15 +1,22 @@
 #include "src/io/depth_image.h"
 
 #include <cstdio>
+#include <cstring>
+#include <fstream>
 #include <filesystem>
 #include <opencv2/imgcodecs.hpp>
 
 #include "engine/error.h"
+#include "src/io/input_file.h"
 
 namespace vkpose {
 
 DepthImage read_depth_png(const std::string& path) {
-  if (!std::filesystem::exists(path)) throw Error(path + ": depth image not found");
+  require_regular_file(path, "depth image");
+  // Only PNG reaches OpenCV: imread would also run its TIFF, JPEG 2000, EXR, ... decoders.
+  char magic[8] = {};
+  std::ifstream(path, std::ios::binary).read(magic, 8);
+  if (std::memcmp(magic, "\x89PNG\r\n\x1a\n", 8) != 0) throw Error(path + ": depth image is not a PNG file");
   cv::Mat m = cv::imread(path, cv::IMREAD_UNCHANGED);
   if (m.empty()) throw Error(path + ": cannot decode the depth image");
   if (m.channels() != 1)
