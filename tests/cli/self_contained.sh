@@ -5,7 +5,7 @@
 #   usage: self_contained.sh REPO
 set -eu
 cd "$1"
-if git ls-files -z -- '*.cpp' '*.h' '*.py' '*.sh' '*.cmake' '*.txt' '*.comp' '*.glsl' ':!tests/data/**' \
+if git ls-files -z -- '*.cpp' '*.h' '*.py' '*.sh' '*.cmake' '*.txt' '*.comp' '*.glsl' ':!tests/data/**' ':!tests/cli/self_contained.sh' \
     | xargs -0 grep -nE '\.\./shared|/work/shared|\.\./\.\./\.\.' ; then
   echo "self_contained: the files above read outside the repository" >&2
   exit 1
