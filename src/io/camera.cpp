@@ -33,7 +33,8 @@ void validate_intrinsics(const CameraIntrinsics& c, const std::string& what) {
 
 CameraIntrinsics parse_camera(const std::string& spec) {
   CameraIntrinsics c;
-  if (!std::filesystem::exists(spec)) {
+  std::error_code ec;  // a name too long for a path is not a file either (no filesystem_error)
+  if (!std::filesystem::exists(spec, ec)) {
     // "fx,fy,cx,cy"
     std::vector<double> v;
     std::stringstream ss(spec);

@@ -116,6 +116,8 @@ PY
   depth_wrong_size) png "$tmp/d.png" 240 320 "d[:] = 800"
     expect_error "the depth image is 320x240, the model 'tiny' takes 160x120 depth images" "${est[@]/$depth/$tmp/d.png}" ;;
   camera_fx_huge) expect_error "camera focal length fx = 1e+300, allowed: \[1, 100000\] pixels" "${est[@]/$camera/1e300,573,80,60}" ;;
+  camera_name_too_long) long=$(printf 'x%.0s' $(seq 5000))
+    expect_error "camera 'x*': neither a file nor 'fx,fy,cx,cy'" "${est[@]/$camera/$long}" ;;
   camera_hex) expect_error "bad number '0x10'" "${est[@]/$camera/0x10,573,80,60}" ;;
   camera_trailing_comma) expect_error "trailing comma" "${est[@]/$camera/572,573,80,60,}" ;;
   camera_json_hex) echo '{"fx": 0x10, "fy": 573, "cx": 80, "cy": 60}' > "$tmp/cam.json"
