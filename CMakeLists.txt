@@ -98,7 +98,7 @@ foreach(case config_fill_max_depth_nan config_fill_max_depth_huge config_meanshi
              json_escaped_name container_misaligned container_missing_key verify_checksum verify_no_checksum
              stdout_full_info stdout_closed_score stdout_full_estimate results_directory results_dev_zero results_empty
              results_header_only results_trailing_comma results_hex overlay_is_input dump_out_is_model model_fifo
-             depth_fifo camera_directory depth_50_pixels depth_399_pixels depth_65m depth_tiff depth_wrong_size camera_fx_huge camera_name_too_long
+             depth_fifo camera_directory depth_50_pixels depth_399_pixels depth_65m depth_tiff depth_dicom depth_wrong_size camera_fx_huge camera_name_too_long
              camera_hex camera_trailing_comma camera_json_hex depth_scale_trailing seed_negative seed_2_32 seed_fraction
              repeated_option repeated_option_score help)
   add_test(NAME cli.hostile.${case} COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/tests/cli/hostile_input.sh

@@ -106,7 +106,8 @@ Mesh read_ply(const std::string& path) {
       else if (fmt != "ascii") throw Error(path + ": unsupported PLY format '" + fmt + "'");
     } else if (kw == "element") {
       Element e;
-      ls >> e.name >> e.count;
+      if (!(ls >> e.name >> e.count) || e.count > 100000000)  // also "-1", which wraps to a huge count
+        throw Error(path + ": PLY element '" + e.name + "' has no count of at most 100000000");
       elements.push_back(e);
     } else if (kw == "property") {
       if (elements.empty()) throw Error(path + ": PLY property before any element");

@@ -113,6 +113,8 @@ PY
     expect_error "has no valid depth pixels in (0, 3 m\] (19200 non-zero" "${est[@]/$depth/$tmp/d.png}" ;;
   depth_tiff) $py -c "import numpy as np, cv2; cv2.imwrite('$tmp/d.tiff', np.full((120,160),800,np.uint16))" || exit 2
     expect_error "d.tiff: depth image is not a PNG file" "${est[@]/$depth/$tmp/d.tiff}" ;;
+  depth_dicom) cp "$repo/tests/fuzz/regressions/depth_png/dicom_decoder_assert" "$tmp/d.png"  # aborted in OpenCV's DICOM reader
+    expect_error "d.png: depth image is not a PNG file" "${est[@]/$depth/$tmp/d.png}" ;;
   depth_wrong_size) png "$tmp/d.png" 240 320 "d[:] = 800"
     expect_error "the depth image is 320x240, the model 'tiny' takes 160x120 depth images" "${est[@]/$depth/$tmp/d.png}" ;;
   camera_fx_huge) expect_error "camera focal length fx = 1e+300, allowed: \[1, 100000\] pixels" "${est[@]/$camera/1e300,573,80,60}" ;;
