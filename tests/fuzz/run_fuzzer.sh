@@ -11,7 +11,12 @@ work=$(mktemp -d)
 trap 'rm -rf "$work"' EXIT
 export ASAN_OPTIONS=detect_leaks=1:abort_on_error=1 UBSAN_OPTIONS=halt_on_error=1:print_stacktrace=1
 if compgen -G "$dir/regressions/$name/*" > /dev/null; then
-  "$fuzzer" -runs=1 "$dir"/regressions/"$name"/* 2>&1 | tail -3
+  "$fuzzer" -timeout=10 -rss_limit_mb=2048 "$dir"/regressions/"$name"/* > "$work/replay" 2>&1 || {
+    tail -40 "$work/replay"
+    echo "fuzz $name: a regression input fails again"
+    exit 1
+  }
+  grep -c "^Executed" "$work/replay" | sed "s/^/regression inputs replayed: /"
 fi
 cp -r "$dir/corpus/$name" "$work/corpus"
 "$fuzzer" -max_total_time="$seconds" -timeout=10 -rss_limit_mb=2048 -max_len=65536 -print_final_stats=1 \
