@@ -14,7 +14,7 @@ namespace {
 const char* kUsage =
     "usage: vkpose <command> [options]\n"
     "  estimate --model M.vkpw --depth D.png --camera K.json|fx,fy,cx,cy [--depth-scale MM_PER_UNIT]\n"
-    "           [--seed S] [--overlay out.png [--mesh M.ply]] [--timings]\n"
+    "           [--seed S] [--overlay out.png [--mesh M.ply] [--gt scene_gt.json]] [--timings]\n"
     "                  poses of the model's objects in one depth frame, as JSON on stdout\n"
     "  eval --model M.vkpw --bop DIR [--split test] [--targets F.json] [--models models_eval] [--out R.csv]\n"
     "                  a BOP dataset: results CSV + ADD(S) accuracy and AUC per object\n"

@@ -7,6 +7,7 @@
 #include "engine/error.h"
 #include "src/cli/commands.h"
 #include "src/cli/frame_setup.h"
+#include "src/io/bop_dataset.h"
 #include "src/io/overlay.h"
 #include "src/io/ply_mesh.h"
 #include "src/preprocess/point_selection.h"
@@ -32,10 +33,24 @@ std::string poses_json(const Frame& f, const FrameResult& r) {
   return s.str();
 }
 
+// The first image's instances of a BOP scene_gt.json (mm), as poses for the overlay (m).
+std::vector<ObjectPose> ground_truth(const std::string& path) {
+  const auto gt = read_scene_gt(path);
+  if (gt.empty()) throw Error(path + ": no image in the ground truth");
+  std::vector<ObjectPose> out;
+  for (const BopGt& g : gt.begin()->second) {
+    ObjectPose p;
+    p.object_id = g.obj_id, p.R = g.R, p.t = g.t / 1000.0, p.found = true;
+    out.push_back(p);
+  }
+  return out;
+}
+
 }  // namespace
 
 int cmd_estimate(const std::vector<std::string>& args) {
-  Options o(args, {"--model", "--depth", "--camera", "--depth-scale", "--seed", "--overlay", "--mesh"}, {"--timings"});
+  Options o(args, {"--model", "--depth", "--camera", "--depth-scale", "--seed", "--overlay", "--mesh", "--gt"},
+            {"--timings"});
   Frame f = load_frame(o);
   std::vector<std::vector<Eigen::Vector3d>> mesh_points;
   if (o.has("--mesh")) {  // PLY in mm, drawn in the overlay
@@ -51,7 +66,9 @@ int cmd_estimate(const std::vector<std::string>& args) {
   FrameResult r = est.estimate(f.depth, f.camera, f.depth_scale_mm);
   const double first_frame_ms = r.times.total;
   if (eo.profile) r = est.estimate(f.depth, f.camera, f.depth_scale_mm);  // steady state, shaders compiled
-  if (o.has("--overlay")) write_overlay(o.get("--overlay"), f.depth, f.camera, f.weights->objects(), r.poses, mesh_points);
+  if (o.has("--overlay"))
+    write_overlay(o.get("--overlay"), f.depth, f.camera, f.weights->objects(), r.poses, mesh_points,
+                  o.has("--gt") ? ground_truth(o.get("--gt")) : std::vector<ObjectPose>{});
   std::fputs(poses_json(f, r).c_str(), stdout);
   if (eo.profile) {
     std::fprintf(stderr, "\nper stage, second frame (%s; the first, with shader compilation, took %.0f ms):\n%s",
