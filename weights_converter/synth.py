@@ -81,9 +81,10 @@ def sample_scene(rng, target_id, width, height, n_distractors=(2, 5)):
         oid = others[rng.randint(len(others))]
         Rd, zd, rd = _rest(rng, oid, 12)
         for _ in range(20):
-            # the first distractor often stands between the camera and the target
-            a = az + rng.uniform(-0.6, 0.6) if (k == 0 and rng.rand() < 0.6) else rng.uniform(0, 2 * np.pi)
-            xy = p_t[:2] + rng.uniform(rt + rd, rt + rd + 250) * np.array([np.cos(a), np.sin(a)])
+            # the first distractor often stands right between the camera and the target
+            front = k == 0 and rng.rand() < 0.6
+            a = az + rng.uniform(-0.35, 0.35) if front else rng.uniform(0, 2 * np.pi)
+            xy = p_t[:2] + rng.uniform(rt + rd, rt + rd + (60 if front else 250)) * np.array([np.cos(a), np.sin(a)])
             if all(np.linalg.norm(xy - q) > r + rd for q, r in placed):
                 placed.append((xy, rd))
                 objs.append({"obj_id": oid, "R": Rcw @ Rd, "t_mm": Rcw @ (np.array([xy[0], xy[1], zd]) - cam)})

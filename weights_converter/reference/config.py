@@ -80,11 +80,6 @@ CONFIGS = {
         n_points=1024,
     ),
 }
-# The bundled example's network: the tiny architecture on full LineMod frames (480x640, the
-# LineMod camera) with 4096 points. Its random weights make its poses meaningless.
-CONFIGS["example"] = _mk("example", **{k: v for k, v in CONFIGS["tiny"].items()
-                                        if k not in ("name", "img_h", "img_w", "n_points")}, n_points=4096)
-
 # The trained bundled example (weights_converter/NOTES.md, "Training"): a 160x120 window of the
 # LineMod camera, a narrow Swin (embed 16), UPerHead 32, RandLA 8-64, heads 32, 1024 points.
 CONFIGS["small"] = _mk("small", img_h=120, img_w=160, embed_dim=16, depths=[2, 2, 2, 2], num_heads=[1, 2, 4, 8],
