@@ -1,8 +1,8 @@
 #!/usr/bin/python3
 """Train SwinDePose (reference/model.py) from scratch on rendered depth of a LineMod object.
 
-    train.py --config small --object ape --out DIR [--steps 6000] [--batch 4] [--lr 2e-3]
-             [--frames 4000] [--seed 0] [--workers 1] [--threads 1] [--ckpt-every 300] [--stop-at S]
+    train.py --config small --object ape --out DIR [--steps 7000] [--batch 4] [--lr 5e-4]
+             [--frames 3500] [--seed 0] [--workers 2] [--threads 1] [--ckpt-every 300] [--stop-at S]
 
 Frames come from synth.py (random scenes of the LM-O meshes with sensor effects) through the
 project's preprocessing (reference/preprocess.py) and are cached in DIR/cache by background
@@ -175,12 +175,12 @@ def parse_args(argv=None):
     ap.add_argument("--config", default="small", help="a reference/config.py name or a config .json")
     ap.add_argument("--object", default="ape", help="LineMod object to train")
     ap.add_argument("--out", required=True, help="output directory (checkpoint, config.json, cache/)")
-    ap.add_argument("--steps", type=int, default=6000)
+    ap.add_argument("--steps", type=int, default=7000)
     ap.add_argument("--batch", type=int, default=4)
-    ap.add_argument("--lr", type=float, default=2e-3, help="peak learning rate (Adam)")
-    ap.add_argument("--frames", type=int, default=4000, help="number of distinct cached frames")
+    ap.add_argument("--lr", type=float, default=5e-4, help="peak learning rate (Adam)")
+    ap.add_argument("--frames", type=int, default=3500, help="number of distinct cached frames")
     ap.add_argument("--seed", type=int, default=0)
-    ap.add_argument("--workers", type=int, default=1, help="frame generator processes")
+    ap.add_argument("--workers", type=int, default=2, help="frame generator processes")
     ap.add_argument("--threads", type=int, default=1, help="torch CPU threads")
     ap.add_argument("--ckpt-every", type=float, default=300, help="seconds between checkpoints")
     ap.add_argument("--log-every", type=int, default=10)
