@@ -85,6 +85,8 @@ add_test(NAME repo.self_contained COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/tests
          ${CMAKE_CURRENT_SOURCE_DIR})
 add_test(NAME cli.estimate_example COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/tests/cli/estimate_example.sh
          $<TARGET_FILE:vkpose> ${VKPOSE_EXAMPLE} ${CMAKE_BINARY_DIR})
+add_test(NAME cli.example_accuracy COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/tests/cli/example_accuracy.sh
+         $<TARGET_FILE:vkpose> ${VKPOSE_EXAMPLE} ${CMAKE_CURRENT_SOURCE_DIR}/tests/data)
 foreach(case missing_depth missing_model eight_bit_png colour_png malformed_camera camera_size_mismatch
              all_zero_depth bad_camera_values unknown_option truncated_model)
   add_test(NAME cli.error.${case} COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/tests/cli/expect_error.sh

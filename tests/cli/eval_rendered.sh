@@ -10,18 +10,18 @@ trap 'rm -rf "$tmp"' EXIT
 bop=$tmp/bop
 mkdir -p "$bop/test/000002/depth"
 cp -r "$data/lmo/models_eval" "$bop/models_eval"
-K=572.4114,573.57043,325.2611,242.04899
+K=572.4114,573.57043,5.2611,122.04899   # the bundled example's camera: a 160x120 window of LineMod's
 poses=("0.87547542,0.47867615,-0.06858282,0.3746311,-0.76110463,-0.52974822,-0.30574968,0.43803819,-0.84552592 161.68945982,-113.74032768,1112.83112737"
-       "0.70710678,0.70710678,0,0.5,-0.5,-0.70710678,-0.5,0.5,-0.70710678 -80,40,950")
+       "0.70710678,0.70710678,0,0.5,-0.5,-0.70710678,-0.5,0.5,-0.70710678 124,-103,950")
 gt="{" cams="{" targets="[" info="{"
 for im in 0 1; do
   set -- ${poses[$im]}
-  "$render" --mesh "$data/lmo/models/obj_000001.ply" --obj-id 1 --camera $K --size 640x480 \
+  "$render" --mesh "$data/lmo/models/obj_000001.ply" --obj-id 1 --camera $K --size 160x120 \
             --R "$1" --t "$2" --floor auto --seed $im --out "$tmp/r$im" > /dev/null
   cp "$tmp/r$im/depth.png" "$bop/test/000002/depth/$(printf %06d $im).png"
   sep=$([ $im -eq 0 ] && echo "" || echo ",")
   gt+="$sep\"$im\": $(/usr/bin/python3 -c "import json; print(json.dumps(json.load(open('$tmp/r$im/scene_gt.json'))['0']))")"
-  cams+="$sep\"$im\": {\"cam_K\": [572.4114, 0.0, 325.2611, 0.0, 573.57043, 242.04899, 0.0, 0.0, 1.0], \"depth_scale\": 1.0}"
+  cams+="$sep\"$im\": {\"cam_K\": [572.4114, 0.0, 5.2611, 0.0, 573.57043, 122.04899, 0.0, 0.0, 1.0], \"depth_scale\": 1.0}"
   targets+="$sep{\"im_id\": $im, \"inst_count\": 1, \"obj_id\": 1, \"scene_id\": 2}"
   info+="$sep\"$im\": [{\"visib_fract\": 1.0}]"
 done

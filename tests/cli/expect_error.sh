@@ -7,24 +7,25 @@ tmp=$(mktemp -d)
 trap 'rm -rf "$tmp"' EXIT
 py=/usr/bin/python3
 model=$example/model.vkpw depth=$example/depth.png camera=$example/camera.json
-write_png() {  # write_png PATH VALUE_EXPRESSION (numpy, 480x640 uint16)
-  $py -c "import numpy as np, cv2; d=np.zeros((480,640),np.uint16); $2; cv2.imwrite('$1', d)"
+hw=$($py -c "import json; c=json.load(open('$camera')); print('%d,%d' % (c['height'], c['width']))")
+write_png() {  # write_png PATH VALUE_EXPRESSION (numpy, uint16, the example's size)
+  $py -c "import numpy as np, cv2; d=np.zeros(($hw),np.uint16); $2; cv2.imwrite('$1', d)"
 }
 case $case in
   missing_depth) args=(estimate --model "$model" --depth "$tmp/nope.png" --camera "$camera"); want="nope.png" ;;
   missing_model) args=(estimate --model "$tmp/nope.vkpw" --depth "$depth" --camera "$camera"); want="nope.vkpw" ;;
   eight_bit_png)
-    $py -c "import numpy as np, cv2; cv2.imwrite('$tmp/grey.png', np.full((480,640),9,np.uint8))"
+    $py -c "import numpy as np, cv2; cv2.imwrite('$tmp/grey.png', np.full(($hw),9,np.uint8))"
     args=(estimate --model "$model" --depth "$tmp/grey.png" --camera "$camera"); want="16-bit" ;;
   colour_png)
-    $py -c "import numpy as np, cv2; cv2.imwrite('$tmp/rgb.png', np.zeros((480,640,3),np.uint8))"
+    $py -c "import numpy as np, cv2; cv2.imwrite('$tmp/rgb.png', np.zeros(($hw,3),np.uint8))"
     args=(estimate --model "$model" --depth "$tmp/rgb.png" --camera "$camera"); want="channels" ;;
   malformed_camera)
     echo '{"fx": 572.4, "fy": ' > "$tmp/cam.json"
     args=(estimate --model "$model" --depth "$depth" --camera "$tmp/cam.json"); want="cam.json" ;;
   camera_size_mismatch)
-    echo '{"fx": 572.4, "fy": 573.6, "cx": 160, "cy": 120, "width": 320, "height": 240}' > "$tmp/cam.json"
-    args=(estimate --model "$model" --depth "$depth" --camera "$tmp/cam.json"); want="320x240" ;;
+    echo '{"fx": 572.4, "fy": 573.6, "cx": 160, "cy": 120, "width": 321, "height": 241}' > "$tmp/cam.json"
+    args=(estimate --model "$model" --depth "$depth" --camera "$tmp/cam.json"); want="321x241" ;;
   all_zero_depth)
     write_png "$tmp/zero.png" "pass"
     args=(estimate --model "$model" --depth "$tmp/zero.png" --camera "$camera"); want="no valid depth" ;;
