@@ -116,6 +116,12 @@ def train(a, log=sys.stderr):
     os.makedirs(cache, exist_ok=True)
     with open(os.path.join(a.out, "config.json"), "w") as f:
         f.write(C.to_json(cfg))
+    needed = min(a.frames, a.steps * a.batch)      # generators fork before CUDA is initialised
+    workers = [mp.get_context("fork").Process(
+        target=train_data.generate, args=(cfg, a.seed, target, cache, range(w, needed, a.workers)), daemon=True)
+        for w in range(a.workers)]
+    for w in workers:
+        w.start()
     model = M.SwinDePose(cfg).to(dev)
     fast_pointwise_convs(model)
     opt = torch.optim.Adam(model.parameters(), lr=a.lr)
@@ -127,12 +133,6 @@ def train(a, log=sys.stderr):
         opt.load_state_dict(st["optimizer_state"])
         step = st["it"]
         print("resuming %s at step %d" % (ckpt, step), file=log)
-    needed = min(a.frames, a.steps * a.batch)
-    workers = [mp.get_context("fork").Process(
-        target=train_data.generate, args=(cfg, a.seed, target, cache, range(w, needed, a.workers)), daemon=True)
-        for w in range(a.workers)]
-    for w in workers:
-        w.start()
     model.train()
     history, ema, t_last, sec = [], None, time.time(), None
     t_ckpt = time.time()
