@@ -2,7 +2,6 @@
 
 loss = 2 * focal(seg) + 1 * L1(keypoint offsets) + 1 * L1(centre offsets)
 """
-import torch
 import torch.nn.functional as F
 
 WEIGHTS = {"seg": 2.0, "kp": 1.0, "ctr": 1.0}
