@@ -20,7 +20,7 @@ struct Command {
 const Command kCommands[] = {
     {"estimate", vkpose::cmd_estimate,
      "--model M.vkpw --depth D.png --camera K.json|fx,fy,cx,cy [--depth-scale MM_PER_UNIT]\n"
-     "           [--color C.png] [--seed S] [--overlay out.png [--mesh M.ply]] [--timings]\n"
+     "           [--color C.png] [--seed S] [--overlay out.png [--mesh M.ply] [--gt scene_gt.json]] [--timings]\n"
      "                  poses of the model's objects in one depth frame, as JSON on stdout\n"},
     {"eval", vkpose::cmd_eval,
      "--model M.vkpw --bop DIR [--split test] [--targets F.json] [--models models_eval] [--out R.csv] [--seed S]\n"
