@@ -3,19 +3,12 @@
 #include <cmath>
 #include <cstdint>
 #include <set>
-#include <sstream>
 
 #include "engine/error.h"
+#include "src/numbers.h"
 
 namespace vkpose {
 namespace {
-
-std::string str(double v) {
-  std::ostringstream s;
-  s.precision(9);
-  s << v;
-  return s.str();
-}
 
 [[noreturn]] void refuse(const std::string& source, const std::string& field, const std::string& value,
                          const std::string& allowed) {
@@ -31,7 +24,7 @@ void real_in(const std::string& source, const std::string& field, double v, doub
              const char* unit = "") {
   const bool ok = std::isfinite(v) && (open_lo ? v > lo : v >= lo) && v <= hi;
   if (!ok)
-    refuse(source, field, str(v), std::string("a finite number in ") + (open_lo ? "(" : "[") + str(lo) + ", " + str(hi) + "]" + unit);
+    refuse(source, field, format_number(v), std::string("a finite number in ") + (open_lo ? "(" : "[") + format_number(lo) + ", " + format_number(hi) + "]" + unit);
 }
 
 void list_in(const std::string& source, const std::string& field, const std::vector<int>& v, size_t min_len,

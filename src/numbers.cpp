@@ -2,6 +2,7 @@
 
 #include <charconv>
 #include <cmath>
+#include <sstream>
 
 namespace vkpose {
 
@@ -23,6 +24,13 @@ bool parse_integer(std::string_view s, int64_t min, int64_t max, int64_t* out) {
   if (ec != std::errc() || end != s.data() + s.size() || v < min || v > max) return false;
   *out = v;
   return true;
+}
+
+std::string format_number(double v) {
+  std::ostringstream s;
+  s.precision(9);
+  s << v;
+  return s.str();
 }
 
 }  // namespace vkpose

@@ -5,6 +5,7 @@
 // name the file, option or field in its message.
 #pragma once
 #include <cstdint>
+#include <string>
 #include <string_view>
 
 namespace vkpose {
@@ -13,5 +14,8 @@ namespace vkpose {
 bool parse_decimal(std::string_view text, double* out);
 // An integer in [min, max], decimal digits only (no fraction, no exponent).
 bool parse_integer(std::string_view text, int64_t min, int64_t max, int64_t* out);
+
+// A value as error messages quote it: 9 significant digits.
+std::string format_number(double v);
 
 }  // namespace vkpose

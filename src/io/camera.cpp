@@ -11,24 +11,13 @@
 #include "src/numbers.h"
 
 namespace vkpose {
-namespace {
-
-std::string str(double v) {
-  std::ostringstream s;
-  s.precision(9);
-  s << v;
-  return s.str();
-}
-
-}  // namespace
-
 void validate_intrinsics(const CameraIntrinsics& c, const std::string& what) {
   for (auto [name, v] : {std::pair{"fx", c.fx}, {"fy", c.fy}})
     if (!(v >= 1 && v <= 1e5))
-      throw Error(what + ": camera focal length " + name + " = " + str(v) + ", allowed: [1, 100000] pixels");
+      throw Error(what + ": camera focal length " + name + " = " + format_number(v) + ", allowed: [1, 100000] pixels");
   for (auto [name, v] : {std::pair{"cx", c.cx}, {"cy", c.cy}})
     if (!(v >= -1e5 && v <= 1e5))
-      throw Error(what + ": camera principal point " + name + " = " + str(v) + ", allowed: [-100000, 100000] pixels");
+      throw Error(what + ": camera principal point " + name + " = " + format_number(v) + ", allowed: [-100000, 100000] pixels");
 }
 
 CameraIntrinsics parse_camera(const std::string& spec) {

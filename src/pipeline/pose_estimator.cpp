@@ -229,7 +229,7 @@ FrameResult PoseEstimator::estimate(const DepthImage& depth, const CameraIntrins
                     std::to_string(m.width) + "x" + std::to_string(m.height) + " image");
   }
   m.choose = in.choose ? *in.choose : select_points(m.filled, c.n_points, m.options.seed, c.min_valid_points);
-  m.xyz = back_project(m.filled, m.width, {cam.fx, cam.fy, cam.cx, cam.cy}, raw_units_per_metre(c), m.choose);
+  back_project(m.filled, m.width, {cam.fx, cam.fy, cam.cx, cam.cy}, raw_units_per_metre(c), m.choose, m.xyz);
   r.times.fill_and_select = ms_since(start);
 
   const auto gpu = Clock::now();

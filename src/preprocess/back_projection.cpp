@@ -4,9 +4,9 @@
 
 namespace vkpose {
 
-std::vector<float> back_project(const std::vector<float>& filled, int width, const PinholeCamera& k, double raw_per_m,
-                                const std::vector<int32_t>& choose) {
-  std::vector<float> xyz(choose.size() * 3, 0.f);
+void back_project(const std::vector<float>& filled, int width, const PinholeCamera& k, double raw_per_m,
+                  const std::vector<int32_t>& choose, std::vector<float>& xyz) {
+  xyz.assign(choose.size() * 3, 0.f);
   const float scale = float(raw_per_m);
   for (size_t i = 0; i < choose.size(); ++i) {
     const int32_t pix = choose[i];
@@ -18,6 +18,12 @@ std::vector<float> back_project(const std::vector<float>& filled, int width, con
     xyz[i * 3 + 1] = std::isfinite(y) ? float(y) : 0.f;
     xyz[i * 3 + 2] = z;
   }
+}
+
+std::vector<float> back_project(const std::vector<float>& filled, int width, const PinholeCamera& k, double raw_per_m,
+                                const std::vector<int32_t>& choose) {
+  std::vector<float> xyz;
+  back_project(filled, width, k, raw_per_m, choose, xyz);
   return xyz;
 }
 

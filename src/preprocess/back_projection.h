@@ -15,7 +15,11 @@ struct PinholeCamera {
 };
 
 // filled: [height * width] raw depth units (fill_depth); choose: pixel indices row * width + col,
-// each in range. Returns [choose.size() * 3] float32 x, y, z in metres.
+// each in range. Writes [choose.size() * 3] float32 x, y, z in metres to `xyz` (resized; a buffer
+// kept across frames is reused).
+void back_project(const std::vector<float>& filled, int width, const PinholeCamera& camera, double raw_per_m,
+                  const std::vector<int32_t>& choose, std::vector<float>& xyz);
+// The same, returned.
 std::vector<float> back_project(const std::vector<float>& filled, int width, const PinholeCamera& camera,
                                 double raw_per_m, const std::vector<int32_t>& choose);
 
