@@ -143,11 +143,9 @@ def neighbour_mismatches(name, got, want, ref):
     from reference import preprocess as PP
     kind, level = _neighbour_level(name)
     pts = ref["pre.cld_xyz%d" % level][0]
-    query, support = (pts, pts) if kind != "interp_idx" else (pts, ref["pre.cld_xyz%d" % (level + 1)][0]
-                                                           if "pre.cld_xyz%d" % (level + 1) in ref
-                                                           else pts[:len(pts) // 4])
-    if kind == "sub_idx":
-        query = pts[:got.shape[1]]
+    query, support = pts[:got.shape[1]], pts  # sub_idx: the first rows of nei_idx
+    if kind == "interp_idx":  # the next level (a prefix) is the support
+        support = pts[:ref["pre.cld_sub_idx%d" % level].shape[1]]
     rows = np.nonzero(np.any(got[0] != want[0], axis=1))[0]
     ties = 0
     for row in rows:
