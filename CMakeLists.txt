@@ -86,8 +86,10 @@ add_test(NAME repo.self_contained COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/tests
          ${CMAKE_CURRENT_SOURCE_DIR})
 add_test(NAME cli.estimate_example COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/tests/cli/estimate_example.sh
          $<TARGET_FILE:vkpose> ${VKPOSE_EXAMPLE} ${CMAKE_BINARY_DIR})
-add_test(NAME cli.estimate_stream COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/tests/cli/estimate_stream.sh
-         $<TARGET_FILE:vkpose> ${VKPOSE_EXAMPLE})
+foreach(mode depth tty)  # one JSON line per frame; the progress bar only on a terminal
+  add_test(NAME cli.estimate_stream.${mode} COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/tests/cli/estimate_stream.sh
+           $<TARGET_FILE:vkpose> ${mode} ${VKPOSE_EXAMPLE})
+endforeach()
 add_test(NAME cli.bench_overlap COMMAND $<TARGET_FILE:vkpose> bench --model ${CMAKE_CURRENT_SOURCE_DIR}/tests/data/tiny/model.vkpw
          --depth ${CMAKE_CURRENT_SOURCE_DIR}/tests/data/tiny/depth.png --camera ${CMAKE_CURRENT_SOURCE_DIR}/tests/data/tiny/camera.json --frames 2)
 set_tests_properties(cli.bench_overlap PROPERTIES PASS_REGULAR_EXPRESSION "one frame after another: [0-9.]+ frames/s.*overlapped.*: [0-9.]+ frames/s")
@@ -130,6 +132,14 @@ set_tests_properties(golden.tiny_rgb PROPERTIES FIXTURES_SETUP golden_tiny_rgb)
 add_test(NAME cli.verify_tiny_rgb COMMAND ${VKPOSE_PYTHON} weights_converter/verify.py
          --golden ${VKPOSE_GOLDEN_RGB_DIR} --vkpose $<TARGET_FILE:vkpose> WORKING_DIRECTORY ${CMAKE_CURRENT_SOURCE_DIR})
 set_tests_properties(cli.verify_tiny_rgb PROPERTIES FIXTURES_REQUIRED golden_tiny_rgb)
+# Colour frames through the stream and the benchmark (one --color per depth frame).
+add_test(NAME cli.estimate_stream.color COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/tests/cli/estimate_stream.sh
+         $<TARGET_FILE:vkpose> color ${VKPOSE_GOLDEN_RGB_DIR})
+add_test(NAME cli.bench_color COMMAND $<TARGET_FILE:vkpose> bench --model ${VKPOSE_GOLDEN_RGB_DIR}/model.vkpw
+         --depth ${VKPOSE_GOLDEN_RGB_DIR}/depth.png --camera ${VKPOSE_GOLDEN_RGB_DIR}/camera.json
+         --color ${VKPOSE_GOLDEN_RGB_DIR}/color.png --frames 2)
+set_tests_properties(cli.bench_color PROPERTIES PASS_REGULAR_EXPRESSION "one frame after another: [0-9.]+ frames/s.*overlapped.*: [0-9.]+ frames/s")
+set_tests_properties(cli.estimate_stream.color cli.bench_color PROPERTIES FIXTURES_REQUIRED golden_tiny_rgb)
 foreach(case color_missing color_not_used color_wrong_size color_not_colour indices_missing_tensor
              indices_out_of_range indices_wrong_dtype)
   add_test(NAME cli.input_error.${case} COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/tests/cli/expect_input_error.sh

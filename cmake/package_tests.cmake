@@ -21,8 +21,8 @@ set_tests_properties(python.vkpose_module PROPERTIES TIMEOUT 300
   ENVIRONMENT "PYTHONPATH=${CMAKE_BINARY_DIR}/python;VKPOSE_CLI=$<TARGET_FILE:vkpose>;VKPOSE_VALIDATION=1")
 add_test(NAME python.camera_mapping COMMAND ${VKPOSE_PYTHON} -m pytest -q -p no:cacheprovider
          ${CMAKE_CURRENT_SOURCE_DIR}/tests/python/test_camera_mapping.py WORKING_DIRECTORY ${CMAKE_CURRENT_SOURCE_DIR})
-set_tests_properties(python.camera_mapping PROPERTIES TIMEOUT 300
-  ENVIRONMENT "PYTHONPATH=${CMAKE_BINARY_DIR}/python;VKPOSE_VALIDATION=1")
+set_tests_properties(python.camera_mapping PROPERTIES TIMEOUT 300 FIXTURES_REQUIRED golden_tiny_rgb
+  ENVIRONMENT "PYTHONPATH=${CMAKE_BINARY_DIR}/python;VKPOSE_VALIDATION=1;VKPOSE_GOLDEN_RGB_DIR=${CMAKE_BINARY_DIR}/golden/tiny_rgb")
 # engine <- models <- src: no include points up (instant).
 add_test(NAME repo.layering COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/tests/package/layering.sh ${CMAKE_CURRENT_SOURCE_DIR})
 # The library alone configures with GoogleTest and Google Benchmark made unfindable (about 10 s).

@@ -6,7 +6,8 @@
 #include <string>
 #include <vector>
 
-#include "engine/device.h"
+#include <vkpose/diagnostics.h>
+
 #include "src/cli/commands.h"
 #include "src/cli/score.h"
 
@@ -20,10 +21,11 @@ struct Command {
 const Command kCommands[] = {
     {"estimate", vkpose::cmd_estimate,
      "--model M.vkpw --depth D.png|DIR [--depth ...] --camera K.json|fx,fy,cx,cy [--depth-scale MM_PER_UNIT]\n"
-     "           [--color C.png] [--seed S] [--device D] [--precision auto|fp32] [--fit resize|crop [--crop X,Y]]\n"
+     "           [--color C.png|DIR [--color ...]] [--seed S] [--device D] [--precision auto|fp32] [--fit resize|crop [--crop X,Y]]\n"
      "           [--overlay out.png [--mesh M.ply] [--gt scene_gt.json]] [--timings]\n"
      "                  poses of the model's objects in one depth frame, as JSON on stdout; several frames\n"
-     "                  (--depth repeated, or a directory's *.png in name order): one JSON line per frame.\n"
+     "                  (--depth repeated, or a directory's *.png in name order): one JSON line per frame;\n"
+     "                  colour models: one --color image per depth frame, in the same order.\n"
      "                  Another image size than the model's is resized to cover it and centre-cropped\n"
      "                  (--fit crop: a window, centred or at --crop X,Y, without resizing)\n"},
     {"eval", vkpose::cmd_eval,
@@ -33,7 +35,7 @@ const Command kCommands[] = {
      "--bop DIR --results R.csv [--split test] [--targets F.json] [--models models_eval] [--errors mssd,mspd,add,adi,ad]\n"
      "                  BOP'19 (MSSD, MSPD, ADD, ADD-S, AR) and PVN3D-style scores of a results CSV\n"},
     {"bench", vkpose::cmd_bench,
-     "--model M.vkpw --depth D.png --camera K [--depth-scale MM_PER_UNIT] [--frames K] [--device D]\n"
+     "--model M.vkpw --depth D.png --camera K [--depth-scale MM_PER_UNIT] [--color C.png] [--frames K] [--device D]\n"
      "                  frames per second, one frame after another and overlapped, and per-stage times\n"},
     {"dump", vkpose::cmd_dump,
      "--model M.vkpw --depth D.png --camera K [--depth-scale MM_PER_UNIT] [--color C.png] [--seed S]\n"
@@ -90,9 +92,9 @@ int main(int argc, char** argv) {
       rc = 1;
     }
     // Under VKPOSE_VALIDATION=1 any validation message (printed above) fails the run.
-    if (rc == 0 && vkpose::Context::unclaimed_validation_messages() > 0) {
+    if (rc == 0 && vkpose::validation_message_count() > 0) {
       std::fprintf(stderr, "vkpose %s: error: the Vulkan validation layer reported %d message(s)\n", c.name,
-                   vkpose::Context::unclaimed_validation_messages());
+                   vkpose::validation_message_count());
       rc = 3;
     }
     return rc;

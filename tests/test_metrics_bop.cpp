@@ -167,10 +167,10 @@ TEST(ScoreCommand, ScoresTheGroundTruthFileAndRejectsBadInput) {
   const std::string out = testing::internal::GetCapturedStdout();
   EXPECT_NE(out.find("AR_mssd = 1"), std::string::npos) << out;
   EXPECT_NE(out.find("ADD(S) AUC pooled"), std::string::npos) << out;
-  EXPECT_THROW(cmd_score({"--bop", kLmo}), Error);
-  EXPECT_THROW(cmd_score({"--bop", kLmo, "--results", kLmo + "/missing.csv"}), Error);
-  EXPECT_THROW(cmd_score({"--bop", kLmo, "--results", kGtResults, "--errors", "vsd"}), Error);
-  EXPECT_THROW(cmd_score({"--bop", "/nonexistent", "--results", kGtResults}), Error);
+  EXPECT_THROW(cmd_score({"--bop", kLmo}), std::runtime_error);
+  EXPECT_THROW(cmd_score({"--bop", kLmo, "--results", kLmo + "/missing.csv"}), std::runtime_error);
+  EXPECT_THROW(cmd_score({"--bop", kLmo, "--results", kGtResults, "--errors", "vsd"}), std::runtime_error);
+  EXPECT_THROW(cmd_score({"--bop", "/nonexistent", "--results", kGtResults}), std::runtime_error);
   EXPECT_THROW(read_bop_results(kLmo + "/camera.json"), Error);  // not a results CSV
 }
 

@@ -27,22 +27,22 @@ TEST(StrictNumbers, IntegersInRange) {
 }
 
 TEST(OptionParser, RepeatedOptionsAndFlagsAreErrors) {
-  EXPECT_THROW(Options({"--a", "1", "--a", "2"}, {"--a"}), Error);
-  EXPECT_THROW(Options({"--f", "--f"}, {}, {"--f"}), Error);
+  EXPECT_THROW(Options({"--a", "1", "--a", "2"}, {"--a"}), std::runtime_error);
+  EXPECT_THROW(Options({"--f", "--f"}, {}, {"--f"}), std::runtime_error);
   EXPECT_NO_THROW(Options({"--a", "1", "--f"}, {"--a"}, {"--f"}));
 }
 
 TEST(OptionParser, NumbersAndIntegersAreStrict) {
   const Options o({"--x", "0x10", "--seed", "-1", "--n", "12"}, {"--x", "--seed", "--n"});
-  EXPECT_THROW(o.number("--x", 0), Error);
-  EXPECT_THROW(o.integer("--seed", 0, 0, UINT32_MAX), Error);
+  EXPECT_THROW(o.number("--x", 0), std::runtime_error);
+  EXPECT_THROW(o.integer("--seed", 0, 0, UINT32_MAX), std::runtime_error);
   EXPECT_EQ(o.integer("--n", 0, 0, 100), 12);
   EXPECT_EQ(o.integer("--absent", 7, 0, 100), 7);
 }
 
 TEST(OptionParser, OutputEqualToAnInputIsRefused) {
   const Options o({"--depth", "/tmp/../tmp/d.png", "--overlay", "/tmp/d.png"}, {"--depth", "--overlay"});
-  EXPECT_THROW(o.require_distinct("--overlay", {"--depth"}), Error);
+  EXPECT_THROW(o.require_distinct("--overlay", {"--depth"}), std::runtime_error);
   const Options p({"--depth", "a.png", "--overlay", "b.png"}, {"--depth", "--overlay"});
   EXPECT_NO_THROW(p.require_distinct("--overlay", {"--depth"}));
 }

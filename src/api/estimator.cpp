@@ -50,6 +50,17 @@ Precision parse_precision(const std::string& text, const std::string& what) {
   throw Error(what + " '" + text + "': expected auto, fp32 or fp16");
 }
 
+ModelSummary summary_of(const ModelWeights& w) {
+  const ModelConfig& c = w.config();
+  ModelSummary s;
+  s.path = w.path(), s.config = c.name;
+  s.input_width = c.img_w, s.input_height = c.img_h, s.points = c.n_points;
+  s.depth_unit_mm = c.depth_to_m * 1000.0;
+  s.color_input = c.uses_color();
+  for (const ObjectInfo& o : w.objects()) s.objects.emplace_back(o.id, o.name);
+  return s;
+}
+
 Pose to_public(const ObjectPose& p) {
   Pose out;
   out.id = p.object_id, out.name = p.name, out.found = p.found, out.reason = p.reason;
@@ -87,16 +98,23 @@ Estimator::Impl::Impl(const std::string& model_path, const EstimatorSettings& s)
   eo.seed = s.seed;
   eo.profile = s.profile;
   estimator = std::make_unique<PoseEstimator>(*context, weights, c.img_h, c.img_w, eo);
-  summary.path = weights->path(), summary.config = c.name;
-  summary.input_width = c.img_w, summary.input_height = c.img_h, summary.points = c.n_points;
-  summary.depth_unit_mm = c.depth_to_m * 1000.0;
-  summary.color_input = c.uses_color();
-  for (const ObjectInfo& o : weights->objects()) summary.objects.emplace_back(o.id, o.name);
+  summary = summary_of(*weights);
 }
 
-DepthImage Estimator::Impl::model_input(std::vector<uint16_t> depth, int width, int height, CameraIntrinsics& k) const {
+DepthImage Estimator::Impl::model_input(std::vector<uint16_t> depth, int width, int height, CameraIntrinsics& k,
+                                        const ColorRgb8* rgb, ColorImage* color) const {
   const ModelConfig& c = weights->config();
   const CameraMapping m = plan_camera_mapping(width, height, c.img_w, c.img_h, mapping);
+  if (rgb) {
+    check_view(rgb->data, rgb->width, rgb->height, 0, "colour image");
+    if (rgb->width != width || rgb->height != height)
+      throw Error("the colour image is " + std::to_string(rgb->width) + "x" + std::to_string(rgb->height) +
+                  ", the depth image " + std::to_string(width) + "x" + std::to_string(height) +
+                  ": give the colour image registered to the depth, of its size");
+    color->width = c.img_w, color->height = c.img_h;
+    if (m.identity()) color->rgb.assign(rgb->data, rgb->data + size_t(width) * height * 3);
+    else map_color(m, rgb->data, color->rgb);
+  }
   if (m.identity()) return {width, height, std::move(depth)};
   DepthImage out{c.img_w, c.img_h, {}};
   map_depth(m, depth.data(), out.data);
@@ -105,14 +123,9 @@ DepthImage Estimator::Impl::model_input(std::vector<uint16_t> depth, int width, 
 }
 
 std::vector<Pose> Estimator::Impl::run(const DepthImage& depth, const CameraIntrinsics& camera, double depth_scale_mm,
-                                       const ColorRgb8* rgb, double convert_ms) {
+                                       const ColorImage* color, double convert_ms) {
   FrameInputs in;
-  if (rgb) {
-    check_view(rgb->data, rgb->width, rgb->height, 0, "colour image");
-    color.width = rgb->width, color.height = rgb->height;
-    color.rgb.assign(rgb->data, rgb->data + size_t(rgb->width) * rgb->height * 3);
-    in.color = &color;
-  }
+  in.color = color;
   const FrameResult r = estimator->estimate(depth, camera, depth_scale_mm, in);
   last_times = r.times;
   last.valid_pixels = r.valid_pixels;
@@ -134,8 +147,8 @@ Estimator& Estimator::operator=(Estimator&&) noexcept = default;
 std::vector<Pose> Estimator::estimate(const DepthU16& depth, const Intrinsics& k, const ColorRgb8* color) {
   const auto start = Clock::now();
   CameraIntrinsics camera{k.fx, k.fy, k.cx, k.cy};
-  const DepthImage input = impl_->model_input(packed(depth), depth.width, depth.height, camera);
-  return impl_->run(input, camera, depth.scale_mm, color, ms_since(start));
+  const DepthImage input = impl_->model_input(packed(depth), depth.width, depth.height, camera, color, &impl_->color);
+  return impl_->run(input, camera, depth.scale_mm, color ? &impl_->color : nullptr, ms_since(start));
 }
 
 std::vector<Pose> Estimator::estimate(const DepthMetres& depth, const Intrinsics& k, const ColorRgb8* color) {
@@ -153,14 +166,15 @@ std::vector<Pose> Estimator::estimate(const DepthMetres& depth, const Intrinsics
     }
   }
   CameraIntrinsics camera{k.fx, k.fy, k.cx, k.cy};
-  const DepthImage input = impl_->model_input(std::move(units), depth.width, depth.height, camera);
-  return impl_->run(input, camera, unit_m * 1000.0, color, ms_since(start));
+  const DepthImage input = impl_->model_input(std::move(units), depth.width, depth.height, camera, color, &impl_->color);
+  return impl_->run(input, camera, unit_m * 1000.0, color ? &impl_->color : nullptr, ms_since(start));
 }
 
-ModelInput Estimator::model_input(const DepthU16& depth, const Intrinsics& k) const {
+ModelInput Estimator::model_input(const DepthU16& depth, const Intrinsics& k, const ColorRgb8* color) const {
   CameraIntrinsics camera{k.fx, k.fy, k.cx, k.cy};
-  DepthImage d = impl_->model_input(packed(depth), depth.width, depth.height, camera);
-  return {std::move(d.data), d.width, d.height, {camera.fx, camera.fy, camera.cx, camera.cy}};
+  ColorImage rgb;
+  DepthImage d = impl_->model_input(packed(depth), depth.width, depth.height, camera, color, &rgb);
+  return {std::move(d.data), d.width, d.height, {camera.fx, camera.fy, camera.cx, camera.cy}, std::move(rgb.rgb)};
 }
 
 const ModelSummary& Estimator::model() const { return impl_->summary; }

@@ -25,13 +25,16 @@ struct Estimator::Impl {
   MappingOptions mapping;
   ColorImage color;
 
-  // A packed depth image of any size -> the model's input size; `camera` is adjusted to it.
-  DepthImage model_input(std::vector<uint16_t> packed, int width, int height, CameraIntrinsics& camera) const;
-  // Estimates on a model-sized depth; `convert_ms`: the caller's conversion into it.
+  // A packed depth image of any size -> the model's input size; `camera` is adjusted to it. The
+  // colour image of a colour model (`rgb`, the depth's size) goes the same way into `color`.
+  DepthImage model_input(std::vector<uint16_t> packed, int width, int height, CameraIntrinsics& camera,
+                         const ColorRgb8* rgb = nullptr, ColorImage* color = nullptr) const;
+  // Estimates on a model-sized depth (and colour); `convert_ms`: the caller's conversion into it.
   std::vector<Pose> run(const DepthImage& depth, const CameraIntrinsics& camera, double depth_scale_mm,
-                        const ColorRgb8* color, double convert_ms);
+                        const ColorImage* color, double convert_ms);
 };
 
+ModelSummary summary_of(const ModelWeights& weights);
 // Internal pose -> public pose.
 Pose to_public(const ObjectPose& p);
 // Public pose -> internal (for the overlay).

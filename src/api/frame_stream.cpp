@@ -18,6 +18,8 @@ double ms_since(Clock::time_point t) { return std::chrono::duration<double, std:
 struct InFlight {
   size_t index = 0;
   PreparedFrame prepared;
+  ColorImage color;  // colour models: the frame's colour image at the model's input size
+  bool has_color = false;
   HeadOutputs heads;
   FrameStats stats;
 };
@@ -33,9 +35,16 @@ void Estimator::estimate_stream(size_t count, const FrameLoader& load, const Fra
     if (f.width <= 0 || f.height <= 0 || f.depth.size() != size_t(f.width) * size_t(f.height))
       throw Error("frame " + std::to_string(i) + ": a " + std::to_string(f.width) + "x" + std::to_string(f.height) +
                   " depth image with " + std::to_string(f.depth.size()) + " values");
+    if (!f.rgb.empty() && f.rgb.size() != size_t(f.width) * size_t(f.height) * 3)
+      throw Error("frame " + std::to_string(i) + ": a colour image of " + std::to_string(f.rgb.size()) +
+                  " bytes for a " + std::to_string(f.width) + "x" + std::to_string(f.height) + " depth image (RGB: " +
+                  std::to_string(size_t(f.width) * size_t(f.height) * 3) + ")");
     CameraIntrinsics camera{f.camera.fx, f.camera.fy, f.camera.cx, f.camera.cy};
-    const DepthImage input = m.model_input(std::move(f.depth), f.width, f.height, camera);
     InFlight& out = slots[i % 3];
+    const ColorRgb8 rgb{f.rgb.data(), f.width, f.height};
+    out.has_color = !f.rgb.empty();
+    const DepthImage input =
+        m.model_input(std::move(f.depth), f.width, f.height, camera, out.has_color ? &rgb : nullptr, &out.color);
     out.index = i;
     out.stats = {};
     m.estimator->prepare(input, camera, f.scale_mm, nullptr, out.prepared);
@@ -44,7 +53,9 @@ void Estimator::estimate_stream(size_t count, const FrameLoader& load, const Fra
   };
   auto gpu = [&](InFlight& f) {
     const auto start = Clock::now();
-    f.heads = m.estimator->run_network(f.prepared);
+    FrameInputs in;
+    in.color = f.has_color ? &f.color : nullptr;
+    f.heads = m.estimator->run_network(f.prepared, in);
     f.stats.gpu_ms = ms_since(start);
   };
   auto after = [&](InFlight& f) {  // voting, fit, the caller's callback

@@ -3,6 +3,7 @@
 // and per-op times of one frame.
 #include <chrono>
 #include <cstdio>
+#include <optional>
 #include <string>
 
 #include <vkpose/io.h>
@@ -14,16 +15,24 @@
 namespace vkpose {
 
 int cmd_bench(const std::vector<std::string>& args) {
-  Options o(args, {"--model", "--depth", "--camera", "--depth-scale", "--frames", "--device", "--precision", "--fit", "--crop"});
+  Options o(args, {"--model", "--depth", "--camera", "--depth-scale", "--color", "--frames", "--device", "--precision", "--fit", "--crop"});
   const int frames = int(o.integer("--frames", 5, 1, 1000000));
   const io::Camera camera = io::read_camera(o.required("--camera"));
   const io::DepthFile depth = io::read_depth_png(o.required("--depth"));
   io::check_camera_size(camera, depth.width, depth.height);
+  std::optional<io::ColorFile> color;  // colour models only
+  if (o.has("--color")) color = io::read_color_png(o.get("--color"));
   const double given_scale_mm = o.number("--depth-scale", 0);  // before the device starts: errors first
   Estimator est(o.required("--model"), estimator_settings(o, true));
+  check_color_option(est.model(), color.has_value());
   const double scale_mm = o.has("--depth-scale") ? given_scale_mm : est.model().depth_unit_mm;
-  est.estimate(depth.view(scale_mm), camera.intrinsics);  // warm-up: pipeline compilation
-  auto load = [&](size_t) { return StreamFrame{depth.data, depth.width, depth.height, scale_mm, camera.intrinsics}; };
+  const ColorRgb8 rgb = color ? color->view() : ColorRgb8{};
+  const ColorRgb8* rgb_ptr = color ? &rgb : nullptr;
+  est.estimate(depth.view(scale_mm), camera.intrinsics, rgb_ptr);  // warm-up: pipeline compilation
+  auto load = [&](size_t) {
+    return StreamFrame{depth.data, depth.width, depth.height, scale_mm, camera.intrinsics,
+                       color ? color->rgb : std::vector<uint8_t>{}};
+  };
   FrameStats sum;
   auto add = [&](size_t, const std::vector<Pose>&, const FrameStats& s) {
     sum.cpu_before_ms += s.cpu_before_ms / frames, sum.gpu_ms += s.gpu_ms / frames;
@@ -49,7 +58,7 @@ int cmd_bench(const std::vector<std::string>& args) {
               "runs: %s frames/s)\n", 1000.0 * frames / wall_ms[1], wall_ms[1] / frames, runs[1].c_str());
   std::printf("  mean per frame over the four runs: CPU before %.1f ms, GPU %.1f ms, CPU after %.1f ms\n\n",
               sum.cpu_before_ms / 4, sum.gpu_ms / 4, sum.cpu_after_ms / 4);
-  est.estimate(depth.view(scale_mm), camera.intrinsics);
+  est.estimate(depth.view(scale_mm), camera.intrinsics, rgb_ptr);
   std::printf("one more frame, %s", est.timings_report().c_str());
   return 0;
 }

@@ -5,15 +5,16 @@
 #include <algorithm>
 #include <cstdio>
 #include <filesystem>
+#include <stdexcept>
 
-#include "engine/error.h"
-#include "models/format/numbers.h"
+#include <vkpose/io.h>
+
 
 namespace vkpose {
 
-std::vector<std::string> depth_files(const Options& o) {
+std::vector<std::string> image_files(const Options& o, const std::string& option) {
   std::vector<std::string> out;
-  for (const std::string& d : o.list("--depth")) {
+  for (const std::string& d : o.list(option)) {
     std::error_code ec;
     if (!std::filesystem::is_directory(d, ec)) {
       out.push_back(d);  // the reader names a missing or non-regular file
@@ -22,13 +23,19 @@ std::vector<std::string> depth_files(const Options& o) {
     std::vector<std::string> pngs;
     for (const auto& e : std::filesystem::directory_iterator(d, ec))
       if (e.is_regular_file(ec) && e.path().extension() == ".png") pngs.push_back(e.path().string());
-    if (ec) throw Error("--depth " + d + ": cannot list the directory (" + ec.message() + ")");
-    if (pngs.empty()) throw Error("--depth " + d + ": the directory holds no .png file");
+    if (ec) throw std::runtime_error(option + " " + d + ": cannot list the directory (" + ec.message() + ")");
+    if (pngs.empty()) throw std::runtime_error(option + " " + d + ": the directory holds no .png file");
     std::sort(pngs.begin(), pngs.end());
     out.insert(out.end(), pngs.begin(), pngs.end());
   }
-  if (out.empty()) throw Error("missing required option --depth");
   return out;
+}
+
+void check_color_option(const ModelSummary& model, bool color_given) {
+  if (model.color_input && !color_given)
+    throw std::runtime_error(model.path + ": the model sees the colour image (image_modality rgb): give it with --color C.png");
+  if (!model.color_input && color_given)
+    throw std::runtime_error(model.path + ": the model sees the normal-angle image made from depth; --color is not used by it");
 }
 
 EstimatorSettings estimator_settings(const Options& o, bool profile) {
@@ -38,16 +45,16 @@ EstimatorSettings estimator_settings(const Options& o, bool profile) {
   s.precision = parse_precision(o.get("--precision", "auto"), "--precision");
   s.profile = profile;
   const std::string fit = o.get("--fit", "resize");
-  if (fit != "resize" && fit != "crop") throw Error("--fit '" + fit + "': expected resize or crop");
+  if (fit != "resize" && fit != "crop") throw std::runtime_error("--fit '" + fit + "': expected resize or crop");
   s.fit = fit == "crop" ? CameraFit::Crop : CameraFit::Resize;
   if (o.has("--crop")) {  // X,Y: the crop window's top-left pixel
-    if (s.fit != CameraFit::Crop) throw Error("--crop X,Y needs --fit crop");
+    if (s.fit != CameraFit::Crop) throw std::runtime_error("--crop X,Y needs --fit crop");
     const std::string v = o.get("--crop");
     const size_t comma = v.find(',');
     int64_t x, y;
-    if (comma == std::string::npos || !parse_integer(v.substr(0, comma), 0, 100000, &x) ||
-        !parse_integer(v.substr(comma + 1), 0, 100000, &y))
-      throw Error("--crop '" + v + "': expected X,Y (pixels, integers in [0, 100000])");
+    if (comma == std::string::npos || !io::parse_integer(v.substr(0, comma), 0, 100000, &x) ||
+        !io::parse_integer(v.substr(comma + 1), 0, 100000, &y))
+      throw std::runtime_error("--crop '" + v + "': expected X,Y (pixels, integers in [0, 100000])");
     s.crop_x = int(x), s.crop_y = int(y);
   }
   return s;

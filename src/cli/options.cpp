@@ -1,9 +1,10 @@
 #include "src/cli/options.h"
 
 #include <filesystem>
+#include <stdexcept>
 
-#include "engine/error.h"
-#include "models/format/numbers.h"
+#include <vkpose/io.h>
+
 
 namespace vkpose {
 
@@ -12,21 +13,21 @@ Options::Options(const std::vector<std::string>& args, const std::set<std::strin
   for (size_t i = 0; i < args.size(); ++i) {
     const std::string& a = args[i];
     if (known_flags.count(a)) {
-      if (!flags_.insert(a).second) throw Error("option " + a + " is given twice");
+      if (!flags_.insert(a).second) throw std::runtime_error("option " + a + " is given twice");
     } else if (known_values.count(a)) {
-      if (i + 1 >= args.size()) throw Error("option " + a + " needs a value");
+      if (i + 1 >= args.size()) throw std::runtime_error("option " + a + " needs a value");
       const std::string& v = args[++i];
-      if (!values_.emplace(a, v).second && !repeatable.count(a)) throw Error("option " + a + " is given twice");
+      if (!values_.emplace(a, v).second && !repeatable.count(a)) throw std::runtime_error("option " + a + " is given twice");
       lists_[a].push_back(v);
     } else {
-      throw Error("unknown option '" + a + "'");
+      throw std::runtime_error("unknown option '" + a + "'");
     }
   }
 }
 
 const std::string& Options::required(const std::string& name) const {
   auto it = values_.find(name);
-  if (it == values_.end()) throw Error("missing required option " + name);
+  if (it == values_.end()) throw std::runtime_error("missing required option " + name);
   return it->second;
 }
 
@@ -44,8 +45,8 @@ double Options::number(const std::string& name, double fallback) const {
   auto it = values_.find(name);
   if (it == values_.end()) return fallback;
   double v;
-  if (!parse_decimal(it->second, &v))
-    throw Error("option " + name + " expects a finite decimal number, got '" + it->second + "'");
+  if (!io::parse_decimal(it->second, &v))
+    throw std::runtime_error("option " + name + " expects a finite decimal number, got '" + it->second + "'");
   return v;
 }
 
@@ -53,8 +54,8 @@ int64_t Options::integer(const std::string& name, int64_t fallback, int64_t min,
   auto it = values_.find(name);
   if (it == values_.end()) return fallback;
   int64_t v;
-  if (!parse_integer(it->second, min, max, &v))
-    throw Error("option " + name + " expects an integer in [" + std::to_string(min) + ", " + std::to_string(max) +
+  if (!io::parse_integer(it->second, min, max, &v))
+    throw std::runtime_error("option " + name + " expects an integer in [" + std::to_string(min) + ", " + std::to_string(max) +
                 "], got '" + it->second + "'");
   return v;
 }
@@ -70,7 +71,7 @@ void Options::require_distinct(const std::string& output, const std::vector<std:
     const bool same = std::filesystem::exists(out->second, ec)
                           ? std::filesystem::equivalent(out->second, it->second, ec)
                           : std::filesystem::weakly_canonical(out->second, ec) == std::filesystem::weakly_canonical(it->second, ec);
-    if (same) throw Error(output + " " + out->second + " is the " + in + " input; refusing to overwrite it");
+    if (same) throw std::runtime_error(output + " " + out->second + " is the " + in + " input; refusing to overwrite it");
   }
 }
 

@@ -42,14 +42,23 @@ CameraMapping plan_camera_mapping(int w, int h, int W, int H, const MappingOptio
   return m;
 }
 
-void map_depth(const CameraMapping& m, const uint16_t* in, std::vector<uint16_t>& out) {
-  out.resize(size_t(m.out_width) * m.out_height);
+namespace {
+
+template <class T, int Channels>
+void map_pixels(const CameraMapping& m, const T* in, std::vector<T>& out) {
+  out.resize(size_t(m.out_width) * m.out_height * Channels);
   for (int v = 0; v < m.out_height; ++v) {
-    const uint16_t* row = in + size_t(m.src_row[size_t(v)]) * m.in_width;
-    uint16_t* dst = &out[size_t(v) * m.out_width];
-    for (int u = 0; u < m.out_width; ++u) dst[u] = row[m.src_col[size_t(u)]];
+    const T* row = in + size_t(m.src_row[size_t(v)]) * m.in_width * Channels;
+    T* dst = &out[size_t(v) * m.out_width * Channels];
+    for (int u = 0; u < m.out_width; ++u)
+      for (int ch = 0; ch < Channels; ++ch) dst[u * Channels + ch] = row[size_t(m.src_col[size_t(u)]) * Channels + ch];
   }
 }
+
+}  // namespace
+
+void map_depth(const CameraMapping& m, const uint16_t* in, std::vector<uint16_t>& out) { map_pixels<uint16_t, 1>(m, in, out); }
+void map_color(const CameraMapping& m, const uint8_t* rgb, std::vector<uint8_t>& out) { map_pixels<uint8_t, 3>(m, rgb, out); }
 
 CameraIntrinsics map_intrinsics(const CameraMapping& m, const CameraIntrinsics& k) {
   const double sx = double(m.resized_width) / m.in_width, sy = double(m.resized_height) / m.in_height;

@@ -47,8 +47,10 @@ struct MappingOptions {
 // max_upscale; a crop window outside the image).
 CameraMapping plan_camera_mapping(int in_width, int in_height, int out_width, int out_height,
                                   const MappingOptions& options = {});
-// `out` is resized to the model's input; values are copied, never interpolated.
+// `out` is resized to the model's input; values are copied, never interpolated. A colour image
+// (packed R, G, B of the depth's size) takes the same source pixels, so the two stay aligned.
 void map_depth(const CameraMapping& m, const uint16_t* in, std::vector<uint16_t>& out);
+void map_color(const CameraMapping& m, const uint8_t* rgb, std::vector<uint8_t>& out);
 CameraIntrinsics map_intrinsics(const CameraMapping& m, const CameraIntrinsics& k);
 
 }  // namespace vkpose

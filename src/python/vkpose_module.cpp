@@ -1,7 +1,7 @@
 // The Python module:  import vkpose; est = vkpose.Estimator("model.vkpw")
 //                     poses = est.estimate(depth, (fx, fy, cx, cy))
 // `depth`: a 2-D numpy uint16 array (with depth_scale_mm=, default the model's unit) or float32
-// array in metres. Errors raise RuntimeError with vkpose's message; the GIL is released while an
+// array in metres; `color=` a (height, width, 3) uint8 RGB array for colour models. Errors raise RuntimeError with vkpose's message; the GIL is released while an
 // estimate runs, and one lock per Estimator lets Python threads share it (one frame at a time).
 #include <pybind11/numpy.h>
 #include <pybind11/pybind11.h>
@@ -48,16 +48,36 @@ py::array_t<T, py::array::c_style> contiguous_2d(const py::array& depth) {
   return a;
 }
 
+using RgbArray = py::array_t<uint8_t, py::array::c_style>;
+
+// A (height, width, 3) uint8 array, or none.
+std::optional<RgbArray> contiguous_rgb(const std::optional<py::array>& color) {
+  if (!color) return std::nullopt;
+  if (!color->dtype().is(py::dtype::of<uint8_t>()))
+    throw std::runtime_error("color: expected a uint8 array, got dtype " + std::string(py::str(color->dtype())));
+  auto a = RgbArray::ensure(*color);
+  if (!a || a.ndim() != 3 || a.shape(2) != 3)
+    throw std::runtime_error("color: expected a (height, width, 3) RGB array");
+  return a;
+}
+
+vkpose::ColorRgb8 rgb_view(const std::optional<RgbArray>& a) {
+  return a ? vkpose::ColorRgb8{a->data(), int(a->shape(1)), int(a->shape(0))} : vkpose::ColorRgb8{};
+}
+
 std::vector<vkpose::Pose> estimate(PyEstimator& self, const py::array& depth, std::tuple<double, double, double, double> k,
-                                   std::optional<double> depth_scale_mm) {
+                                   std::optional<double> depth_scale_mm, const std::optional<py::array>& color) {
   const vkpose::Intrinsics camera{std::get<0>(k), std::get<1>(k), std::get<2>(k), std::get<3>(k)};
+  const std::optional<RgbArray> rgb_array = contiguous_rgb(color);
+  const vkpose::ColorRgb8 rgb = rgb_view(rgb_array);
+  const vkpose::ColorRgb8* rgb_ptr = rgb_array ? &rgb : nullptr;
   if (depth.dtype().is(py::dtype::of<uint16_t>())) {
     auto a = contiguous_2d<uint16_t>(depth);
     const vkpose::DepthU16 view{a.data(), int(a.shape(1)), int(a.shape(0)),
                                 depth_scale_mm.value_or(self.estimator.model().depth_unit_mm), 0};
     py::gil_scoped_release release;
     std::lock_guard<std::mutex> guard(self.lock);
-    return self.estimator.estimate(view, camera);
+    return self.estimator.estimate(view, camera, rgb_ptr);
   }
   if (depth.dtype().is(py::dtype::of<float>())) {
     if (depth_scale_mm) throw std::runtime_error("depth_scale_mm: a float32 depth is in metres; the scale is for uint16 depth");
@@ -65,22 +85,30 @@ std::vector<vkpose::Pose> estimate(PyEstimator& self, const py::array& depth, st
     const vkpose::DepthMetres view{a.data(), int(a.shape(1)), int(a.shape(0)), 0};
     py::gil_scoped_release release;
     std::lock_guard<std::mutex> guard(self.lock);
-    return self.estimator.estimate(view, camera);
+    return self.estimator.estimate(view, camera, rgb_ptr);
   }
   throw std::runtime_error("depth: expected a uint16 array (with depth_scale_mm) or a float32 array in metres, got dtype " +
                            std::string(py::str(depth.dtype())));
 }
 
-// The depth and intrinsics the network would see (any camera mapped to the model's input).
-py::tuple model_input(PyEstimator& self, const py::array& depth, std::tuple<double, double, double, double> k) {
+// The depth and intrinsics (and colour, when given) the network would see: any camera mapped to
+// the model's input. (depth, intrinsics), or (depth, intrinsics, color) with `color`.
+py::tuple model_input(PyEstimator& self, const py::array& depth, std::tuple<double, double, double, double> k,
+                      const std::optional<py::array>& color) {
   if (!depth.dtype().is(py::dtype::of<uint16_t>())) throw std::runtime_error("depth: model_input takes a uint16 array");
   auto a = contiguous_2d<uint16_t>(depth);
+  const std::optional<RgbArray> rgb_array = contiguous_rgb(color);
+  const vkpose::ColorRgb8 rgb = rgb_view(rgb_array);
   const vkpose::ModelInput in = self.estimator.model_input(
       vkpose::DepthU16{a.data(), int(a.shape(1)), int(a.shape(0)), 1.0, 0},
-      {std::get<0>(k), std::get<1>(k), std::get<2>(k), std::get<3>(k)});
+      {std::get<0>(k), std::get<1>(k), std::get<2>(k), std::get<3>(k)}, rgb_array ? &rgb : nullptr);
   py::array_t<uint16_t> out({in.height, in.width});
   std::copy(in.depth.begin(), in.depth.end(), out.mutable_data());
-  return py::make_tuple(out, py::make_tuple(in.camera.fx, in.camera.fy, in.camera.cx, in.camera.cy));
+  const py::tuple camera = py::make_tuple(in.camera.fx, in.camera.fy, in.camera.cx, in.camera.cy);
+  if (!rgb_array) return py::make_tuple(out, camera);
+  py::array_t<uint8_t> out_rgb({in.height, in.width, 3});
+  std::copy(in.rgb.begin(), in.rgb.end(), out_rgb.mutable_data());
+  return py::make_tuple(out, camera, out_rgb);
 }
 
 }  // namespace
@@ -122,14 +150,17 @@ PYBIND11_MODULE(vkpose, m) {
            "fit: how another image size is mapped onto the model's input, \"resize\" (cover, centre crop) or "
            "\"crop\" (a window, centred or at crop=(x, y))")
       .def("estimate", &estimate, py::arg("depth"), py::arg("intrinsics"), py::kw_only(),
-           py::arg("depth_scale_mm") = py::none(),
+           py::arg("depth_scale_mm") = py::none(), py::arg("color") = py::none(),
            "poses of the model's objects: depth uint16 (depth_scale_mm per unit) or float32 metres; "
-           "intrinsics (fx, fy, cx, cy) in pixels")
-      .def("model_input", &model_input, py::arg("depth"), py::arg("intrinsics"),
-           "(depth, intrinsics) as the network sees them: the frame mapped to the model's input size")
+           "intrinsics (fx, fy, cx, cy) in pixels; color: (height, width, 3) uint8 RGB, colour models only")
+      .def("model_input", &model_input, py::arg("depth"), py::arg("intrinsics"), py::kw_only(),
+           py::arg("color") = py::none(),
+           "(depth, intrinsics[, color]) as the network sees them: the frame mapped to the model's input size")
       .def_property_readonly("device", [](PyEstimator& e) { return e.estimator.device_name(); })
       .def_property_readonly("input_size", [](PyEstimator& e) {
         return std::make_tuple(e.estimator.model().input_width, e.estimator.model().input_height);
       })
-      .def_property_readonly("objects", [](PyEstimator& e) { return e.estimator.model().objects; });
+      .def_property_readonly("objects", [](PyEstimator& e) { return e.estimator.model().objects; })
+      .def_property_readonly("color_input", [](PyEstimator& e) { return e.estimator.model().color_input; },
+                             "True for models trained on colour: estimate() needs color=");
 }

@@ -3,7 +3,7 @@
 # The main build's CTest configures, builds and runs this tree (sanitize.* and fuzz.* tests):
 #   cmake -S tests/fuzz -B build/sanitize -G Ninja -DCMAKE_CXX_COMPILER=clang++-14
 cmake_minimum_required(VERSION 3.25)
-project(vkpose_sanitize LANGUAGES CXX)
+project(vkpose_sanitize VERSION 0.0.0 LANGUAGES CXX)  # a version for vkpose/version.h only
 
 set(CMAKE_CXX_STANDARD 20)
 set(CMAKE_CXX_STANDARD_REQUIRED ON)
@@ -28,11 +28,14 @@ add_link_options(${VKPOSE_SAN})
 file(GLOB VKPOSE_CPU_SOURCES CONFIGURE_DEPENDS
      ${VKPOSE_ROOT}/models/format/*.cpp ${VKPOSE_ROOT}/src/io/*.cpp ${VKPOSE_ROOT}/src/pose/*.cpp ${VKPOSE_ROOT}/src/metrics/*.cpp)
 list(APPEND VKPOSE_CPU_SOURCES ${VKPOSE_ROOT}/src/preprocess/depth_fill.cpp ${VKPOSE_ROOT}/src/preprocess/point_selection.cpp
-     ${VKPOSE_ROOT}/src/cli/options.cpp ${VKPOSE_ROOT}/src/cli/score.cpp ${VKPOSE_ROOT}/engine/error.cpp ${VKPOSE_ROOT}/engine/tensor.cpp)
+     ${VKPOSE_ROOT}/src/cli/options.cpp ${VKPOSE_ROOT}/src/cli/score.cpp ${VKPOSE_ROOT}/engine/error.cpp ${VKPOSE_ROOT}/engine/tensor.cpp
+     ${VKPOSE_ROOT}/src/api/bop_score.cpp ${VKPOSE_ROOT}/src/api/numbers.cpp)  # what the two commands use of the API
 list(FILTER VKPOSE_CPU_SOURCES EXCLUDE REGEX ".*/src/main\\.cpp$")
 add_library(vkpose_cpu STATIC ${VKPOSE_CPU_SOURCES})
 target_compile_options(vkpose_cpu PRIVATE -fsanitize=fuzzer-no-link)  # coverage for the fuzzers
-target_include_directories(vkpose_cpu PUBLIC ${VKPOSE_ROOT} ${OpenCV_INCLUDE_DIRS} ${Vulkan_INCLUDE_DIRS})
+configure_file(${VKPOSE_ROOT}/src/api/version.h.in ${CMAKE_BINARY_DIR}/generated/include/vkpose/version.h @ONLY)
+target_include_directories(vkpose_cpu PUBLIC ${VKPOSE_ROOT} ${VKPOSE_ROOT}/src/api/include ${CMAKE_BINARY_DIR}/generated/include
+                           ${OpenCV_INCLUDE_DIRS} ${Vulkan_INCLUDE_DIRS})
 target_link_libraries(vkpose_cpu PUBLIC Eigen3::Eigen ${OpenCV_LIBS})
 
 # The unit tests of those parts.

@@ -3,6 +3,7 @@ numpy reference (weights_converter/reference/camera_mapping.py) bit for bit, on 
 a cropped-and-resized version of it and synthetic 848x480, 1280x720 and 320x240 frames; the poses
 of mapped frames are those of the frames the network sees, in the original camera's frame."""
 import json
+import os
 import pathlib
 import sys
 
@@ -129,3 +130,56 @@ def test_unmappable_camera_is_a_clear_error(est, cropping):
         est.estimate(np.full((40, 60), 800, np.uint16), (500, 500, 30, 20))
     with pytest.raises(ValueError, match="the depth image is 60x40, the model takes 160x120"):
         camera_mapping.map_frame(np.zeros((40, 60), np.uint16), (500, 500, 30, 20), 160, 120)
+
+
+# Colour models (image_modality rgb): the tiny colour golden set that CTest makes (golden.tiny_rgb).
+RGB_GOLDEN = pathlib.Path(os.environ.get("VKPOSE_GOLDEN_RGB_DIR", REPO / "build" / "golden" / "tiny_rgb"))
+
+
+@pytest.fixture(scope="module")
+def colour():
+    if not (RGB_GOLDEN / "model.vkpw").exists():
+        pytest.fail(f"{RGB_GOLDEN}: no colour golden set (ctest makes it in golden.tiny_rgb)")
+    k = json.loads((RGB_GOLDEN / "camera.json").read_text())
+    depth = cv2.imread(str(RGB_GOLDEN / "depth.png"), cv2.IMREAD_UNCHANGED)
+    rgb = np.ascontiguousarray(cv2.imread(str(RGB_GOLDEN / "color.png"))[:, :, ::-1])
+    return vkpose.Estimator(str(RGB_GOLDEN / "model.vkpw")), depth, rgb, (k["fx"], k["fy"], k["cx"], k["cy"])
+
+
+@pytest.mark.parametrize("w,h", [(320, 240), (848, 480), (213, 120), (161, 119)])
+def test_colour_is_mapped_with_the_depth_like_the_reference(colour, w, h):
+    est, _, _, _ = colour
+    W, H = est.input_size
+    rng = np.random.default_rng(w * h)
+    depth = rng.integers(300, 1500, size=(h, w), dtype=np.uint16)
+    rgb = rng.integers(0, 256, size=(h, w, 3), dtype=np.uint8)
+    K = (0.9 * w, 0.9 * w, w / 2 - 0.3, h / 2 + 0.7)
+    got_depth, got_k, got_rgb = est.model_input(depth, K, color=rgb)
+    want_depth, want_k = camera_mapping.map_frame(depth, K, W, H)
+    want_rgb, _ = camera_mapping.map_frame(rgb, K, W, H)
+    np.testing.assert_array_equal(got_depth, want_depth)
+    np.testing.assert_array_equal(got_rgb, want_rgb)
+    assert got_k == want_k
+
+
+def test_upscaled_colour_camera_gives_the_original_pose(colour):
+    est, depth, rgb, (fx, fy, cx, cy) = colour
+    assert est.color_input
+    want = est.estimate(depth, (fx, fy, cx, cy), color=rgb)
+    big = lambda a: np.ascontiguousarray(np.repeat(np.repeat(a, 2, axis=0), 2, axis=1))  # noqa: E731
+    got = est.estimate(big(depth), (2 * fx, 2 * fy, (cx + 0.5) * 2 - 0.5, (cy + 0.5) * 2 - 0.5), color=big(rgb))
+    pose_close(got, want)
+    # The colour image matters: a mirrored one gives another pose (else this test proves nothing).
+    other = est.estimate(big(depth), (2 * fx, 2 * fy, (cx + 0.5) * 2 - 0.5, (cy + 0.5) * 2 - 0.5),
+                         color=big(np.ascontiguousarray(rgb[:, ::-1])))
+    assert not np.allclose(other[0].t, want[0].t, atol=1e-6)
+
+
+def test_colour_of_another_size_is_a_clear_error(colour):
+    est, depth, rgb, K = colour
+    with pytest.raises(RuntimeError, match=r"the colour image is 80x60, the depth image 160x120"):
+        est.estimate(depth, K, color=np.ascontiguousarray(rgb[::2, ::2]))
+    with pytest.raises(RuntimeError, match=r"color: expected a \(height, width, 3\) RGB array"):
+        est.estimate(depth, K, color=np.zeros((120, 160), np.uint8))
+    with pytest.raises(RuntimeError, match="was trained on colour images"):
+        est.estimate(depth, K)

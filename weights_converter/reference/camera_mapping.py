@@ -30,8 +30,9 @@ def plan(w, h, W, H, fit="resize", crop=None, max_upscale=MAX_UPSCALE):
 
 
 def map_frame(depth, K, W, H, fit="resize", crop=None):
-    """depth [h, w] (any dtype), K = (fx, fy, cx, cy) -> (depth [H, W], (fx', fy', cx', cy'))."""
-    h, w = depth.shape
+    """depth [h, w] (any dtype; or a colour image [h, w, 3], mapped the same way), K = (fx, fy, cx,
+    cy) -> (depth [H, W] (or [H, W, 3]), (fx', fy', cx', cy'))."""
+    h, w = depth.shape[:2]
     rw, rh, x0, y0, src_col, src_row = plan(w, h, W, H, fit, crop)
     if (w, h) == (W, H):
         return depth.copy(), tuple(float(k) for k in K)

@@ -44,7 +44,8 @@ struct DepthMetres {
   int width = 0, height = 0;
   size_t row_stride_bytes = 0;
 };
-// 8-bit RGB, packed rows: only for models trained on colour (image_modality rgb).
+// 8-bit RGB, packed rows: only for models trained on colour (image_modality rgb); the colour
+// image of the depth's camera, of the depth's size (registered to it pixel by pixel).
 struct ColorRgb8 {
   const uint8_t* data = nullptr;
   int width = 0, height = 0;
@@ -56,6 +57,7 @@ struct ModelInput {
   std::vector<uint16_t> depth;
   int width = 0, height = 0;
   Intrinsics camera;
+  std::vector<uint8_t> rgb;  // the colour image, when given, mapped the same way (packed R, G, B)
 };
 
 // One object of the model in one frame. p_camera = R p_object + t.
@@ -121,6 +123,7 @@ struct StreamFrame {
   int width = 0, height = 0;
   double scale_mm = 1.0;        // millimetres per unit
   Intrinsics camera;
+  std::vector<uint8_t> rgb;     // colour models only: packed R, G, B of the depth's size
 };
 
 class Estimator;
@@ -145,7 +148,7 @@ class Estimator {
   // settings.fit says, the intrinsics adjusted (src/preprocess/camera_mapping.h states the
   // mapping exactly); the poses are in the frame of the given camera. What cannot be mapped (an
   // upscale beyond 2, a crop window outside the image) is refused with the sizes named.
-  // Colour models take only frames of their input size.
+  // Colour models: `color` has the depth's size and is mapped with it (the same source pixels).
   std::vector<Pose> estimate(const DepthU16& depth, const Intrinsics& camera, const ColorRgb8* color = nullptr);
   std::vector<Pose> estimate(const DepthMetres& depth, const Intrinsics& camera, const ColorRgb8* color = nullptr);
 
@@ -159,8 +162,8 @@ class Estimator {
   using FrameDone = std::function<void(size_t index, const std::vector<Pose>& poses, const FrameStats& stats)>;
   void estimate_stream(size_t count, const FrameLoader& load, const FrameDone& done, bool overlap = true);
 
-  // The depth and intrinsics estimate() would feed the network for this frame.
-  ModelInput model_input(const DepthU16& depth, const Intrinsics& camera) const;
+  // The depth, intrinsics (and colour) estimate() would feed the network for this frame.
+  ModelInput model_input(const DepthU16& depth, const Intrinsics& camera, const ColorRgb8* color = nullptr) const;
 
   const ModelSummary& model() const;
   std::string device_name() const;

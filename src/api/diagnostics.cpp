@@ -1,0 +1,105 @@
+// vkpose/diagnostics.h over the engine's device records and the pose estimator's intermediates.
+#include <vkpose/diagnostics.h>
+
+#include <cstring>
+
+#include "engine/device.h"
+#include "engine/device_profiles.h"
+#include "engine/error.h"
+#include "engine/ops/gemm.h"
+#include "engine/pipeline.h"
+#include "models/format/model_weights.h"
+#include "src/api/estimator_impl.h"
+#include "models/format/tensor_file.h"
+#include "src/pipeline/pose_estimator.h"
+#include "src/preprocess/point_indices.h"
+#include "src/preprocess/point_selection.h"
+
+namespace vkpose {
+namespace {
+
+ContextOptions context_options(const EstimatorSettings& s) {
+  ContextOptions co = ContextOptions::from_environment();
+  if (!s.device.empty()) co.device_selector = s.device;
+  co.validation = co.validation || s.validation;
+  return co;
+}
+
+}  // namespace
+
+std::vector<DeviceProfileInfo> list_device_profiles() {
+  std::vector<DeviceProfileInfo> out;
+  for (const DeviceProfile& p : device_profiles()) out.push_back({p.name, p.device, p.note});
+  return out;
+}
+
+std::vector<std::string> device_summaries() {
+  std::vector<std::string> out;
+  for (const DeviceCaps& caps : Context::enumerate_devices()) out.push_back(caps.summary());
+  return out;
+}
+
+std::string selected_device_summary(const EstimatorSettings& settings) {
+  Context ctx(context_options(settings));
+  const std::string cache = ctx.pipelines().cache_path();
+  return "selected " + ctx.caps().summary() + "  gemm tile: " + GemmTiling::for_device(ctx.caps()).str() +
+         "\n  pipeline cache: " + (cache.empty() ? "off" : cache) +
+         "\n  validation: " + (ctx.validation_enabled() ? "on" : "off") + "\n";
+}
+
+ModelSummary model_summary(const std::string& path) { return summary_of(ModelWeights::load(path)); }
+
+std::string model_file_summary(const std::string& path, bool verify_checksum) {
+  const ModelWeights w = ModelWeights::load(path);
+  std::string out = w.summary();
+  if (verify_checksum) {
+    w.verify_data_checksum();
+    out += "  data sha256 " + w.data_sha256() + " verified\n";
+  }
+  return out;
+}
+
+int validation_message_count() { return Context::unclaimed_validation_messages(); }
+
+void dump_intermediates(const std::string& model_path, const DepthU16& depth, const Intrinsics& k,
+                        const ColorRgb8* color, const DumpSettings& settings, const std::string& out_path) {
+  const auto weights = std::make_shared<const ModelWeights>(ModelWeights::load(model_path));
+  const ModelConfig& config = weights->config();
+  if (config.uses_color() && !color)
+    throw Error(model_path + ": the model sees the colour image (image_modality rgb): give it a colour image");
+  if (!config.uses_color() && color)
+    throw Error(model_path + ": the model sees the normal-angle image made from depth; a colour image is not used by it");
+  if (!depth.data || depth.width <= 0 || depth.height <= 0) throw Error("depth image: no pixel data");
+  DepthImage image{depth.width, depth.height, std::vector<uint16_t>(size_t(depth.width) * depth.height)};
+  const size_t stride = depth.row_stride_bytes ? depth.row_stride_bytes : size_t(depth.width) * 2;
+  for (int r = 0; r < depth.height; ++r)
+    std::memcpy(&image.data[size_t(r) * depth.width], reinterpret_cast<const uint8_t*>(depth.data) + stride * r,
+                size_t(depth.width) * 2);
+  ColorImage rgb;
+  FrameInputs in;
+  if (color) {
+    rgb.width = color->width, rgb.height = color->height;
+    rgb.rgb.assign(color->data, color->data + size_t(color->width) * color->height * 3);
+    in.color = &rgb;
+  }
+  std::vector<int32_t> choose;
+  if (!settings.choose_file.empty()) {
+    choose = read_choose_file(settings.choose_file, config.n_points, int64_t(depth.width) * depth.height);
+    in.choose = &choose;
+  }
+  PointIndices indices;
+  if (!settings.indices_file.empty()) {
+    indices = read_point_indices(settings.indices_file, config);
+    in.indices = &indices;
+  }
+  Context ctx(context_options({}));
+  EstimatorOptions eo;
+  eo.seed = settings.seed;
+  eo.keep_intermediates = true;
+  eo.replay_indices = in.indices != nullptr;
+  PoseEstimator est(ctx, weights, depth.height, depth.width, eo);
+  est.estimate(image, {k.fx, k.fy, k.cx, k.cy}, depth.scale_mm, in);
+  write_tensor_file(out_path, est.intermediates(), {{"vkpose.dump", "1"}});
+}
+
+}  // namespace vkpose
