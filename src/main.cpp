@@ -36,7 +36,10 @@ const Command kCommands[] = {
      "                  BOP'19 (MSSD, MSPD, ADD, ADD-S, AR) and PVN3D-style scores of a results CSV\n"},
     {"bench", vkpose::cmd_bench,
      "--model M.vkpw --depth D.png --camera K [--depth-scale MM_PER_UNIT] [--color C.png] [--frames K] [--device D]\n"
-     "                  frames per second, one frame after another and overlapped, and per-stage times\n"},
+     "           [--compare-pytorch CHECKPOINT [--python P] [--pytorch-script bench_reference.py]]\n"
+     "                  start-up and first frame, frames per second one frame after another and overlapped,\n"
+     "                  per-stage times; --compare-pytorch: the PyTorch reference's forward pass on the same\n"
+     "                  frame (the checkpoint M was converted from) and the ratio\n"},
     {"dump", vkpose::cmd_dump,
      "--model M.vkpw --depth D.png --camera K [--depth-scale MM_PER_UNIT] [--color C.png] [--seed S]\n"
      "           [--choose choose.bin] [--indices I.safetensors] --out dump.safetensors\n"

@@ -1,6 +1,7 @@
-// vkpose bench: frames per second over K frames of one depth image, one frame after another and
-// as the three-stage pipeline (Estimator::estimate_stream), in the same run; then the per-stage
-// and per-op times of one frame.
+// vkpose bench: the start-up (estimator creation, first frame), then frames per second over K
+// frames of one depth image, one frame after another and as the three-stage pipeline
+// (Estimator::estimate_stream), in the same run; the per-stage and per-op times of one frame;
+// with --compare-pytorch, the PyTorch reference's forward pass on the same frame and the ratio.
 #include <chrono>
 #include <cstdio>
 #include <optional>
@@ -9,26 +10,60 @@
 #include <vkpose/io.h>
 #include <vkpose/vkpose.h>
 
+#include "src/cli/child_process.h"
 #include "src/cli/commands.h"
 #include "src/cli/depth_frames.h"
 
 namespace vkpose {
+namespace {
+
+using Clock = std::chrono::steady_clock;
+double ms_since(Clock::time_point t) { return std::chrono::duration<double, std::milli>(Clock::now() - t).count(); }
+
+// weights_converter/bench_reference.py on the frame, with OpenBLAS at its best (the two variables
+// that force a slower kernel removed for that process alone); prints its table, returns the
+// median forward pass in ms.
+double pytorch_forward_ms(const Options& o, const ModelSummary& model, const io::Camera& camera, double scale_mm) {
+  char k[160], scale[32];
+  std::snprintf(k, sizeof k, "%.17g,%.17g,%.17g,%.17g", camera.intrinsics.fx, camera.intrinsics.fy,
+                camera.intrinsics.cx, camera.intrinsics.cy);
+  std::snprintf(scale, sizeof scale, "%.17g", scale_mm);
+  const std::string out = run_and_capture(
+      {o.get("--python", VKPOSE_PYTHON), o.get("--pytorch-script", VKPOSE_BENCH_REFERENCE), o.get("--compare-pytorch"),
+       "--config", model.config, "--frame", o.get("--depth"), "--camera", k, "--depth-scale", scale, "--threads", "2",
+       "--repeat", "3", "--text"},
+      {"OPENBLAS_CORETYPE", "OPENBLAS_L2_SIZE"});
+  const size_t last = out.rfind("forward_ms ");
+  double ms = 0;
+  if (last == std::string::npos || !io::parse_decimal(out.substr(last + 11, out.find('\n', last) - last - 11), &ms))
+    throw std::runtime_error("--compare-pytorch: the reference printed no 'forward_ms' line:\n" + out);
+  std::fputs(out.substr(0, last).c_str(), stdout);
+  return ms;
+}
+
+}  // namespace
 
 int cmd_bench(const std::vector<std::string>& args) {
-  Options o(args, {"--model", "--depth", "--camera", "--depth-scale", "--color", "--frames", "--device", "--precision", "--fit", "--crop"});
+  const auto process_start = Clock::now();
+  Options o(args, {"--model", "--depth", "--camera", "--depth-scale", "--color", "--frames", "--device", "--precision",
+                   "--fit", "--crop", "--compare-pytorch", "--python", "--pytorch-script"});
   const int frames = int(o.integer("--frames", 5, 1, 1000000));
   const io::Camera camera = io::read_camera(o.required("--camera"));
   const io::DepthFile depth = io::read_depth_png(o.required("--depth"));
   io::check_camera_size(camera, depth.width, depth.height);
   std::optional<io::ColorFile> color;  // colour models only
   if (o.has("--color")) color = io::read_color_png(o.get("--color"));
+  if (o.has("--compare-pytorch") && color) throw std::runtime_error("--compare-pytorch takes depth-only models, not --color");
   const double given_scale_mm = o.number("--depth-scale", 0);  // before the device starts: errors first
+  const auto create_start = Clock::now();
   Estimator est(o.required("--model"), estimator_settings(o, true));
+  const double create_ms = ms_since(create_start);
   check_color_option(est.model(), color.has_value());
   const double scale_mm = o.has("--depth-scale") ? given_scale_mm : est.model().depth_unit_mm;
   const ColorRgb8 rgb = color ? color->view() : ColorRgb8{};
   const ColorRgb8* rgb_ptr = color ? &rgb : nullptr;
-  est.estimate(depth.view(scale_mm), camera.intrinsics, rgb_ptr);  // warm-up: pipeline compilation
+  est.estimate(depth.view(scale_mm), camera.intrinsics, rgb_ptr);  // the first frame: pipeline compilation
+  const double first_frame_ms = est.last_frame().total_ms, to_first_pose_ms = ms_since(process_start);
   auto load = [&](size_t) {
     return StreamFrame{depth.data, depth.width, depth.height, scale_mm, camera.intrinsics,
                        color ? color->rgb : std::vector<uint8_t>{}};
@@ -42,9 +77,9 @@ int cmd_bench(const std::vector<std::string>& args) {
   double wall_ms[2] = {0, 0};
   std::string runs[2];
   for (int overlap : {0, 1, 1, 0}) {
-    const auto start = std::chrono::steady_clock::now();
+    const auto start = Clock::now();
     est.estimate_stream(size_t(frames), load, add, overlap == 1);
-    const double ms = std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - start).count();
+    const double ms = ms_since(start);
     wall_ms[overlap] += ms / 2;
     char run[32];
     std::snprintf(run, sizeof run, "%s%.3f", runs[overlap].empty() ? "" : ", ", 1000.0 * frames / ms);
@@ -52,6 +87,8 @@ int cmd_bench(const std::vector<std::string>& args) {
   }
   std::printf("%s, %dx%d, %d points, %d frames per run:\n", est.device_name().c_str(), depth.width, depth.height,
               est.model().points, frames);
+  std::printf("  start-up: estimator created in %.0f ms (device, pipelines, weights), first frame %.0f ms, "
+              "first pose %.0f ms after the command started\n", create_ms, first_frame_ms, to_first_pose_ms);
   std::printf("  one frame after another: %.3f frames/s (%.1f ms per frame; runs: %s frames/s)\n",
               1000.0 * frames / wall_ms[0], wall_ms[0] / frames, runs[0].c_str());
   std::printf("  overlapped (CPU steps of k+1 and k-1 during the GPU work of k): %.3f frames/s (%.1f ms per frame; "
@@ -60,6 +97,15 @@ int cmd_bench(const std::vector<std::string>& args) {
               sum.cpu_before_ms / 4, sum.gpu_ms / 4, sum.cpu_after_ms / 4);
   est.estimate(depth.view(scale_mm), camera.intrinsics, rgb_ptr);
   std::printf("one more frame, %s", est.timings_report().c_str());
+  if (o.has("--compare-pytorch")) {
+    std::printf("\n");
+    std::fflush(stdout);
+    const double pytorch_ms = pytorch_forward_ms(o, est.model(), camera, scale_mm);
+    const double vkpose_ms = wall_ms[0] / frames;
+    std::printf("vkpose whole frame (depth to poses, one frame after another): %.1f ms; PyTorch forward pass: %.1f ms\n",
+                vkpose_ms, pytorch_ms);
+    std::printf("ratio (vkpose / PyTorch): %.3f\n", vkpose_ms / pytorch_ms);
+  }
   return 0;
 }
 
