@@ -344,6 +344,13 @@ ContextOptions ContextOptions::from_environment() {
   o.validation = v && std::string(v) != "0" && std::string(v) != "";
   if (const char* d = std::getenv("VKPOSE_DEVICE")) o.device_selector = d;
   if (const char* p = std::getenv("VKPOSE_DEVICE_PROFILE")) o.profile = p;
+  if (const char* m = std::getenv("VKPOSE_DEVICE_MEMORY_MIB")) {
+    char* end = nullptr;
+    const unsigned long long mib = std::strtoull(m, &end, 10);
+    if (!*m || *end || mib == 0 || mib > (1ull << 24))
+      throw Error(std::string("VKPOSE_DEVICE_MEMORY_MIB='") + m + "': expected a whole number of MiB in [1, 16777216]");
+    o.memory_budget_bytes = mib << 20;
+  }
   return o;
 }
 
@@ -374,6 +381,9 @@ Context::Context(const ContextOptions& options) : validation_(options.validation
     physical_device_ = pds[chosen];
     caps_ = profile ? apply_device_profile(all[chosen], *profile) : all[chosen];
     if (options.submission_budget_ms >= 0) caps_.submission_budget_ms = options.submission_budget_ms;
+    if (options.memory_budget_bytes)  // the smaller of the asked budget and the device's (profile's)
+      caps_.memory_budget_bytes = caps_.memory_budget_bytes ? std::min(caps_.memory_budget_bytes, options.memory_budget_bytes)
+                                                            : options.memory_budget_bytes;
     device_caps_ = caps_;
 
     uint32_t nq = 0;

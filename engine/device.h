@@ -82,10 +82,11 @@ struct DeviceCaps {
 
 struct ContextOptions {
   // Read from the environment by default: VKPOSE_VALIDATION=1, VKPOSE_DEVICE=<index|name>,
-  // VKPOSE_DEVICE_PROFILE=<name> (engine/device_profiles.h).
+  // VKPOSE_DEVICE_PROFILE=<name> (engine/device_profiles.h), VKPOSE_DEVICE_MEMORY_MIB=<MiB>.
   bool validation = false;
   std::string device_selector;
   std::string profile;
+  uint64_t memory_budget_bytes = 0;  // device memory the allocator may use (0: the device's budget)
   double submission_budget_ms = -1;  // >= 0 replaces the device's or profile's budget (tests)
   static ContextOptions from_environment();
 };

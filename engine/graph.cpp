@@ -1,6 +1,7 @@
 #include "engine/graph.h"
 
 #include <algorithm>
+#include <cstdio>
 #include <cstring>
 #include <queue>
 
@@ -129,6 +130,37 @@ void Graph::output(const std::string& name, Tensor t) {
   outputs_.push_back({name, t.id});
 }
 
+// Before anything is allocated: the program's device memory (activations, the constants it uses,
+// inputs and outputs) must fit what the allocator's budget leaves, else OutOfDeviceMemory naming
+// the need (a caller may retry with a leaner graph; nothing was allocated or compiled).
+void Graph::check_device_budget(uint64_t arena_bytes, const std::vector<int>& order,
+                                const std::vector<bool>& is_output) const {
+  const Allocator& alloc = context_.allocator();
+  const uint64_t budget = alloc.device_budget();
+  if (!budget) return;
+  std::vector<bool> used(tensors_.size(), false);
+  for (int n : order)
+    for (uint32_t t : nodes_[n].inputs) used[t] = true;
+  uint64_t constants = 0, io = 0, largest = 0;
+  std::string largest_name;
+  for (uint32_t t = 0; t < tensors_.size(); ++t) {
+    const uint64_t bytes = align_up(tensors_[t].desc.bytes(), alloc.alignment());
+    const bool constant = tensors_[t].kind == Kind::Constant && (used[t] || is_output[t]);
+    const bool io_buffer = tensors_[t].kind == Kind::Input || (is_output[t] && tensors_[t].kind == Kind::Intermediate);
+    if (constant) constants += bytes;
+    if (io_buffer) io += bytes;
+    if ((constant || io_buffer) && bytes > largest) largest = bytes, largest_name = tensors_[t].name;
+  }
+  const uint64_t in_use = alloc.stats(MemoryKind::Device).in_use;
+  if (in_use + arena_bytes + constants + io <= budget) return;
+  auto mib = [](uint64_t b) { char s[32]; std::snprintf(s, sizeof s, "%.1f MiB", b / 1048576.0); return std::string(s); };
+  throw OutOfDeviceMemory(VK_ERROR_OUT_OF_DEVICE_MEMORY,
+                          "graph '" + name_ + "' needs " + mib(arena_bytes + constants + io) + " of device memory (weights " +
+                              mib(constants) + ", activations " + mib(arena_bytes) + ", inputs and outputs " + mib(io) +
+                              (largest_name.empty() ? "" : "; the largest buffer: '" + largest_name + "', " + mib(largest)) +
+                              "); the budget of " + mib(budget) + " leaves " + mib(in_use < budget ? budget - in_use : 0));
+}
+
 std::unique_ptr<Program> Graph::compile(const CompileOptions& options) {
   if (outputs_.empty()) throw Error("graph '" + name_ + "' has no outputs");
   std::unique_ptr<Program> prog(new Program(context_));
@@ -190,39 +222,56 @@ std::unique_ptr<Program> Graph::compile(const CompileOptions& options) {
       if (lifetime_of[t] >= 0) lifetimes[lifetime_of[t]].last = std::max(lifetimes[lifetime_of[t]].last, step[n]);
   for (const auto& l : lifetimes) prog->memory_.intermediate_bytes += l.bytes;
   prog->memory_.arena_bytes = place(lifetimes);
+  check_device_budget(prog->memory_.arena_bytes, order, is_output);
   if (prog->memory_.arena_bytes)
     prog->arena_ = alloc.allocate(prog->memory_.arena_bytes, MemoryKind::Device, "activations of '" + name_ + "'");
 
-  // 3. Constants: device buffers filled through one staging upload.
+  // 3. Constants: device buffers filled through a staging buffer of at most kUploadChunkBytes,
+  // reused chunk after chunk (a tensor larger than a chunk goes in pieces); each host copy is
+  // released once it is uploaded, so the weights are never held three times (file, graph, staging).
   std::vector<BufferRegion> region(tensors_.size());
   std::vector<uint32_t> used_constants;
   std::vector<bool> used(tensors_.size(), false);
   for (int n : order)
     for (uint32_t t : nodes_[n].inputs) used[t] = true;
   for (const auto& o : outputs_) used[o.second] = true;
-  uint64_t staging_bytes = 0;
+  uint64_t constant_total = 0;
   for (uint32_t t = 0; t < tensors_.size(); ++t)
     if (tensors_[t].kind == Kind::Constant && used[t]) {
+      if (tensors_[t].data.size() != tensors_[t].desc.bytes())
+        throw Error("graph '" + name_ + "': constant '" + tensors_[t].name +
+                    "' has no data: compile() uploads the constants once and releases them");
       used_constants.push_back(t);
-      staging_bytes += align_up(tensors_[t].desc.bytes(), align);
+      constant_total += align_up(tensors_[t].desc.bytes(), align);
     }
   if (!used_constants.empty()) {
-    Buffer staging = alloc.allocate(staging_bytes, MemoryKind::Staging, "weight upload for '" + name_ + "'");
-    CommandList upload(context_, name_ + " weight upload", false);
-    uint64_t at = 0;
+    const uint64_t chunk = std::min<uint64_t>(constant_total, kUploadChunkBytes);
+    Buffer staging = alloc.allocate(chunk, MemoryKind::Staging, "weight upload for '" + name_ + "'");
+    auto upload = std::make_unique<CommandList>(context_, name_ + " weight upload", false);
+    uint64_t filled = 0;
+    auto flush = [&] {
+      upload->run();
+      upload = std::make_unique<CommandList>(context_, name_ + " weight upload", false);
+      filled = 0;
+    };
     for (uint32_t t : used_constants) {
-      const TensorInfo& ti = tensors_[t];
+      TensorInfo& ti = tensors_[t];
       prog->constants_.push_back(alloc.allocate(ti.desc.bytes(), MemoryKind::Device, "weight '" + ti.name + "'"));
       region[t] = prog->constants_.back().region();
-      BufferRegion src = staging.region().sub(at, ti.desc.bytes());
-      std::memcpy(src.mapped, ti.data.data(), ti.data.size());
-      upload.copy(src, region[t], "weight '" + ti.name + "'");
+      for (uint64_t done = 0; done < ti.data.size();) {
+        if (filled == chunk) flush();
+        const uint64_t n = std::min<uint64_t>(ti.data.size() - done, chunk - filled);
+        BufferRegion src = staging.region().sub(filled, n);
+        std::memcpy(src.mapped, ti.data.data() + done, n);
+        upload->copy(src, region[t].sub(done, n), "weight '" + ti.name + "'");
+        filled += align_up(n, align);  // chunk and filled stay multiples of align: this fits
+        done += n;
+      }
       prog->memory_.constant_bytes += ti.desc.bytes();
-      at += align_up(ti.desc.bytes(), align);
+      std::vector<uint8_t>().swap(ti.data);
     }
-    upload.run();
+    if (filled) upload->run();
   }
-
   // 4. Inputs and outputs: device buffers plus persistent host-visible staging.
   for (uint32_t t = 0; t < tensors_.size(); ++t)
     if (tensors_[t].kind == Kind::Input) {
@@ -274,6 +323,7 @@ std::unique_ptr<Program> Graph::compile(const CompileOptions& options) {
   for (const auto& [name, t] : outputs_) cmd.copy(region[t], prog->outputs_.at(name).staging.region(), "output '" + name + "'");
   cmd.finish();
   prog->memory_.device_peak_bytes = alloc.stats(MemoryKind::Device).peak;
+  prog->memory_.staging_peak_bytes = alloc.stats(MemoryKind::Staging).peak;
   return prog;
 }
 

@@ -32,7 +32,11 @@ struct MemoryPlanStats {
   uint64_t constant_bytes = 0;       // weights
   uint64_t io_bytes = 0;             // graph inputs and outputs (device side)
   uint64_t device_peak_bytes = 0;    // allocator high-water mark, all device buffers
+  uint64_t staging_peak_bytes = 0;   // the same for host-visible staging (the weight upload's chunk)
 };
+
+// The weight upload's staging buffer holds at most this much at a time.
+inline constexpr uint64_t kUploadChunkBytes = 16ull << 20;
 
 class Program;
 
@@ -58,13 +62,14 @@ class Graph {
 
  private:
   friend class Program;
+  void check_device_budget(uint64_t arena_bytes, const std::vector<int>& order, const std::vector<bool>& is_output) const;
   enum class Kind { Input, Constant, Intermediate };
   struct TensorInfo {
     TensorDesc desc;
     Kind kind = Kind::Intermediate;
     std::string name;
     int producer = -1;
-    std::vector<uint8_t> data;  // constants only, until compile()
+    std::vector<uint8_t> data;  // constants only, until compile() uploads and releases it
   };
   struct Node {
     std::unique_ptr<Op> op;

@@ -175,6 +175,15 @@ void Allocator::release(Buffer& buf) {
   stats_[int(buf.kind_)].in_use -= buf.reserved_;
   buf.owner_ = nullptr;
   buf.region_ = {};
+  // An empty block goes back to the driver (the weight upload's staging, a freed program), so
+  // that memory held is memory in use.
+  Block& b = found->second;
+  if (free.size() == 1 && free.begin()->first == 0 && free.begin()->second == b.size) {
+    vkDestroyBuffer(context_.device(), b.buffer, nullptr);
+    vkFreeMemory(context_.device(), b.memory, nullptr);
+    stats_[int(buf.kind_)].reserved_blocks -= b.size;
+    blocks.erase(found);
+  }
 }
 
 }  // namespace vkpose

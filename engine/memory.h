@@ -62,7 +62,8 @@ class Buffer {
 };
 
 struct MemoryStats {
-  VkDeviceSize in_use = 0, peak = 0, reserved_blocks = 0;
+  VkDeviceSize in_use = 0, peak = 0;
+  VkDeviceSize reserved_blocks = 0;  // blocks held now; an empty block is returned at once
 };
 
 class Allocator {
@@ -78,6 +79,7 @@ class Allocator {
   // Caps device-kind allocations, as if the device had only this much memory (0 = no cap).
   // Used to test out-of-memory handling and to emulate small devices.
   void set_device_budget(VkDeviceSize bytes) { device_budget_ = bytes; }
+  VkDeviceSize device_budget() const { return device_budget_; }
 
   MemoryStats stats(MemoryKind kind) const {
     std::lock_guard<std::mutex> lock(mutex_);

@@ -15,7 +15,8 @@ struct ImageBranch {
   Tensor point_features;     // [N, uper_channels]
 };
 
-// angle_image [H, W, 3] f32 (0..255), choose [N] i32 row-major pixel indices into H x W.
-ImageBranch add_image_branch(const WeightTensors& weights, Tensor angle_image, Tensor choose);
+// angle_image [H, W, 3] f32 (0..255), choose [N] i32 row-major pixel indices into H x W;
+// winograd: UPerHead's 3x3 convolutions as Winograd (add_uper_head).
+ImageBranch add_image_branch(const WeightTensors& weights, Tensor angle_image, Tensor choose, bool winograd = true);
 
 }  // namespace vkpose

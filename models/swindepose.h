@@ -19,6 +19,9 @@ struct SwinDePoseOptions {
   // ("replay.nei<i>", "replay.sub<i>", "replay.interp<i>") instead of the KNN nodes, whose own
   // results stay readable in `pre.levels` (parity runs: verify.py).
   bool replay_indices = false;
+  // UPerHead's 3x3 convolutions as Winograd F(4x4, 3x3): faster, 4x their weight memory (the
+  // pose estimator drops it when the device's memory budget is too small).
+  bool winograd = true;
 };
 
 struct SwinDePoseGraph {

@@ -11,15 +11,17 @@ namespace {
 const Epilogue kRelu{Activation::Relu};
 
 // ConvModule without norm: conv (with bias) + ReLU. The 3x3 convolutions are two thirds of the
-// branch's FLOPs: they run as Winograd F(4x4, 3x3) (4x fewer multiplies) when the channel
-// counts allow it.
-Tensor conv_module(const WeightTensors& w, Tensor x, const std::string& prefix, bool three_by_three) {
+// branch's FLOPs: they run as Winograd F(4x4, 3x3) (4x fewer multiplies) when asked and the
+// channel counts allow it.
+enum class Conv { k1x1, k3x3, k3x3Winograd };
+
+Tensor conv_module(const WeightTensors& w, Tensor x, const std::string& prefix, Conv kind) {
   Graph& g = w.graph();
   const std::string weight = prefix + ".conv.weight";
   Tensor bias = w(prefix + ".conv.bias");
-  if (!three_by_three) return ops::matmul(g, x, w(weight), bias, kRelu);
+  if (kind == Conv::k1x1) return ops::matmul(g, x, w(weight), bias, kRelu);
   const Shape& shape = w.weights().tensor(weight).shape;  // [3, 3, Cin, Cout]
-  if (shape[2] % 4 == 0 && shape[3] % 4 == 0)
+  if (kind == Conv::k3x3Winograd && shape[2] % 4 == 0 && shape[3] % 4 == 0)
     return ops::conv3x3_winograd(g, x, w.weights().f32(weight), bias, kRelu, weight);
   return ops::conv2d(g, x, w(weight), bias, ConvParams::same(1, 1), kRelu);
 }
@@ -31,7 +33,8 @@ Tensor resize_to(Graph& g, Tensor x, Tensor like, Tensor addend = {}) {
 
 }  // namespace
 
-UperHeadOutputs add_uper_head(const WeightTensors& w, const std::vector<Tensor>& x) {
+UperHeadOutputs add_uper_head(const WeightTensors& w, const std::vector<Tensor>& x, bool winograd) {
+  const Conv k3x3 = winograd ? Conv::k3x3Winograd : Conv::k3x3;
   Graph& g = w.graph();
   const ModelConfig& c = w.weights().config();
   const size_t levels = x.size();
@@ -42,27 +45,27 @@ UperHeadOutputs add_uper_head(const WeightTensors& w, const std::vector<Tensor>&
   for (size_t i = 0; i < c.uper_pool_scales.size(); ++i) {
     const int s = c.uper_pool_scales[i];
     Tensor pooled = ops::adaptive_avg_pool(g, top, s, s);
-    ppm.push_back({resize_to(g, conv_module(w, pooled, "psp_head.psp_modules." + std::to_string(i) + ".1", false), top)});
+    ppm.push_back({resize_to(g, conv_module(w, pooled, "psp_head.psp_modules." + std::to_string(i) + ".1", Conv::k1x1), top)});
   }
   std::vector<Tensor> lateral(levels);
   Tensor ppm_features = ops::concat(g, ppm);
   g.set_scope("uper.psp_bottleneck");  // each 3x3 convolution gets a scope of its own in the profile
-  lateral[levels - 1] = conv_module(w, ppm_features, "psp_head.bottleneck", true);
+  lateral[levels - 1] = conv_module(w, ppm_features, "psp_head.bottleneck", k3x3);
 
   g.set_scope("uper.laterals");
   for (size_t i = 0; i + 1 < levels; ++i)
-    lateral[i] = conv_module(w, x[i], "psp_head.lateral_convs." + std::to_string(i), false);
+    lateral[i] = conv_module(w, x[i], "psp_head.lateral_convs." + std::to_string(i), Conv::k1x1);
   for (size_t i = levels - 1; i > 0; --i)  // top-down: each level gets the updated coarser one
     lateral[i - 1] = resize_to(g, lateral[i], lateral[i - 1], lateral[i - 1]);
   std::vector<ops::ConcatPart> fpn;
   for (size_t i = 0; i < levels; ++i) {
     g.set_scope("uper.fpn_conv" + std::to_string(i));
-    Tensor f = i + 1 < levels ? conv_module(w, lateral[i], "psp_head.fpn_convs." + std::to_string(i), true) : lateral[i];
+    Tensor f = i + 1 < levels ? conv_module(w, lateral[i], "psp_head.fpn_convs." + std::to_string(i), k3x3) : lateral[i];
     g.set_scope("uper.fpn_resize");
     fpn.push_back({i == 0 ? f : resize_to(g, f, lateral[0])});
   }
   g.set_scope("uper.fpn_bottleneck");
-  Tensor out = conv_module(w, ops::concat(g, fpn), "psp_head.fpn_bottleneck", true);
+  Tensor out = conv_module(w, ops::concat(g, fpn), "psp_head.fpn_bottleneck", k3x3);
   g.set_scope("");
   return {lateral[levels - 1], out};
 }

@@ -13,6 +13,8 @@ struct UperHeadOutputs {
   Tensor out;  // fused features at the first stage's resolution [h_0, w_0, channels]
 };
 
-UperHeadOutputs add_uper_head(const WeightTensors& weights, const std::vector<Tensor>& stages);
+// winograd: the 3x3 convolutions as Winograd F(4x4, 3x3) (4x fewer multiplies, 4x the weight
+// memory: 36 instead of 9 values per kernel pair), else as direct convolutions.
+UperHeadOutputs add_uper_head(const WeightTensors& weights, const std::vector<Tensor>& stages, bool winograd = true);
 
 }  // namespace vkpose

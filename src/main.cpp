@@ -45,13 +45,14 @@ const Command kCommands[] = {
      "           [--choose choose.bin] [--indices I.safetensors] --out dump.safetensors\n"
      "                  every intermediate of one frame (for weights_converter/verify.py)\n"},
     {"info", vkpose::cmd_info,
-     "[--all] [--profiles] [--model M.vkpw [--verify]]\n"
+     "[--all] [--profiles] [--model M.vkpw [--verify] [--memory]]\n"
      "                  the Vulkan device vkpose would use (--all: every device; --profiles: the\n"
-     "                  device profiles, one a line), a weights file (--verify: its data checksum)\n"},
+     "                  device profiles, one a line), a weights file (--verify: its data checksum; --memory:\n"
+     "                  built on the device, its device memory, staging and process peak memory)\n"},
 };
 const char* kEnvironment =
     "environment: VKPOSE_DEVICE=<index|name substring>, VKPOSE_VALIDATION=1, VKPOSE_NO_PIPELINE_CACHE=1,\n"
-    "             VKPOSE_DEVICE_PROFILE=<name from `vkpose info --profiles`>\n";
+    "             VKPOSE_DEVICE_PROFILE=<name from `vkpose info --profiles`>, VKPOSE_DEVICE_MEMORY_MIB=<budget>\n";
 
 std::string usage() {
   std::string u = "usage: vkpose <command> [options]\n";

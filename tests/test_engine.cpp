@@ -262,5 +262,65 @@ TEST_F(VkTest, ProfilerAggregatesPerOp) {
   EXPECT_NE(table.find("GFLOP/s"), std::string::npos);
 }
 
+// The weights reach the device through one staging chunk reused (a constant larger than a chunk
+// in pieces), the host copies are released, and every block the program held is returned.
+TEST_F(VkTest, WeightUploadUsesABoundedChunkAndReturnsItsBlocks) {
+  const Allocator& alloc = ctx().allocator();
+  const VkDeviceSize staging_before = alloc.stats(MemoryKind::Staging).reserved_blocks;
+  const VkDeviceSize device_before = alloc.stats(MemoryKind::Device).reserved_blocks;
+  const int64_t big = int64_t(kUploadChunkBytes / 4) * 5 / 4 + 37, small = 1000;  // 1.25 chunks, awkward
+  const std::vector<float> x = random_floats(size_t(big), 81), c = random_floats(size_t(big), 82);
+  const std::vector<float> xs = random_floats(size_t(small), 83), cs = random_floats(size_t(small), 84);
+  {
+    Graph g(ctx(), "upload");
+    Tensor xb = g.input("x", {DType::F32, {big}}), xsmall = g.input("xs", {DType::F32, {small}});
+    g.output("y", ops::add(g, xb, g.constant("c", {big}, c)));
+    g.output("ys", ops::add(g, xsmall, g.constant("cs", {small}, cs)));
+    auto prog = g.compile();
+    // Persistent staging for the inputs and outputs (2 x 2 buffers) plus at most one chunk.
+    const uint64_t io_staging = 2 * (uint64_t(big) + uint64_t(small)) * 4;
+    EXPECT_LE(prog->memory().staging_peak_bytes, io_staging + kUploadChunkBytes + 4 * alloc.alignment());
+    EXPECT_GT(prog->memory().constant_bytes, kUploadChunkBytes);
+    prog->write_input("x", x);
+    prog->write_input("xs", xs);
+    prog->run();
+    const std::vector<float> y = prog->output_f32("y"), ys = prog->output_f32("ys");
+    for (int64_t i = 0; i < big; ++i) ASSERT_EQ(y[size_t(i)], x[size_t(i)] + c[size_t(i)]) << i;
+    for (int64_t i = 0; i < small; ++i) ASSERT_EQ(ys[size_t(i)], xs[size_t(i)] + cs[size_t(i)]) << i;
+    // compile() released the constants' host copies: a second compile is refused, not wrong.
+    try {
+      g.compile();
+      FAIL() << "a second compile() was accepted";
+    } catch (const Error& e) {
+      EXPECT_NE(std::string(e.what()).find("compile() uploads the constants once"), std::string::npos) << e.what();
+    }
+  }
+  EXPECT_EQ(alloc.stats(MemoryKind::Staging).reserved_blocks, staging_before);
+  EXPECT_EQ(alloc.stats(MemoryKind::Device).reserved_blocks, device_before);
+}
+
+// A program that does not fit the budget is refused before anything is allocated or compiled,
+// naming what it needs.
+TEST_F(VkTest, DeviceBudgetIsCheckedBeforeAllocating) {
+  Allocator& alloc = ctx().allocator();
+  Graph g(ctx(), "lean device");
+  Tensor x = g.input("x", {DType::F32, {256, 256}});
+  g.output("y", ops::matmul(g, x, g.constant("w", {256, 256}, random_floats(256 * 256, 85))));
+  const VkDeviceSize in_use = alloc.stats(MemoryKind::Device).in_use;
+  alloc.set_device_budget(in_use + (512 << 10));  // 0.5 MiB left; the program needs 0.75 MiB
+  try {
+    g.compile();
+    alloc.set_device_budget(0);
+    FAIL() << "no out-of-memory error";
+  } catch (const OutOfDeviceMemory& e) {
+    alloc.set_device_budget(0);
+    const std::string what = e.what();
+    EXPECT_NE(what.find("graph 'lean device' needs 0.8 MiB of device memory (weights 0.2 MiB, activations 0.0 MiB, "
+                        "inputs and outputs 0.5 MiB"), std::string::npos) << what;
+    EXPECT_NE(what.find("leaves 0.5 MiB"), std::string::npos) << what;
+  }
+  EXPECT_EQ(alloc.stats(MemoryKind::Device).in_use, in_use);
+}
+
 }  // namespace
 }  // namespace vkpose::test

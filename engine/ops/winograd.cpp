@@ -12,7 +12,10 @@ namespace vkpose {
 namespace {
 constexpr int kLocal = 64;
 constexpr int64_t kTile = 4, kPositions = 36;
-constexpr uint64_t kBandBytes = 64ull << 20;  // workspace per band, within maxStorageBufferRange
+// Workspace per band of tile rows (within maxStorageBufferRange): 16 MiB keeps the transformed
+// band small against the activation peak (UPerHead's fused bottleneck at 480x640 set it with 64 MiB)
+// and measured no slower on lavapipe than 64 MiB.
+constexpr uint64_t kBandBytes = 16ull << 20;
 
 struct TransformPush {
   int32_t h, w, c4, tiles_x, tile_row0, band_tiles;

@@ -71,6 +71,8 @@ class ModelWeights {
   void verify_data_checksum() const { file_->verify_data_checksum(); }
   const std::string& data_sha256() const { return file_->metadata("vkpose.data_sha256"); }
   std::string summary() const;
+  // After the weights are uploaded: their file pages leave the process's memory (TensorFile).
+  void release_tensor_pages() const { file_->release_pages(); }
 
  private:
   std::shared_ptr<const TensorFile> file_;

@@ -233,6 +233,10 @@ TensorFile::~TensorFile() {
   if (map_) munmap(map_, map_bytes_);
 }
 
+void TensorFile::release_pages() const {
+  if (map_) madvise(map_, map_bytes_, MADV_DONTNEED);
+}
+
 const FileTensor& TensorFile::get(const std::string& name) const {
   auto it = index_.find(name);
   if (it == index_.end()) throw Error(path_ + ": no tensor named '" + name + "'");

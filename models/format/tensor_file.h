@@ -51,6 +51,9 @@ class TensorFile {
   // Throws unless metadata vkpose.data_sha256 is present and equals the SHA-256 of the data
   // section (every byte after the header).
   void verify_data_checksum() const;
+  // Drops the file's pages from this process's resident memory once their tensors are on the
+  // device; a later read maps them from the file again (the data does not change).
+  void release_pages() const;
 
  private:
   TensorFile() = default;

@@ -16,17 +16,6 @@
 #include "src/preprocess/point_selection.h"
 
 namespace vkpose {
-namespace {
-
-ContextOptions context_options(const EstimatorSettings& s) {
-  ContextOptions co = ContextOptions::from_environment();
-  if (!s.device.empty()) co.device_selector = s.device;
-  co.validation = co.validation || s.validation;
-  return co;
-}
-
-}  // namespace
-
 std::vector<DeviceProfileInfo> list_device_profiles() {
   std::vector<DeviceProfileInfo> out;
   for (const DeviceProfile& p : device_profiles()) out.push_back({p.name, p.device, p.note});

@@ -5,6 +5,8 @@
 #include <cstdio>
 #include <cstring>
 
+#include <sys/resource.h>
+
 #include "engine/error.h"
 #include "src/api/estimator_impl.h"
 
@@ -50,6 +52,14 @@ Precision parse_precision(const std::string& text, const std::string& what) {
   throw Error(what + " '" + text + "': expected auto, fp32 or fp16");
 }
 
+ContextOptions context_options(const EstimatorSettings& s) {
+  ContextOptions co = ContextOptions::from_environment();
+  if (!s.device.empty()) co.device_selector = s.device;
+  co.validation = co.validation || s.validation;
+  if (s.device_memory_mib) co.memory_budget_bytes = s.device_memory_mib << 20;
+  return co;
+}
+
 ModelSummary summary_of(const ModelWeights& w) {
   const ModelConfig& c = w.config();
   ModelSummary s;
@@ -89,10 +99,7 @@ Estimator::Impl::Impl(const std::string& model_path, const EstimatorSettings& s)
   if (s.precision == Precision::FP16)
     throw Error("precision fp16 is not available yet (the network runs in fp32): use auto or fp32");
   weights = std::make_shared<const ModelWeights>(ModelWeights::load(model_path));
-  ContextOptions co = ContextOptions::from_environment();
-  if (!s.device.empty()) co.device_selector = s.device;
-  co.validation = co.validation || s.validation;
-  context = std::make_unique<Context>(co);
+  context = std::make_unique<Context>(context_options(s));
   const ModelConfig& c = weights->config();
   EstimatorOptions eo;
   eo.seed = s.seed;
@@ -184,13 +191,24 @@ const FrameStats& Estimator::last_frame() const { return impl_->last; }
 std::string Estimator::timings_report() const {
   std::string out = "per stage (" + device_name() + "):\n" + impl_->last_times.table();
   if (impl_->profile) out += "\nGPU per op:\n" + impl_->estimator->profile().table();
+  return out + "\n" + memory_report();
+}
+
+std::string Estimator::memory_report() const {
   const MemoryPlanStats& m = impl_->estimator->memory();
-  char line[256];
-  std::snprintf(line, sizeof line,
-                "\nactivation arena %.1f MiB (%.1f MiB without reuse), weights %.1f MiB, device peak %.1f MiB\n",
-                m.arena_bytes / 1048576.0, m.intermediate_bytes / 1048576.0, m.constant_bytes / 1048576.0,
-                m.device_peak_bytes / 1048576.0);
-  return out + line;
+  const uint64_t budget = impl_->context->caps().memory_budget_bytes;
+  struct rusage usage {};
+  getrusage(RUSAGE_SELF, &usage);
+  char text[512];
+  std::snprintf(text, sizeof text,
+                "device memory: weights %.1f MiB (UPerHead 3x3 convolutions %s), activation arena %.1f MiB (%.1f MiB "
+                "without reuse), inputs and outputs %.1f MiB, peak %.1f MiB (budget: %s)\n"
+                "host: staging peak %.1f MiB, process peak RSS %.1f MiB\n",
+                m.constant_bytes / 1048576.0, impl_->estimator->uses_winograd() ? "Winograd" : "direct",
+                m.arena_bytes / 1048576.0, m.intermediate_bytes / 1048576.0, m.io_bytes / 1048576.0,
+                m.device_peak_bytes / 1048576.0, budget ? (std::to_string(budget >> 20) + " MiB").c_str() : "none",
+                m.staging_peak_bytes / 1048576.0, usage.ru_maxrss / 1024.0);
+  return text;
 }
 
 }  // namespace vkpose

@@ -34,6 +34,8 @@ struct Estimator::Impl {
                         const ColorImage* color, double convert_ms);
 };
 
+// The engine's context options for these settings (the environment's, then the settings').
+ContextOptions context_options(const EstimatorSettings& settings);
 ModelSummary summary_of(const ModelWeights& weights);
 // Internal pose -> public pose.
 Pose to_public(const ObjectPose& p);

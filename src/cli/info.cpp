@@ -1,8 +1,9 @@
-// vkpose info [--all] [--profiles] [--model M.vkpw [--verify]]
+// vkpose info [--all] [--profiles] [--model M.vkpw [--verify] [--memory]]
 #include <cstdio>
 #include <stdexcept>
 
 #include <vkpose/diagnostics.h>
+#include <vkpose/vkpose.h>
 
 #include "src/cli/commands.h"
 #include "src/cli/options.h"
@@ -10,14 +11,20 @@
 namespace vkpose {
 
 int cmd_info(const std::vector<std::string>& args) {
-  Options o(args, {"--model"}, {"--all", "--verify", "--profiles"});
+  Options o(args, {"--model"}, {"--all", "--verify", "--profiles", "--memory"});
   if (o.flag("--profiles")) {  // one a line, the name first (VKPOSE_DEVICE_PROFILE takes it)
     for (const DeviceProfileInfo& p : list_device_profiles())
       std::printf("%-20s %s: %s\n", p.name.c_str(), p.device.c_str(), p.note.c_str());
     return 0;
   }
-  if (o.flag("--verify") && !o.has("--model")) throw std::runtime_error("--verify needs --model M.vkpw");
+  for (const char* needs_model : {"--verify", "--memory"})
+    if (o.flag(needs_model) && !o.has("--model")) throw std::runtime_error(std::string(needs_model) + " needs --model M.vkpw");
   if (o.has("--model")) std::printf("%s", model_file_summary(o.get("--model"), o.flag("--verify")).c_str());
+  if (o.flag("--memory")) {  // the model built on the selected device: what it takes there
+    const Estimator est(o.get("--model"));
+    std::printf("on %s, %s", est.device_name().c_str(), est.memory_report().c_str());
+    return 0;
+  }
   if (o.flag("--all")) {
     for (const std::string& device : device_summaries()) std::printf("%s\n", device.c_str());
     return 0;

@@ -75,24 +75,43 @@ std::string StageTimes::table() const {
 
 struct PoseEstimator::Impl {
   Impl(Context& ctx, const ModelWeights& w, int h, int wd, EstimatorOptions o)
-      : weights(w), graph(ctx, "swindepose"), options(o), height(h), width(wd) {
+      : weights(w), options(o), height(h), width(wd) {
     const ModelConfig& c = w.config();
     if (h != c.img_h || wd != c.img_w)
       throw Error("the depth image is " + std::to_string(wd) + "x" + std::to_string(h) + ", the model " + w.path() +
                   " takes " + std::to_string(c.img_w) + "x" + std::to_string(c.img_h) + " images");
-    net = add_swindepose(graph, w, {.replay_indices = o.replay_indices});
-    graph.output("xyz0", net.pre.levels[0].xyz);
-    graph.output("seg", net.heads.seg);
-    graph.output("ctr", net.heads.ctr);
-    graph.output("kp", net.heads.kp);
-    if (o.keep_intermediates) add_dump_outputs(c);
-    program = graph.compile({.profile = o.profile});
+    // Winograd's 4x larger UPerHead weights where the device's memory budget has room for them;
+    // without them otherwise (the graph checks the budget before it allocates or compiles).
+    for (bool winograd : {true, false}) {
+      try {
+        build(ctx, c, winograd);
+        break;
+      } catch (const OutOfDeviceMemory& e) {
+        if (!winograd)
+          throw Error("the model " + w.path() + " does not fit the device's memory budget, even without Winograd "
+                      "convolutions: " + e.what());
+      }
+    }
+    w.release_tensor_pages();  // uploaded: neither the file's pages nor the graph's copies stay
+  }
+
+  void build(Context& ctx, const ModelConfig& c, bool winograd) {
+    graph = std::make_unique<Graph>(ctx, "swindepose");
+    dump.clear();
+    this->winograd = winograd;
+    net = add_swindepose(*graph, weights, {.replay_indices = options.replay_indices, .winograd = winograd});
+    graph->output("xyz0", net.pre.levels[0].xyz);
+    graph->output("seg", net.heads.seg);
+    graph->output("ctr", net.heads.ctr);
+    graph->output("kp", net.heads.kp);
+    if (options.keep_intermediates) add_dump_outputs(c);
+    program = graph->compile({.profile = options.profile});
   }
 
   void add_dump_outputs(const ModelConfig& c) {
     auto out = [&](const std::string& golden, Tensor t, Layout layout, Shape shape) {
       const std::string name = "dump:" + golden;
-      graph.output(name, t);
+      graph->output(name, t);
       dump.push_back({golden, name, layout, std::move(shape)});
     };
     const int64_t H = height, W = width, N = c.n_points;
@@ -103,14 +122,14 @@ struct PoseEstimator::Impl {
     for (size_t i = 0; i < net.pre.levels.size(); ++i) {
       const PointLevel& l = net.pre.levels[i];
       const std::string s = std::to_string(i);
-      auto rows = [&](Tensor t) { Shape sh = graph.desc(t).shape; sh.insert(sh.begin(), 1); return sh; };
+      auto rows = [&](Tensor t) { Shape sh = graph->desc(t).shape; sh.insert(sh.begin(), 1); return sh; };
       out("pre.cld_xyz" + s, l.xyz, Layout::Same, rows(l.xyz));
       out("pre.cld_nei_idx" + s, l.nei, Layout::Same, rows(l.nei));
       out("pre.cld_sub_idx" + s, l.sub, Layout::Same, rows(l.sub));
       out("pre.cld_interp_idx" + s, l.interp, Layout::Same, rows(l.interp));
     }
     auto chw = [&](Tensor t) {  // [h, w, C] -> [1, C, h, w]
-      const Shape& s = graph.desc(t).shape;
+      const Shape& s = graph->desc(t).shape;
       return Shape{1, s[2], s[0], s[1]};
     };
     out("net.swin.patch_embed", net.image.swin.patch_embed, Layout::ChannelsFirst, chw(net.image.swin.patch_embed));
@@ -119,7 +138,7 @@ struct PoseEstimator::Impl {
     out("net.uper.psp_out", net.image.uper.psp, Layout::ChannelsFirst, chw(net.image.uper.psp));
     out("net.uper.out", net.image.uper.out, Layout::ChannelsFirst, chw(net.image.uper.out));
     auto cn = [&](Tensor t, bool trailing_one) {  // [n, C] -> [1, C, n(, 1)]
-      const Shape& s = graph.desc(t).shape;
+      const Shape& s = graph->desc(t).shape;
       return trailing_one ? Shape{1, s[1], s[0], 1} : Shape{1, s[1], s[0]};
     };
     out("net.img.nrm_emb_c", net.image.point_features, Layout::ChannelsFirst, cn(net.image.point_features, false));
@@ -167,7 +186,8 @@ struct PoseEstimator::Impl {
   }
 
   const ModelWeights& weights;
-  Graph graph;
+  std::unique_ptr<Graph> graph;
+  bool winograd = false;
   SwinDePoseGraph net;
   std::unique_ptr<Program> program;
   EstimatorOptions options;
@@ -359,5 +379,6 @@ std::vector<TensorBlob> PoseEstimator::intermediates() const {
 
 Profile PoseEstimator::profile() const { return impl_->program->profile(); }
 const MemoryPlanStats& PoseEstimator::memory() const { return impl_->program->memory(); }
+bool PoseEstimator::uses_winograd() const { return impl_->winograd; }
 
 }  // namespace vkpose

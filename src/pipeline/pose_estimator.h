@@ -87,6 +87,8 @@ class PoseEstimator {
   Profile profile() const;
   const ModelWeights& weights() const { return *weights_; }
   const MemoryPlanStats& memory() const;
+  // Whether UPerHead's 3x3 convolutions run as Winograd (dropped when the memory budget is tight).
+  bool uses_winograd() const;
 
  private:
   struct Impl;

@@ -94,6 +94,10 @@ struct EstimatorSettings {
   uint32_t seed = 0;       // the point selection's random seed
   bool profile = false;    // per-dispatch GPU timestamps, for timings_report()
   bool validation = false; // the Khronos validation layer (also on with $VKPOSE_VALIDATION=1)
+  // Device memory the estimator may use, in MiB (0: the device's budget, or
+  // $VKPOSE_DEVICE_MEMORY_MIB): a tight budget drops Winograd's larger weights first, and a model
+  // that does not fit even then is refused naming the need and the budget.
+  uint64_t device_memory_mib = 0;
   CameraFit fit = CameraFit::Resize;
   int crop_x = -1, crop_y = -1;  // CameraFit::Crop: the window's top-left pixel; -1: centred
 };
@@ -168,8 +172,11 @@ class Estimator {
   const ModelSummary& model() const;
   std::string device_name() const;
   const FrameStats& last_frame() const;
-  // Per-stage and (with settings.profile) per-op GPU times of the last frame, and memory use.
+  // Per-stage and (with settings.profile) per-op GPU times of the last frame, and memory_report().
   std::string timings_report() const;
+  // Device memory (weights, activations, inputs/outputs, peak, budget), the staging high-water
+  // mark and the process's peak resident memory so far.
+  std::string memory_report() const;
 
  private:
   struct Impl;  // src/api/estimator_impl.h
