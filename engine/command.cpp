@@ -330,6 +330,7 @@ void CommandList::run(uint64_t timeout_ns) {
     in_flight_ = false;
   }
   vk_check(vkResetFences(dev, 1, &fence_), "vkResetFences");
+  const auto t0 = StartupTrace::Clock::now();
   std::vector<VkSubmitInfo> batches(segments_.size(), {VK_STRUCTURE_TYPE_SUBMIT_INFO});
   for (size_t i = 0; i < segments_.size(); ++i) {
     batches[i].commandBufferCount = 1;
@@ -342,6 +343,7 @@ void CommandList::run(uint64_t timeout_ns) {
   if (r != VK_ERROR_DEVICE_LOST) in_flight_ = false;
   vk_check(r, "running " + what);
   ran_ = true;
+  if (context_.trace().enabled()) context_.trace().add_run(name_, StartupTrace::ms_since(t0));
 }
 
 uint64_t CommandList::default_timeout_ns() {

@@ -359,8 +359,12 @@ std::vector<DeviceCaps> Context::enumerate_devices() {
 Context::Context(const ContextOptions& options) : validation_(options.validation) {
   // An unknown profile fails before any Vulkan object exists.
   const DeviceProfile* profile = options.profile.empty() ? nullptr : &find_device_profile(options.profile);
-  instance_ = create_instance(validation_, this);
+  {
+    TracePhase phase(trace_, "instance");  // loads the loader's drivers and layers
+    instance_ = create_instance(validation_, this);
+  }
   try {
+    TracePhase phase(trace_, "device");
     if (validation_) {
       auto create = reinterpret_cast<PFN_vkCreateDebugUtilsMessengerEXT>(
           vkGetInstanceProcAddr(instance_, "vkCreateDebugUtilsMessengerEXT"));
@@ -424,6 +428,7 @@ Context::~Context() {
     ++g_unclaimed_messages;
   }
   release();
+  if (trace_.enabled()) std::fputs(trace_.summary().c_str(), stderr);
 }
 
 void Context::release() {

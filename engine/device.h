@@ -8,6 +8,8 @@
 
 #include <vulkan/vulkan.h>
 
+#include "engine/startup_trace.h"
+
 namespace vkpose {
 
 class Allocator;
@@ -121,6 +123,7 @@ class Context {
 
   Allocator& allocator() { return *allocator_; }
   PipelineStore& pipelines() { return *pipelines_; }
+  StartupTrace& trace() { return trace_; }  // printed when the context is destroyed, if enabled
 
   // Validation-layer messages (warnings and errors) received since the last call.
   std::vector<std::string> take_validation_messages();
@@ -136,6 +139,7 @@ class Context {
  private:
   void release();  // idempotent; also used when the constructor fails half-way
 
+  StartupTrace trace_;
   VkInstance instance_ = VK_NULL_HANDLE;
   VkDebugUtilsMessengerEXT messenger_ = VK_NULL_HANDLE;
   VkPhysicalDevice physical_device_ = VK_NULL_HANDLE;

@@ -1,0 +1,72 @@
+// Where start-up time goes. Under VKPOSE_STARTUP_TRACE=1 a Context prints, when it is destroyed,
+// a summary on stderr: instance and device creation, pipelines (how many, how many distinct
+// SPIR-V modules, time per shader), weight upload, recording, and each command list's first run
+// against its later ones (the first pays the driver's remaining JIT and the first touch of its
+// memory). VKPOSE_STARTUP_TRACE=2 also lists every pipeline with its specialization and time.
+// Off, it costs one branch per event.
+#pragma once
+#include <chrono>
+#include <map>
+#include <mutex>
+#include <string>
+#include <vector>
+
+namespace vkpose {
+
+struct PipelineDesc;
+
+class StartupTrace {
+ public:
+  StartupTrace();  // reads VKPOSE_STARTUP_TRACE
+  bool enabled() const { return level_ > 0; }
+
+  // All thread-safe. `wall_ms` of a batch of pipelines created together is their elapsed
+  // time; each pipeline's own time is summed per shader.
+  void add_phase(const std::string& phase, double ms);
+  void add_pipeline(const PipelineDesc& desc, double ms);
+  void add_pipeline_batch(size_t created, double wall_ms);
+  void add_run(const std::string& list, double ms);
+
+  std::string summary() const;
+
+  using Clock = std::chrono::steady_clock;
+  static double ms_since(Clock::time_point t0) {
+    return std::chrono::duration<double, std::milli>(Clock::now() - t0).count();
+  }
+
+ private:
+  struct Sum {
+    int count = 0;
+    double ms = 0;
+  };
+  struct Runs {
+    double first_ms = -1, later_ms = 0;
+    int later = 0;
+  };
+  int level_ = 0;
+  mutable std::mutex mutex_;
+  std::vector<std::pair<std::string, Sum>> phases_;  // in first-seen order
+  std::map<std::string, Sum> per_shader_;             // every pipeline, by shader
+  std::vector<std::string> pipeline_lines_;           // level 2
+  Sum batches_;                                       // parallel creations: count, wall ms
+  size_t batched_pipelines_ = 0;
+  std::vector<std::pair<std::string, Runs>> runs_;
+};
+
+// Adds the time from construction to destruction to a phase of `trace` (when enabled).
+class TracePhase {
+ public:
+  TracePhase(StartupTrace& trace, std::string phase) : trace_(trace), phase_(std::move(phase)) {}
+  ~TracePhase() {
+    if (trace_.enabled()) trace_.add_phase(phase_, StartupTrace::ms_since(t0_));
+  }
+  TracePhase(const TracePhase&) = delete;
+  TracePhase& operator=(const TracePhase&) = delete;
+
+ private:
+  StartupTrace& trace_;
+  std::string phase_;
+  StartupTrace::Clock::time_point t0_ = StartupTrace::Clock::now();
+};
+
+}  // namespace vkpose
