@@ -207,6 +207,7 @@ std::unique_ptr<Program> Graph::compile(const CompileOptions& options) {
       staging_bytes += align_up(tensors_[t].desc.bytes(), align);
     }
   if (!used_constants.empty()) {
+    TracePhase phase(context_.trace(), "weight upload");
     Buffer staging = alloc.allocate(staging_bytes, MemoryKind::Staging, "weight upload for '" + name_ + "'");
     CommandList upload(context_, name_ + " weight upload", false);
     uint64_t at = 0;
@@ -245,13 +246,16 @@ std::unique_ptr<Program> Graph::compile(const CompileOptions& options) {
   }
   for (const auto& l : lifetimes) region[l.tensor] = prog->arena_.region().sub(l.offset, tensors_[l.tensor].desc.bytes());
 
-  // 5. Record once: upload inputs, every node, read back outputs.
+  // 5. Record once: upload inputs, every node, read back outputs. A planning pass first runs
+  //    every node's record() without recording anything, to learn the pipelines the program
+  //    needs and create them all at once in parallel (a CPU driver compiles each for tens of
+  //    milliseconds); it stops at the first node that throws, whose error the recording repeats.
+  TracePhase record_phase(context_.trace(), "record (pipelines included)");
   prog->commands_ = std::make_unique<CommandList>(context_, name_, options.profile);
   CommandList& cmd = *prog->commands_;
-  for (auto& [name, io] : prog->inputs_) cmd.copy(io.staging.region(), io.device.region(), "input '" + name + "'");
-  for (int n : order) {
-    const Node& node = nodes_[n];
+  auto record_node = [&](const Node& node, std::vector<PipelineDesc>* planned) {
     RecordContext rc{context_, cmd, node.label, node.op->kind(), node.scope, {}, {}, {}, {}};
+    rc.planned = planned;
     for (uint32_t t : node.inputs) {
       rc.in_desc.push_back(tensors_[t].desc);
       rc.in.push_back(region[t]);
@@ -264,8 +268,19 @@ std::unique_ptr<Program> Graph::compile(const CompileOptions& options) {
       rc.scratch_desc.push_back(tensors_[t].desc);
       rc.scratch.push_back(region[t]);
     }
+    node.op->record(rc);
+  };
+  std::vector<PipelineDesc> planned;
+  try {
+    for (int n : order) record_node(nodes_[n], &planned);
+  } catch (const Error&) {
+  }
+  context_.pipelines().prepare(planned);
+  for (auto& [name, io] : prog->inputs_) cmd.copy(io.staging.region(), io.device.region(), "input '" + name + "'");
+  for (int n : order) {
+    const Node& node = nodes_[n];
     try {
-      node.op->record(rc);
+      record_node(node, nullptr);
     } catch (const Error& e) {
       throw Error("graph '" + name_ + "', " + node.label + ": " + e.what());
     }

@@ -5,7 +5,19 @@
 
 namespace vkpose {
 
-const Pipeline& RecordContext::pipeline(const PipelineDesc& desc) { return context.pipelines().get(desc); }
+const Pipeline& RecordContext::pipeline(const PipelineDesc& desc) {
+  if (!planned) return context.pipelines().get(desc);
+  planned->push_back(desc);
+  return placeholders.emplace_back(Pipeline{desc});
+}
+
+void RecordContext::copy(const BufferRegion& src, const BufferRegion& dst, const std::string& what) {
+  if (!planned) commands.copy(src, dst, what);
+}
+
+void RecordContext::fill_zero(const BufferRegion& dst, const std::string& what) {
+  if (!planned) commands.fill_zero(dst, what);
+}
 
 void shape_error(const std::string& op, const std::string& what, const std::vector<TensorDesc>& inputs) {
   std::string got;

@@ -3,6 +3,7 @@
 // recorder takes care of barriers, the graph of memory.
 #pragma once
 #include <array>
+#include <deque>
 #include <string>
 #include <vector>
 
@@ -17,20 +18,28 @@ class Context;
 
 struct RecordContext {
   Context& context;
-  CommandList& commands;
+  CommandList& commands;  // record only through dispatch(), copy() and fill_zero() below
   std::string label;  // op kind + node name, for errors
   std::string kind;   // what the profile aggregates by; an op may refine it (e.g. "conv2d_3x3")
   std::string scope;
   std::vector<TensorDesc> in_desc, out_desc, scratch_desc;
   std::vector<BufferRegion> in, out, scratch;
+  // Set in the planning pass Graph::compile makes before recording, to create every pipeline
+  // the program needs at once: pipeline() lists each request and returns a placeholder, and
+  // dispatch(), copy() and fill_zero() record nothing.
+  std::vector<PipelineDesc>* planned = nullptr;
 
   const Pipeline& pipeline(const PipelineDesc& desc);
   template <class Push>
   void dispatch(const Pipeline& p, const std::vector<Binding>& bindings, const Push& push,
                 std::array<uint32_t, 3> groups, double flops) {
     static_assert(sizeof(Push) <= 128, "push constants must fit the guaranteed 128 bytes");
-    commands.dispatch(p, bindings, &push, sizeof(Push), groups, {kind, scope, flops});
+    if (!planned) commands.dispatch(p, bindings, &push, sizeof(Push), groups, {kind, scope, flops});
   }
+  void copy(const BufferRegion& src, const BufferRegion& dst, const std::string& what);
+  void fill_zero(const BufferRegion& dst, const std::string& what);
+
+  std::deque<Pipeline> placeholders;  // what pipeline() returned in the planning pass
 };
 
 class Op {

@@ -1,10 +1,14 @@
 #include "engine/pipeline.h"
 
+#include <algorithm>
+#include <atomic>
 #include <cstdio>
 #include <cstdlib>
 #include <cstring>
 #include <filesystem>
 #include <fstream>
+#include <set>
+#include <thread>
 #include <tuple>
 
 #include <unistd.h>
@@ -78,13 +82,8 @@ PipelineStore::~PipelineStore() {
       // A cache that cannot be written only costs start-up time next run.
     }
   }
-  VkDevice dev = context_.device();
-  for (auto& [desc, p] : pipelines_) {
-    vkDestroyPipeline(dev, p->pipeline, nullptr);
-    vkDestroyPipelineLayout(dev, p->layout, nullptr);
-    vkDestroyDescriptorSetLayout(dev, p->set_layout, nullptr);
-  }
-  vkDestroyPipelineCache(dev, cache_, nullptr);
+  for (auto& [desc, p] : pipelines_) destroy(*p);
+  vkDestroyPipelineCache(context_.device(), cache_, nullptr);
 }
 
 std::vector<uint8_t> PipelineStore::load_cache_file() const {
@@ -133,17 +132,75 @@ const Pipeline& PipelineStore::get(const PipelineDesc& desc) {
     check_kernel_needs(context_.caps(), it->second->needs);
     return *it->second;
   }
+  std::unique_ptr<Pipeline> p = create(desc);
+  created_any_ = true;
+  ++created_on_request_;
+  return *pipelines_.emplace(desc, std::move(p)).first->second;
+}
+
+size_t PipelineStore::prepare(const std::vector<PipelineDesc>& descs) {
+  std::vector<const PipelineDesc*> missing;
+  {
+    std::lock_guard<std::mutex> lock(mutex_);
+    std::set<PipelineDesc> seen;
+    for (const PipelineDesc& d : descs)
+      if (!pipelines_.count(d) && seen.insert(d).second) missing.push_back(&d);
+  }
+  if (missing.empty()) return 0;
+  const auto t0 = StartupTrace::Clock::now();
+  // vkCreateComputePipelines may run on several threads at once, with one pipeline cache: the
+  // cache is internally synchronized (it is not created EXTERNALLY_SYNCHRONIZED).
+  std::vector<std::unique_ptr<Pipeline>> made(missing.size());
+  std::atomic<size_t> next{0};
+  auto work = [&] {
+    for (size_t i; (i = next.fetch_add(1)) < missing.size();) {
+      try {
+        made[i] = create(*missing[i]);
+      } catch (...) {
+        // Left to get(), which throws the same error where the serial order reaches it.
+      }
+    }
+  };
+  const size_t threads = std::min<size_t>(missing.size(), std::max(1u, std::thread::hardware_concurrency()));
+  std::vector<std::thread> pool;
+  for (size_t t = 1; t < threads; ++t) pool.emplace_back(work);
+  work();
+  for (std::thread& t : pool) t.join();
+  size_t created = 0;
+  std::lock_guard<std::mutex> lock(mutex_);
+  for (size_t i = 0; i < missing.size(); ++i)
+    if (made[i] && pipelines_.try_emplace(*missing[i], std::move(made[i])).second) ++created;
+  for (auto& p : made)  // what get() made meanwhile wins over its duplicate here
+    if (p) destroy(*p);
+  created_any_ |= created > 0;
+  if (context_.trace().enabled()) context_.trace().add_pipeline_batch(created, StartupTrace::ms_since(t0));
+  return created;
+}
+
+std::unique_ptr<Pipeline> PipelineStore::create(const PipelineDesc& desc) const {
   if (desc.spec.empty() || desc.spec[0] <= 0)
     throw Error("pipeline '" + desc.shader + "': specialization constant 0 (workgroup size) not set");
   if (desc.push_constant_bytes > 128)
     throw Error("pipeline '" + desc.shader + "': push constants exceed the 128 bytes every device has");
   const ShaderModuleData& spirv = find_shader(desc.shader);
+  const auto t0 = StartupTrace::Clock::now();
   auto p = std::make_unique<Pipeline>();
   p->desc = desc;
   p->needs = kernel_needs(desc, spirv);
   check_kernel_needs(context_.caps(), p->needs);
-  VkDevice dev = context_.device();
+  try {
+    create_objects(*p, spirv);
+  } catch (...) {
+    destroy(*p);  // whatever was made before the step that failed
+    throw;
+  }
+  if (context_.trace().enabled()) context_.trace().add_pipeline(desc, StartupTrace::ms_since(t0));
+  return p;
+}
 
+void PipelineStore::create_objects(Pipeline& p, const ShaderModuleData& spirv) const {
+  const PipelineDesc& desc = p.desc;
+  VkDevice dev = context_.device();
   std::vector<VkDescriptorSetLayoutBinding> bindings;
   for (uint32_t i = 0; i < desc.bindings.size(); ++i) {
     VkDescriptorSetLayoutBinding b{};
@@ -157,15 +214,15 @@ const Pipeline& PipelineStore::get(const PipelineDesc& desc) {
   VkDescriptorSetLayoutCreateInfo sinfo{VK_STRUCTURE_TYPE_DESCRIPTOR_SET_LAYOUT_CREATE_INFO};
   sinfo.bindingCount = uint32_t(bindings.size());
   sinfo.pBindings = bindings.data();
-  vk_check(vkCreateDescriptorSetLayout(dev, &sinfo, nullptr, &p->set_layout), "descriptor set layout for " + desc.shader);
+  vk_check(vkCreateDescriptorSetLayout(dev, &sinfo, nullptr, &p.set_layout), "descriptor set layout for " + desc.shader);
 
   VkPushConstantRange range{VK_SHADER_STAGE_COMPUTE_BIT, 0, desc.push_constant_bytes};
   VkPipelineLayoutCreateInfo linfo{VK_STRUCTURE_TYPE_PIPELINE_LAYOUT_CREATE_INFO};
   linfo.setLayoutCount = 1;
-  linfo.pSetLayouts = &p->set_layout;
+  linfo.pSetLayouts = &p.set_layout;
   linfo.pushConstantRangeCount = desc.push_constant_bytes ? 1 : 0;
   linfo.pPushConstantRanges = &range;
-  vk_check(vkCreatePipelineLayout(dev, &linfo, nullptr, &p->layout), "pipeline layout for " + desc.shader);
+  vk_check(vkCreatePipelineLayout(dev, &linfo, nullptr, &p.layout), "pipeline layout for " + desc.shader);
 
   VkShaderModuleCreateInfo minfo{VK_STRUCTURE_TYPE_SHADER_MODULE_CREATE_INFO};
   minfo.codeSize = spirv.word_count * 4;
@@ -182,13 +239,18 @@ const Pipeline& PipelineStore::get(const PipelineDesc& desc) {
   cinfo.stage.module = module;
   cinfo.stage.pName = "main";
   cinfo.stage.pSpecializationInfo = &spec;
-  cinfo.layout = p->layout;
+  cinfo.layout = p.layout;
   cinfo.flags = VK_PIPELINE_CREATE_DISPATCH_BASE_BIT;  // the recorder splits long dispatches (command.h)
-  VkResult r = vkCreateComputePipelines(dev, cache_, 1, &cinfo, nullptr, &p->pipeline);
+  VkResult r = vkCreateComputePipelines(dev, cache_, 1, &cinfo, nullptr, &p.pipeline);
   vkDestroyShaderModule(dev, module, nullptr);
   vk_check(r, "compute pipeline " + desc.shader);
-  created_any_ = true;
-  return *pipelines_.emplace(desc, std::move(p)).first->second;
+}
+
+void PipelineStore::destroy(Pipeline& p) const {
+  VkDevice dev = context_.device();
+  vkDestroyPipeline(dev, p.pipeline, nullptr);
+  vkDestroyPipelineLayout(dev, p.layout, nullptr);
+  vkDestroyDescriptorSetLayout(dev, p.set_layout, nullptr);
 }
 
 }  // namespace vkpose

@@ -101,7 +101,7 @@ void Knn::record(RecordContext& ctx) const {
   const BindingType R = read_binding_type(build), S = BindingType::Storage;
   const Binding s4 = read_binding(build, support4), s1 = read_binding(build, support1);
 
-  ctx.commands.fill_zero(count, ctx.label + " cell counts");
+  ctx.fill_zero(count, ctx.label + " cell counts");
   ctx.dispatch(ctx.pipeline({kernel_variant("knn_grid_setup", build), {R, R, S}, sizeof(SetupPush), {single_workgroup_size(caps, kSetupLocal), c}}),
                {s4, s1, {grid, Access::Write}}, SetupPush{int32_t(m), int32_t(cells)}, {1, 1, 1}, 0);
   ctx.dispatch(ctx.pipeline({kernel_variant("knn_grid_count", build), {R, R, S, S, S}, sizeof(PointsPush), {kLocal, c}}),
@@ -136,7 +136,7 @@ std::vector<TensorDesc> SliceRows::infer(const std::vector<TensorDesc>& in) cons
 
 void SliceRows::record(RecordContext& ctx) const {
   const VkDeviceSize bytes = ctx.out_desc[0].bytes();
-  ctx.commands.copy(ctx.in[0].sub(0, bytes), ctx.out[0].sub(0, bytes), ctx.label);
+  ctx.copy(ctx.in[0].sub(0, bytes), ctx.out[0].sub(0, bytes), ctx.label);
 }
 
 namespace ops {

@@ -85,7 +85,7 @@ void NormalAngles::record(RecordContext& ctx) const {
   const BindingType S = BindingType::Storage;
   const Pipeline& pipe = ctx.pipeline({kernel_variant("preprocess_normal_angles", path, subgroups),
                                        {read_binding_type(path), S, S, S}, sizeof(ImagePush), {kLocal}});
-  ctx.commands.fill_zero(ctx.out[2], ctx.label + " range");
+  ctx.fill_zero(ctx.out[2], ctx.label + " range");
   ctx.dispatch(pipe,
                {read_binding(path, raw), {ctx.out[0], Access::Write}, {ctx.out[1], Access::Write},
                 {ctx.out[2], Access::ReadWrite}},
