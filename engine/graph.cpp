@@ -274,6 +274,7 @@ std::unique_ptr<Program> Graph::compile(const CompileOptions& options) {
   try {
     for (int n : order) record_node(nodes_[n], &planned);
   } catch (const Error&) {
+    // The recording below throws it again, at the same node, after what comes before it.
   }
   context_.pipelines().prepare(planned);
   for (auto& [name, io] : prog->inputs_) cmd.copy(io.staging.region(), io.device.region(), "input '" + name + "'");
