@@ -201,11 +201,14 @@ TEST_F(VkTest, RecordedOnceReplayedWithNewInputs) {
 }
 
 TEST_F(VkTest, TimeoutIsAnErrorAndLeavesTheDeviceUsable) {
-  Graph g(ctx(), "slow graph");
-  Tensor a = g.input("a", {DType::F32, {512, 512}});
-  g.output("c", ops::matmul(g, a, g.constant("b", {512, 512}, random_floats(512 * 512, 91))));
+  auto slow_graph = [&] {  // compile() releases a graph's constants: one graph per program
+    auto g = std::make_unique<Graph>(ctx(), "slow graph");
+    Tensor a = g->input("a", {DType::F32, {512, 512}});
+    g->output("c", ops::matmul(*g, a, g->constant("b", {512, 512}, random_floats(512 * 512, 91))));
+    return g;
+  };
   {
-    auto prog = g.compile();
+    auto prog = slow_graph()->compile();
     try {
       prog->run(1);  // 1 ns
       FAIL() << "no timeout";
@@ -214,7 +217,7 @@ TEST_F(VkTest, TimeoutIsAnErrorAndLeavesTheDeviceUsable) {
       EXPECT_NE(std::string(e.what()).find("slow graph"), std::string::npos) << e.what();
     }
   }  // destroying the program waits for the GPU: no validation error about objects in use
-  auto again = g.compile();
+  auto again = slow_graph()->compile();
   again->write_input("a", random_floats(512 * 512, 92));
   again->run();
 }
