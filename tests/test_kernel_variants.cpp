@@ -113,15 +113,6 @@ TEST(KernelVariants, OneDimensionalGridsFoldWithinTheDeviceLimits) {
   EXPECT_THROW(grid_1d(c, 61 * 64, 64), Error);
 }
 
-std::string error_of(const std::function<void()>& f) {
-  try {
-    f();
-  } catch (const Error& e) {
-    return e.what();
-  }
-  return "";
-}
-
 TEST_F(VkTest, KernelTheDeviceCannotRunIsRefusedInOneLine) {
   const std::string device = "device '" + ctx().caps().name + "' cannot run kernel ";
   const auto T = BindingType::UniformTexel, S = BindingType::Storage;

@@ -16,15 +16,6 @@ namespace {
 
 const auto S = BindingType::Storage, T = BindingType::UniformTexel;
 
-std::string error_of(const std::function<void()>& f) {
-  try {
-    f();
-  } catch (const Error& e) {
-    return e.what();
-  }
-  return "";
-}
-
 // A context of its own, so the store starts empty (the shared one has what earlier tests made).
 struct FreshContext {
   Context context;

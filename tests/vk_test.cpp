@@ -4,6 +4,8 @@
 #include <cstdlib>
 #include <memory>
 
+#include "engine/error.h"
+
 namespace vkpose::test {
 
 Context& context() {
@@ -21,6 +23,15 @@ void VkTest::SetUp() {
 
 void VkTest::TearDown() {
   for (const std::string& m : context().take_validation_messages()) ADD_FAILURE() << m;
+}
+
+std::string error_of(const std::function<void()>& f) {
+  try {
+    f();
+  } catch (const Error& e) {
+    return e.what();
+  }
+  return "";
 }
 
 std::vector<float> random_floats(size_t n, uint32_t seed, float lo, float hi) {

@@ -3,7 +3,9 @@
 #pragma once
 #include <gtest/gtest.h>
 
+#include <functional>
 #include <random>
+#include <string>
 #include <vector>
 
 #include "engine/device.h"
@@ -20,6 +22,9 @@ class VkTest : public ::testing::Test {
 };
 
 std::vector<float> random_floats(size_t n, uint32_t seed, float lo = -1.f, float hi = 1.f);
+
+// The message of the vkpose::Error `f` throws; "" when it throws none.
+std::string error_of(const std::function<void()>& f);
 
 // Fails with the worst element when |got - want| > atol + rtol * |want| anywhere.
 void expect_near_all(const std::vector<float>& got, const std::vector<double>& want, double atol, double rtol,
