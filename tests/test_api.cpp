@@ -145,6 +145,12 @@ TEST_F(Api, Errors) {
             "precision fp16 is not available yet (the network runs in fp32): use auto or fp32");
   EXPECT_EQ(message([] { parse_precision("fp8", "--precision"); }), "--precision 'fp8': expected auto, fp32 or fp16");
   EXPECT_NE(message([] { Estimator(kTiny + "nope.vkpw"); }).find("nope.vkpw"), std::string::npos);
+  // A device-memory budget the tiny model cannot fit (it needs a few MiB), and one out of range.
+  EXPECT_NE(message([] { Estimator(kTiny + "model.vkpw", {.device_memory_mib = 1}); })
+                .find("does not fit the device's memory budget, even without Winograd convolutions"),
+            std::string::npos);
+  EXPECT_EQ(message([] { Estimator(kTiny + "model.vkpw", {.device_memory_mib = uint64_t(1) << 40}); }),
+            "device_memory_mib 1099511627776: at most 16777216 MiB (16 TiB)");
   Estimator est(kTiny + "model.vkpw");
   EXPECT_EQ(message([&] { est.estimate(DepthU16{nullptr, 160, 120, 1.0, 0}, camera); }),
             "depth image: no pixel data (null pointer)");

@@ -56,6 +56,8 @@ ContextOptions context_options(const EstimatorSettings& s) {
   ContextOptions co = ContextOptions::from_environment();
   if (!s.device.empty()) co.device_selector = s.device;
   co.validation = co.validation || s.validation;
+  if (s.device_memory_mib > (uint64_t(1) << 24))
+    throw Error("device_memory_mib " + std::to_string(s.device_memory_mib) + ": at most 16777216 MiB (16 TiB)");
   if (s.device_memory_mib) co.memory_budget_bytes = s.device_memory_mib << 20;
   return co;
 }
