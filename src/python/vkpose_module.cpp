@@ -133,9 +133,10 @@ PYBIND11_MODULE(vkpose, m) {
 
   py::class_<PyEstimator>(m, "Estimator")
       .def(py::init([](const std::string& model, const std::string& device, const std::string& precision, uint32_t seed,
-                       const std::string& fit, std::optional<std::pair<int, int>> crop) {
+                       const std::string& fit, std::optional<std::pair<int, int>> crop, uint64_t device_memory_mib) {
              vkpose::EstimatorSettings s;
              s.device = device, s.precision = vkpose::parse_precision(precision), s.seed = seed;
+             s.device_memory_mib = device_memory_mib;
              if (fit != "resize" && fit != "crop") throw std::runtime_error("fit '" + fit + "': expected resize or crop");
              s.fit = fit == "crop" ? vkpose::CameraFit::Crop : vkpose::CameraFit::Resize;
              if (crop) {
@@ -146,9 +147,9 @@ PYBIND11_MODULE(vkpose, m) {
              return new PyEstimator{vkpose::Estimator(model, s), {}};
            }),
            py::arg("model"), py::kw_only(), py::arg("device") = "", py::arg("precision") = "auto", py::arg("seed") = 0,
-           py::arg("fit") = "resize", py::arg("crop") = py::none(),
+           py::arg("fit") = "resize", py::arg("crop") = py::none(), py::arg("device_memory_mib") = 0,
            "fit: how another image size is mapped onto the model's input, \"resize\" (cover, centre crop) or "
-           "\"crop\" (a window, centred or at crop=(x, y))")
+           "\"crop\" (a window, centred or at crop=(x, y)); device_memory_mib: a device-memory budget (0: the device's)")
       .def("estimate", &estimate, py::arg("depth"), py::arg("intrinsics"), py::kw_only(),
            py::arg("depth_scale_mm") = py::none(), py::arg("color") = py::none(),
            "poses of the model's objects: depth uint16 (depth_scale_mm per unit) or float32 metres; "

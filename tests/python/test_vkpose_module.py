@@ -91,6 +91,14 @@ def test_errors_are_exceptions_with_the_message(estimator, depth):
         estimator.estimate(depth[:30, :40], camera())
     with pytest.raises(RuntimeError, match="focal"):
         estimator.estimate(depth, (0, 500, 80, 60))
+    with pytest.raises(RuntimeError, match="does not fit the device's memory budget"):
+        vkpose.Estimator(str(EXAMPLE / "model.vkpw"), device_memory_mib=1)
+
+
+def test_a_budget_that_fits_gives_the_same_pose(estimator, depth):
+    lean = vkpose.Estimator(str(EXAMPLE / "model.vkpw"), device_memory_mib=64)
+    want, got = estimator.estimate(depth, camera()), lean.estimate(depth, camera())
+    np.testing.assert_array_equal(got[0].t, want[0].t)
 
 
 def test_module_facts(estimator):
