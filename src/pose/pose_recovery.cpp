@@ -1,10 +1,12 @@
 #include "src/pose/pose_recovery.h"
 
+#include <algorithm>
 #include <chrono>
-
 #include <cmath>
+#include <future>
 #include <map>
 #include <set>
+#include <thread>
 
 #include "engine/error.h"
 #include "src/pose/kabsch.h"
@@ -51,17 +53,27 @@ ObjectPose vote_object(const HeadOutputs& h, const std::vector<Eigen::Vector3f>&
   if (centre.inlier_count == 0) centre.inliers[0] = 1, centre.inlier_count = 1;  // as the reference; unreachable
   p.keypoints[h.n_kps] = centre.mode;
   p.n_inliers = centre.inlier_count;
-  for (int k = 0; k < h.n_kps; ++k) {
-    votes.clear();
-    for (size_t i = 0; i < members.size(); ++i) {
-      if (!centre.inliers[i]) continue;
-      const size_t n = members[i];
-      const size_t at = n * size_t(h.n_kps) * 3 + size_t(k) * 3;
-      votes.emplace_back(h.points[3 * n] - h.kp_ofs[at], h.points[3 * n + 1] - h.kp_ofs[at + 1],
-                         h.points[3 * n + 2] - h.kp_ofs[at + 2]);
+  // The keypoints' mean shifts are independent (each exactly the serial one): they share the
+  // cores, keypoint k on worker k mod workers.
+  const int workers = std::clamp(int(std::thread::hardware_concurrency()), 1, h.n_kps);
+  auto vote_keypoints = [&](int first) {
+    std::vector<Eigen::Vector3f> kp_votes;
+    for (int k = first; k < h.n_kps; k += workers) {
+      kp_votes.clear();
+      for (size_t i = 0; i < members.size(); ++i) {
+        if (!centre.inliers[i]) continue;
+        const size_t n = members[i];
+        const size_t at = n * size_t(h.n_kps) * 3 + size_t(k) * 3;
+        kp_votes.emplace_back(h.points[3 * n] - h.kp_ofs[at], h.points[3 * n + 1] - h.kp_ofs[at + 1],
+                              h.points[3 * n + 2] - h.kp_ofs[at + 2]);
+      }
+      p.keypoints[k] = mean_shift(kp_votes, ms).mode;
     }
-    p.keypoints[k] = mean_shift(votes, ms).mode;
-  }
+  };
+  std::vector<std::future<void>> others;
+  for (int w = 1; w < workers; ++w) others.push_back(std::async(std::launch::async, vote_keypoints, w));
+  vote_keypoints(0);
+  for (auto& f : others) f.get();
   const auto fit_start = std::chrono::steady_clock::now();
   std::vector<Eigen::Vector3d> model, voted;
   for (int k = 0; k < h.n_kps; ++k) model.emplace_back(obj.keypoints[k][0], obj.keypoints[k][1], obj.keypoints[k][2]);
