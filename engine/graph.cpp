@@ -133,19 +133,16 @@ void Graph::output(const std::string& name, Tensor t) {
 // Before anything is allocated: the program's device memory (activations, the constants it uses,
 // inputs and outputs) must fit what the allocator's budget leaves, else OutOfDeviceMemory naming
 // the need (a caller may retry with a leaner graph; nothing was allocated or compiled).
-void Graph::check_device_budget(uint64_t arena_bytes, const std::vector<int>& order,
+void Graph::check_device_budget(uint64_t arena_bytes, const std::vector<bool>& used,
                                 const std::vector<bool>& is_output) const {
   const Allocator& alloc = context_.allocator();
   const uint64_t budget = alloc.device_budget();
   if (!budget) return;
-  std::vector<bool> used(tensors_.size(), false);
-  for (int n : order)
-    for (uint32_t t : nodes_[n].inputs) used[t] = true;
   uint64_t constants = 0, io = 0, largest = 0;
   std::string largest_name;
   for (uint32_t t = 0; t < tensors_.size(); ++t) {
     const uint64_t bytes = align_up(tensors_[t].desc.bytes(), alloc.alignment());
-    const bool constant = tensors_[t].kind == Kind::Constant && (used[t] || is_output[t]);
+    const bool constant = tensors_[t].kind == Kind::Constant && used[t];
     const bool io_buffer = tensors_[t].kind == Kind::Input || (is_output[t] && tensors_[t].kind == Kind::Intermediate);
     if (constant) constants += bytes;
     if (io_buffer) io += bytes;
@@ -222,7 +219,11 @@ std::unique_ptr<Program> Graph::compile(const CompileOptions& options) {
       if (lifetime_of[t] >= 0) lifetimes[lifetime_of[t]].last = std::max(lifetimes[lifetime_of[t]].last, step[n]);
   for (const auto& l : lifetimes) prog->memory_.intermediate_bytes += l.bytes;
   prog->memory_.arena_bytes = place(lifetimes);
-  check_device_budget(prog->memory_.arena_bytes, order, is_output);
+  std::vector<bool> used(tensors_.size(), false);  // read by a live node, or a graph output
+  for (int n : order)
+    for (uint32_t t : nodes_[n].inputs) used[t] = true;
+  for (const auto& o : outputs_) used[o.second] = true;
+  check_device_budget(prog->memory_.arena_bytes, used, is_output);
   if (prog->memory_.arena_bytes)
     prog->arena_ = alloc.allocate(prog->memory_.arena_bytes, MemoryKind::Device, "activations of '" + name_ + "'");
 
@@ -231,10 +232,6 @@ std::unique_ptr<Program> Graph::compile(const CompileOptions& options) {
   // released once it is uploaded, so the weights are never held three times (file, graph, staging).
   std::vector<BufferRegion> region(tensors_.size());
   std::vector<uint32_t> used_constants;
-  std::vector<bool> used(tensors_.size(), false);
-  for (int n : order)
-    for (uint32_t t : nodes_[n].inputs) used[t] = true;
-  for (const auto& o : outputs_) used[o.second] = true;
   uint64_t constant_total = 0;
   for (uint32_t t = 0; t < tensors_.size(); ++t)
     if (tensors_[t].kind == Kind::Constant && used[t]) {

@@ -62,7 +62,7 @@ class Graph {
 
  private:
   friend class Program;
-  void check_device_budget(uint64_t arena_bytes, const std::vector<int>& order, const std::vector<bool>& is_output) const;
+  void check_device_budget(uint64_t arena_bytes, const std::vector<bool>& used, const std::vector<bool>& is_output) const;
   enum class Kind { Input, Constant, Intermediate };
   struct TensorInfo {
     TensorDesc desc;
