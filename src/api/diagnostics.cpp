@@ -1,16 +1,14 @@
 // vkpose/diagnostics.h over the engine's device records and the pose estimator's intermediates.
 #include <vkpose/diagnostics.h>
 
-#include <cstring>
-
 #include "engine/device.h"
 #include "engine/device_profiles.h"
 #include "engine/error.h"
 #include "engine/ops/gemm.h"
 #include "engine/pipeline.h"
 #include "models/format/model_weights.h"
-#include "src/api/estimator_impl.h"
 #include "models/format/tensor_file.h"
+#include "src/api/estimator_impl.h"
 #include "src/pipeline/pose_estimator.h"
 #include "src/preprocess/point_indices.h"
 #include "src/preprocess/point_selection.h"
@@ -54,19 +52,11 @@ void dump_intermediates(const std::string& model_path, const DepthU16& depth, co
                         const ColorRgb8* color, const DumpSettings& settings, const std::string& out_path) {
   const auto weights = std::make_shared<const ModelWeights>(ModelWeights::load(model_path));
   const ModelConfig& config = weights->config();
-  if (config.uses_color() && !color)
-    throw Error(model_path + ": the model sees the colour image (image_modality rgb): give it a colour image");
-  if (!config.uses_color() && color)
-    throw Error(model_path + ": the model sees the normal-angle image made from depth; a colour image is not used by it");
-  if (!depth.data || depth.width <= 0 || depth.height <= 0) throw Error("depth image: no pixel data");
-  DepthImage image{depth.width, depth.height, std::vector<uint16_t>(size_t(depth.width) * depth.height)};
-  const size_t stride = depth.row_stride_bytes ? depth.row_stride_bytes : size_t(depth.width) * 2;
-  for (int r = 0; r < depth.height; ++r)
-    std::memcpy(&image.data[size_t(r) * depth.width], reinterpret_cast<const uint8_t*>(depth.data) + stride * r,
-                size_t(depth.width) * 2);
-  ColorImage rgb;
+  const DepthImage image{depth.width, depth.height, packed_depth(depth)};
+  ColorImage rgb;  // the pose estimator refuses a missing, unneeded or mismatched one
   FrameInputs in;
   if (color) {
+    check_color_view(*color);
     rgb.width = color->width, rgb.height = color->height;
     rgb.rgb.assign(color->data, color->data + size_t(color->width) * color->height * 3);
     in.color = &rgb;

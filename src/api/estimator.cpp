@@ -34,7 +34,10 @@ void check_view(const T* data, int width, int height, size_t stride, const char*
                 std::to_string(width) + " pixels");
 }
 
-std::vector<uint16_t> packed(const DepthU16& depth) {
+
+}  // namespace
+
+std::vector<uint16_t> packed_depth(const DepthU16& depth) {
   check_view(depth.data, depth.width, depth.height, depth.row_stride_bytes, "depth image");
   std::vector<uint16_t> out(size_t(depth.width) * depth.height);
   for (int r = 0; r < depth.height; ++r)
@@ -43,7 +46,7 @@ std::vector<uint16_t> packed(const DepthU16& depth) {
   return out;
 }
 
-}  // namespace
+void check_color_view(const ColorRgb8& color) { check_view(color.data, color.width, color.height, 0, "colour image"); }
 
 Precision parse_precision(const std::string& text, const std::string& what) {
   if (text == "auto") return Precision::Auto;
@@ -115,7 +118,7 @@ DepthImage Estimator::Impl::model_input(std::vector<uint16_t> depth, int width, 
   const ModelConfig& c = weights->config();
   const CameraMapping m = plan_camera_mapping(width, height, c.img_w, c.img_h, mapping);
   if (rgb) {
-    check_view(rgb->data, rgb->width, rgb->height, 0, "colour image");
+    check_color_view(*rgb);
     if (rgb->width != width || rgb->height != height)
       throw Error("the colour image is " + std::to_string(rgb->width) + "x" + std::to_string(rgb->height) +
                   ", the depth image " + std::to_string(width) + "x" + std::to_string(height) +
@@ -156,7 +159,7 @@ Estimator& Estimator::operator=(Estimator&&) noexcept = default;
 std::vector<Pose> Estimator::estimate(const DepthU16& depth, const Intrinsics& k, const ColorRgb8* color) {
   const auto start = Clock::now();
   CameraIntrinsics camera{k.fx, k.fy, k.cx, k.cy};
-  const DepthImage input = impl_->model_input(packed(depth), depth.width, depth.height, camera, color, &impl_->color);
+  const DepthImage input = impl_->model_input(packed_depth(depth), depth.width, depth.height, camera, color, &impl_->color);
   return impl_->run(input, camera, depth.scale_mm, color ? &impl_->color : nullptr, ms_since(start));
 }
 
@@ -182,7 +185,7 @@ std::vector<Pose> Estimator::estimate(const DepthMetres& depth, const Intrinsics
 ModelInput Estimator::model_input(const DepthU16& depth, const Intrinsics& k, const ColorRgb8* color) const {
   CameraIntrinsics camera{k.fx, k.fy, k.cx, k.cy};
   ColorImage rgb;
-  DepthImage d = impl_->model_input(packed(depth), depth.width, depth.height, camera, color, &rgb);
+  DepthImage d = impl_->model_input(packed_depth(depth), depth.width, depth.height, camera, color, &rgb);
   return {std::move(d.data), d.width, d.height, {camera.fx, camera.fy, camera.cx, camera.cy}, std::move(rgb.rgb)};
 }
 

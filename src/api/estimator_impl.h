@@ -28,12 +28,16 @@ struct Estimator::Impl {
   // A packed depth image of any size -> the model's input size; `camera` is adjusted to it. The
   // colour image of a colour model (`rgb`, the depth's size) goes the same way into `color`.
   DepthImage model_input(std::vector<uint16_t> packed, int width, int height, CameraIntrinsics& camera,
-                         const ColorRgb8* rgb = nullptr, ColorImage* color = nullptr) const;
+                         const ColorRgb8* rgb, ColorImage* color) const;
   // Estimates on a model-sized depth (and colour); `convert_ms`: the caller's conversion into it.
   std::vector<Pose> run(const DepthImage& depth, const CameraIntrinsics& camera, double depth_scale_mm,
                         const ColorImage* color, double convert_ms);
 };
 
+// The caller's depth view as packed rows; throws on a null pointer, a bad size or stride.
+std::vector<uint16_t> packed_depth(const DepthU16& depth);
+// Throws unless the colour view has pixel data of a positive size.
+void check_color_view(const ColorRgb8& color);
 // The engine's context options for these settings (the environment's, then the settings').
 ContextOptions context_options(const EstimatorSettings& settings);
 ModelSummary summary_of(const ModelWeights& weights);

@@ -9,7 +9,6 @@
 
 #include <vkpose/io.h>
 
-
 namespace vkpose {
 
 std::vector<std::string> image_files(const Options& o, const std::string& option) {

@@ -7,7 +7,7 @@
 #include <vkpose/io.h>
 
 #include "src/cli/commands.h"
-#include "src/cli/options.h"
+#include "src/cli/depth_frames.h"
 
 namespace vkpose {
 
@@ -23,7 +23,9 @@ int cmd_dump(const std::vector<std::string>& args) {
   DumpSettings s;
   s.seed = uint32_t(o.integer("--seed", 0, 0, UINT32_MAX));
   s.choose_file = o.get("--choose"), s.indices_file = o.get("--indices");
-  const double scale_mm = o.has("--depth-scale") ? o.number("--depth-scale", 0) : model_summary(model).depth_unit_mm;
+  const ModelSummary summary = model_summary(model);
+  check_color_option(summary, color.has_value());
+  const double scale_mm = o.has("--depth-scale") ? o.number("--depth-scale", 0) : summary.depth_unit_mm;
   const ColorRgb8 rgb = color ? color->view() : ColorRgb8{};
   dump_intermediates(model, depth.view(scale_mm), camera.intrinsics, color ? &rgb : nullptr, s, out);
   return 0;

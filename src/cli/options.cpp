@@ -5,7 +5,6 @@
 
 #include <vkpose/io.h>
 
-
 namespace vkpose {
 
 Options::Options(const std::vector<std::string>& args, const std::set<std::string>& known_values,
