@@ -5,13 +5,15 @@
 #
 # Variants: a shader lists the variants it supports on a line `// vkpose-variants: ssbo nosubgroup`;
 # every combination is compiled from the one source with the variants' defines, as the module
-# `<name>[.ssbo][.nosubgroup]` (in this order; engine/ops/read_path.h builds the same names).
+# `<name>[.ssbo][.nosubgroup][.f16]` (in this order; engine/ops/read_path.h builds the same names).
 #   ssbo        -DVKPOSE_READ_SSBO     read-only operands through storage buffers (shaders/read_path.glsl)
 #   nosubgroup  -DVKPOSE_NO_SUBGROUPS  no subgroup operations (shaders/subgroup_vote.glsl)
+#   f16         -DVKPOSE_F16           float operands may be stored as fp16 (shaders/read_path.glsl)
 file(GLOB_RECURSE VKPOSE_SHADERS CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/shaders/*.comp)
 file(GLOB_RECURSE VKPOSE_SHADER_INCLUDES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/shaders/*.glsl)
 set(VKPOSE_VARIANT_ssbo VKPOSE_READ_SSBO)
 set(VKPOSE_VARIANT_nosubgroup VKPOSE_NO_SUBGROUPS)
+set(VKPOSE_VARIANT_f16 VKPOSE_F16)
 set(spv_dir ${CMAKE_BINARY_DIR}/spirv)
 file(MAKE_DIRECTORY ${spv_dir})
 set(spv_files)
@@ -24,13 +26,13 @@ foreach(shader ${VKPOSE_SHADERS})
   separate_arguments(listed UNIX_COMMAND "${marker}")
   foreach(v ${listed})
     if(NOT DEFINED VKPOSE_VARIANT_${v})
-      message(FATAL_ERROR "shaders/${rel}: unknown variant '${v}' (known: ssbo nosubgroup)")
+      message(FATAL_ERROR "shaders/${rel}: unknown variant '${v}' (known: ssbo nosubgroup f16)")
     endif()
   endforeach()
   # Every combination of the listed variants, in the fixed order above.
   set(names ${base})
   set(defines_${base})
-  foreach(v ssbo nosubgroup)
+  foreach(v ssbo nosubgroup f16)
     if(v IN_LIST listed)
       set(added)
       foreach(n ${names})

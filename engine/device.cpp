@@ -159,6 +159,12 @@ DeviceCaps read_caps(VkPhysicalDevice pd, uint32_t index) {
     vkGetPhysicalDeviceFormatProperties(pd, f, &fp);
     c.uniform_texel_formats &= (fp.bufferFeatures & VK_FORMAT_FEATURE_UNIFORM_TEXEL_BUFFER_BIT) != 0;
   }
+  c.uniform_texel_formats_f16 = c.uniform_texel_formats;
+  for (VkFormat f : {VK_FORMAT_R16_SFLOAT, VK_FORMAT_R16G16B16A16_SFLOAT}) {
+    VkFormatProperties fp;
+    vkGetPhysicalDeviceFormatProperties(pd, f, &fp);
+    c.uniform_texel_formats_f16 &= (fp.bufferFeatures & VK_FORMAT_FEATURE_UNIFORM_TEXEL_BUFFER_BIT) != 0;
+  }
 
   VkPhysicalDeviceVulkan12Features f12{VK_STRUCTURE_TYPE_PHYSICAL_DEVICE_VULKAN_1_2_FEATURES};
   VkPhysicalDevice16BitStorageFeatures storage16{VK_STRUCTURE_TYPE_PHYSICAL_DEVICE_16BIT_STORAGE_FEATURES};
@@ -291,7 +297,8 @@ std::string DeviceCaps::summary() const {
     << "  per shader: " << max_per_stage_storage_buffers << " storage buffers, " << max_per_stage_sampled_images
     << " sampled images / texel buffers, " << max_per_stage_resources << " resources; texel buffer formats: "
     << yes(uniform_texel_formats) << "\n"
-    << "  16-bit storage: " << yes(storage_buffer_16bit) << ", fp16 arithmetic: " << yes(shader_float16)
+    << "  16-bit storage: " << yes(storage_buffer_16bit) << ", fp16 texel formats: " << yes(uniform_texel_formats_f16)
+    << ", fp16 arithmetic: " << yes(shader_float16)
     << ", int8: " << yes(shader_int8) << "\n"
     << "  descriptors per stage: " << max_per_stage_storage_buffers << " storage buffers, "
     << max_per_stage_sampled_images << " sampled images; " << max_bound_descriptor_sets << " sets\n"
@@ -326,7 +333,8 @@ bool DeviceCaps::within(const DeviceCaps& d) const {
             subset(subgroup_stages, d.subgroup_stages) && (!storage_buffer_16bit || d.storage_buffer_16bit) &&
             (!shader_float16 || d.shader_float16) && (!shader_int8 || d.shader_int8) &&
             (!shader_int16 || d.shader_int16) && (!shader_int64 || d.shader_int64) &&
-            (!shader_float64 || d.shader_float64) && (!uniform_texel_formats || d.uniform_texel_formats);
+            (!shader_float64 || d.shader_float64) && (!uniform_texel_formats || d.uniform_texel_formats) &&
+         (!uniform_texel_formats_f16 || d.uniform_texel_formats_f16);
   for (int i = 0; i < 3; ++i)
     ok = ok && max_workgroup_count[i] <= d.max_workgroup_count[i] && max_workgroup_size[i] <= d.max_workgroup_size[i];
   return ok;

@@ -61,6 +61,8 @@ struct DeviceCaps {
   // Every format vkpose reads through uniform texel buffers (R32F, RGBA32F, R32I, RGBA32UI) has
   // VK_FORMAT_FEATURE_UNIFORM_TEXEL_BUFFER_BIT (mandatory in Vulkan, so this is only a guard).
   bool uniform_texel_formats = false;
+  // R16F and RGBA16F have it too: fp16 operands can be read through texel buffers.
+  bool uniform_texel_formats_f16 = false;
   bool timestamps = false;
   float timestamp_period_ns = 0.f;
   uint32_t timestamp_valid_bits = 0;

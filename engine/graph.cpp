@@ -7,6 +7,7 @@
 
 #include "engine/device.h"
 #include "engine/error.h"
+#include "engine/half.h"
 
 namespace vkpose {
 namespace {
@@ -102,6 +103,9 @@ std::vector<Tensor> Graph::add(std::unique_ptr<Op> op, const std::vector<Tensor>
     throw Error("graph '" + name_ + "'" + (scope_.empty() ? "" : " [" + scope_ + "]") + ", node " +
                 std::to_string(nodes_.size()) + ": " + e.what());
   }
+  if (float_storage_ != DType::F32 && op->writes_f16())
+    for (TensorDesc& d : out)
+      if (d.dtype == DType::F32) d.dtype = float_storage_;
   std::vector<Tensor> result;
   for (size_t i = 0; i < out.size(); ++i) {
     Tensor t = new_tensor({out[i], Kind::Intermediate, node.label + ":" + std::to_string(i), int(nodes_.size()), {}});
@@ -115,6 +119,12 @@ std::vector<Tensor> Graph::add(std::unique_ptr<Op> op, const std::vector<Tensor>
   node.op = std::move(op);
   nodes_.push_back(std::move(node));
   return result;
+}
+
+void Graph::set_float_storage(DType dtype) {
+  if (dtype != DType::F32 && dtype != DType::F16)
+    throw Error("graph '" + name_ + "': float storage must be f32 or f16, not " + dtype_name(dtype));
+  float_storage_ = dtype;
 }
 
 Tensor Graph::add1(std::unique_ptr<Op> op, const std::vector<Tensor>& inputs, const std::string& name) {
@@ -369,7 +379,12 @@ void Program::read_output(const std::string& name, void* data, size_t bytes) con
 
 std::vector<float> Program::output_f32(const std::string& name) const {
   const TensorDesc& d = output_desc(name);
-  if (d.dtype != DType::F32) throw Error("output '" + name + "' is " + d.str() + ", not f32");
+  if (d.dtype == DType::F16) {
+    std::vector<uint16_t> h(size_t(d.numel()));
+    read_output(name, h.data(), h.size() * 2);
+    return from_half(h);
+  }
+  if (d.dtype != DType::F32) throw Error("output '" + name + "' is " + d.str() + ", not f32 or f16");
   std::vector<float> v(size_t(d.numel()));
   read_output(name, v.data(), v.size() * 4);
   return v;

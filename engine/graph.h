@@ -55,6 +55,10 @@ class Graph {
 
   const TensorDesc& desc(Tensor t) const;
   void set_scope(std::string scope) { scope_ = std::move(scope); }
+  // The dtype (F32 or F16) in which ops added from now on store their float outputs, where their
+  // kernels can (Op::writes_f16; others keep f32). Inputs and constants keep their own dtype.
+  void set_float_storage(DType dtype);
+  DType float_storage() const { return float_storage_; }
   const std::string& name() const { return name_; }
   Context& context() { return context_; }
 
@@ -81,6 +85,7 @@ class Graph {
 
   Context& context_;
   std::string name_, scope_;
+  DType float_storage_ = DType::F32;
   std::vector<TensorInfo> tensors_;
   std::vector<Node> nodes_;
   std::vector<std::pair<std::string, uint32_t>> outputs_;
@@ -94,7 +99,7 @@ class Program {
   void write_input(const std::string& name, const std::vector<T>& v) { write_input(name, v.data(), v.size() * sizeof(T)); }
   void run(uint64_t timeout_ns = CommandList::default_timeout_ns());
   void read_output(const std::string& name, void* data, size_t bytes) const;
-  std::vector<float> output_f32(const std::string& name) const;
+  std::vector<float> output_f32(const std::string& name) const;  // f32 or f16 outputs, as f32
   const TensorDesc& output_desc(const std::string& name) const;
 
   Profile profile() const { return commands_->profile(); }

@@ -51,12 +51,16 @@ class Op {
   // only).
   virtual std::vector<TensorDesc> scratch(const std::vector<TensorDesc>& inputs) const { return {}; }
   virtual void record(RecordContext& ctx) const = 0;
+  // Whether the op's kernels can store its float outputs as fp16 (their `.f16` modules): the
+  // graph then gives those outputs its float storage dtype (Graph::set_float_storage).
+  virtual bool writes_f16() const { return false; }
 };
 
 // Helpers for infer(): throw an Error "<op>: <what> (got <shapes>)".
 [[noreturn]] void shape_error(const std::string& op, const std::string& what, const std::vector<TensorDesc>& inputs);
 void expect_inputs(const std::string& op, const std::vector<TensorDesc>& inputs, size_t count);
 void expect_dtype(const std::string& op, const std::vector<TensorDesc>& inputs, size_t index, DType dtype);
+void expect_float(const std::string& op, const std::vector<TensorDesc>& inputs, size_t index);  // F32 or F16
 
 inline uint32_t div_up(int64_t a, int64_t b) { return uint32_t((a + b - 1) / b); }
 

@@ -60,8 +60,8 @@ std::string default_cache_path(const DeviceCaps& c) {
 }  // namespace
 
 bool PipelineDesc::operator<(const PipelineDesc& o) const {
-  return std::tie(shader, bindings, push_constant_bytes, spec) <
-         std::tie(o.shader, o.bindings, o.push_constant_bytes, o.spec);
+  return std::tie(shader, bindings, push_constant_bytes, spec, f16_bindings) <
+         std::tie(o.shader, o.bindings, o.push_constant_bytes, o.spec, o.f16_bindings);
 }
 
 PipelineStore::PipelineStore(Context& context) : context_(context) {
@@ -231,8 +231,13 @@ void PipelineStore::create_objects(Pipeline& p, const ShaderModuleData& spirv) c
   vk_check(vkCreateShaderModule(dev, &minfo, nullptr, &module), "shader module " + desc.shader);
 
   std::vector<VkSpecializationMapEntry> entries;
+  std::vector<int32_t> values = desc.spec;
   for (uint32_t i = 0; i < desc.spec.size(); ++i) entries.push_back({i, i * 4, 4});
-  VkSpecializationInfo spec{uint32_t(entries.size()), entries.data(), desc.spec.size() * 4, desc.spec.data()};
+  if (desc.f16_bindings) {
+    entries.push_back({kF16BindingsConstantId, uint32_t(values.size() * 4), 4});
+    values.push_back(int32_t(desc.f16_bindings));
+  }
+  VkSpecializationInfo spec{uint32_t(entries.size()), entries.data(), values.size() * 4, values.data()};
   VkComputePipelineCreateInfo cinfo{VK_STRUCTURE_TYPE_COMPUTE_PIPELINE_CREATE_INFO};
   cinfo.stage = {VK_STRUCTURE_TYPE_PIPELINE_SHADER_STAGE_CREATE_INFO};
   cinfo.stage.stage = VK_SHADER_STAGE_COMPUTE_BIT;

@@ -27,11 +27,16 @@ enum class BindingType : uint8_t {
 // (`layout(local_size_x_id = 0) in;`), the shader's own parameters follow from id 1.
 // `shader` names an embedded module, variant included (e.g. "gemm.ssbo"; engine/ops/read_path.h).
 
+// Specialization constant of the `f16` modules: bit b set where binding b holds fp16 values
+// (shaders/read_path.glsl).
+inline constexpr uint32_t kF16BindingsConstantId = 31;
+
 struct PipelineDesc {
   std::string shader;
   std::vector<BindingType> bindings;  // binding i of set 0
   uint32_t push_constant_bytes = 0;
-  std::vector<int32_t> spec;
+  std::vector<int32_t> spec;  // constants 0, 1, ...
+  uint32_t f16_bindings = 0;  // constant kF16BindingsConstantId (only the `f16` modules read it)
   bool operator<(const PipelineDesc& o) const;
 };
 

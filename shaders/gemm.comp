@@ -1,5 +1,5 @@
 #version 450
-// vkpose-variants: ssbo
+// vkpose-variants: ssbo f16
 // C[M, N] = act(A'[M, K] * B[K, N] + bias) + R, where A' is the implicit im2col of a channels-last
 // image, so one kernel serves dense GEMM (a 1x1 "convolution" over M pixels of K channels) and
 // KxK convolutions with any stride and padding. Nothing is materialised: each k-step reads
@@ -35,9 +35,9 @@ READ_F32(1, a1);  // the same, R32F view (unaligned shapes)
 READ_F32(2, b4);  // B [K, N], RGBA32F view
 READ_F32(3, b1);  // the same, R32F view
 layout(binding = 4) readonly buffer Bias { float bias[]; };
-layout(binding = 5) writeonly buffer C4 { vec4 c4[]; };
-layout(binding = 6) writeonly buffer C1 { float c1[]; };  // the same buffer as C4
-layout(binding = 7) readonly buffer R1 { float r1[]; };
+WRITE_F32(5, c4);
+WRITE_F32(6, c1);   // the same buffer as c4
+BUFFER_F32(7, r1);  // the residual
 
 layout(push_constant) uniform Params {
   int M, N, K;
@@ -149,15 +149,15 @@ void main() {
       v = activate(v, ACT, p.alpha);
       if (HAS_RESIDUAL) {
         vec4 rv;
-        [[unroll]] for (int j = 0; j < 4; ++j) rv[j] = r1[batch * p.c_batch + r * p.N + min(col + j, p.N - 1)];
+        [[unroll]] for (int j = 0; j < 4; ++j) rv[j] = bload1(r1, batch * p.c_batch + r * p.N + min(col + j, p.N - 1));
         v += rv;
       }
       const int e = c_base + r * p.ldc + col;
       if (VEC_C) {
-        c4[e >> 2] = v;
+        store4(c4, e >> 2, v);
       } else {
         [[unroll]] for (int j = 0; j < 4; ++j)
-          if (col + j < p.N) c1[e + j] = v[j];
+          if (col + j < p.N) store1(c1, e + j, v[j]);
       }
     }
   }

@@ -8,6 +8,7 @@
 
 #include "engine/device.h"
 #include "engine/error.h"
+#include "engine/ops/read_path.h"
 
 namespace vkpose {
 namespace {
@@ -20,8 +21,8 @@ void check_extras(const std::string& op, const std::vector<TensorDesc>& in, bool
     expect_dtype(op, in, 2, DType::F32);
     if (in[2].rank() != 1 || in[2].dim(0) != n) shape_error(op, "bias must be [" + std::to_string(n) + "]", in);
   }
-  if (has_residual && !(in.back() == TensorDesc{DType::F32, out}))
-    shape_error(op, "residual must be f32" + shape_str(out), in);
+  if (has_residual && !(is_float(in.back().dtype) && in.back().shape == out))
+    shape_error(op, "residual must be f32/f16" + shape_str(out), in);
 }
 
 // VKPOSE_GEMM_TILE, when set.
@@ -87,8 +88,8 @@ std::string GemmTiling::str() const {
 
 std::vector<TensorDesc> MatMul::infer(const std::vector<TensorDesc>& in) const {
   if (in.size() < 2) shape_error(kind(), "expects inputs {A, B, [bias], [residual]}", in);
-  expect_dtype(kind(), in, 0, DType::F32);
-  expect_dtype(kind(), in, 1, DType::F32);
+  expect_float(kind(), in, 0);
+  expect_float(kind(), in, 1);
   if (in[0].rank() < 2 || in[1].rank() != 2) shape_error(kind(), "A must have rank >= 2 and B rank 2", in);
   const int64_t width = in[0].dim(-1), k = columns_.count < 0 ? width - columns_.offset : columns_.count;
   if (columns_.offset < 0 || k <= 0 || columns_.offset + k > width)
@@ -110,6 +111,8 @@ static void bind_operands(RecordContext& ctx, GemmKernel& k, bool has_bias, bool
   if (has_bias) k.bias = ctx.in[2];
   if (has_residual) k.residual = ctx.in.back();
   k.c = ctx.out[0];
+  k.a_type = ctx.in_desc[0].dtype, k.b_type = ctx.in_desc[1].dtype, k.c_type = ctx.out_desc[0].dtype;
+  if (has_residual) k.residual_type = ctx.in_desc.back().dtype;
 }
 
 void MatMul::record(RecordContext& ctx) const {
@@ -127,8 +130,8 @@ std::string Conv2d::kind() const { return "conv2d"; }
 
 std::vector<TensorDesc> Conv2d::infer(const std::vector<TensorDesc>& in) const {
   if (in.size() < 2) shape_error(kind(), "expects inputs {x, w, [bias], [residual]}", in);
-  expect_dtype(kind(), in, 0, DType::F32);
-  expect_dtype(kind(), in, 1, DType::F32);
+  expect_float(kind(), in, 0);
+  expect_float(kind(), in, 1);
   if (in[0].rank() != 3 || in[1].rank() != 4) shape_error(kind(), "x must be [H,W,Cin] and w [KH,KW,Cin,Cout]", in);
   if (in[0].dim(2) != in[1].dim(2))
     shape_error(kind(), "x has " + std::to_string(in[0].dim(2)) + " channels, w expects " + std::to_string(in[1].dim(2)), in);

@@ -53,6 +53,7 @@ class MatMul : public Op {
   std::string kind() const override { return "matmul"; }
   std::vector<TensorDesc> infer(const std::vector<TensorDesc>& in) const override;
   void record(RecordContext& ctx) const override;
+  bool writes_f16() const override { return true; }
 
  private:
   Epilogue epilogue_;
@@ -76,6 +77,7 @@ class Conv2d : public Op {
   std::string kind() const override;
   std::vector<TensorDesc> infer(const std::vector<TensorDesc>& in) const override;
   void record(RecordContext& ctx) const override;
+  bool writes_f16() const override { return true; }
 
  private:
   ConvParams params_;

@@ -33,26 +33,24 @@ GemmKernel GemmKernel::dense(int64_t M, int64_t N, int64_t K) {
 void record_gemm_kernel(RecordContext& ctx, const GemmKernel& k) {
   const GemmTiling t = GemmTiling::for_problem(ctx.context.caps(), {k.M, k.N, k.K, k.kh * k.kw, k.batch});
   // The kernel indexes with 32-bit integers.
-  for (const BufferRegion* r : {&k.a, &k.b, &k.c})
-    if (r->size / 4 >= (uint64_t(1) << 31)) throw Error("operand too large for 32-bit indexing");
+  for (const auto& [r, t] : {std::pair{k.a, k.a_type}, {k.b, k.b_type}, {k.c, k.c_type}})
+    if (r.size / dtype_size(t) >= (uint64_t(1) << 31)) throw Error("operand too large for 32-bit indexing");
   const bool has_bias = k.bias.buffer != VK_NULL_HANDLE, has_residual = k.residual.buffer != VK_NULL_HANDLE;
   const int64_t a_stride = k.a_row_stride ? k.a_row_stride : k.cin;
   const bool vec_a = k.cin % 4 == 0 && k.a_batch_stride % 4 == 0 && a_stride % 4 == 0 && k.a_offset % 4 == 0;
   const bool vec_bc = k.N % 4 == 0 && k.b_batch_stride % 4 == 0 && k.c_batch_stride % 4 == 0;
   const int64_t oh = div_up(k.M, k.ow);  // every tap of every output pixel inside the image:
   const bool in_bounds = k.pad == 0 && (oh - 1) * k.stride + k.kh <= k.h && (k.ow - 1) * k.stride + k.kw <= k.w;
-  const std::vector<ReadOperand> reads = {{k.a, VK_FORMAT_R32G32B32A32_SFLOAT},
-                                          {k.a, VK_FORMAT_R32_SFLOAT},
-                                          {k.b, VK_FORMAT_R32G32B32A32_SFLOAT},
-                                          {k.b, VK_FORMAT_R32_SFLOAT}};
+  const std::vector<ReadOperand> reads = {float_operand(k.a, k.a_type, 4), float_operand(k.a, k.a_type, 1),
+                                          float_operand(k.b, k.b_type, 4), float_operand(k.b, k.b_type, 1)};
   const ReadPath path = choose_read_path(ctx.context.caps(), reads);
   const BindingType R = read_binding_type(path), S = BindingType::Storage;
-  PipelineDesc desc{kernel_variant("gemm", path),
-                    {R, R, R, R, S, S, S, S},
-                    sizeof(GemmPush),
-                    {t.local, t.tm, t.tn4, t.xc, t.unroll, vec_a, vec_bc, vec_bc, has_bias, int(k.epilogue.act),
-                     has_residual, in_bounds}};
-  const Pipeline& pipe = ctx.pipeline(desc);
+  const uint32_t f16 = f16_bindings({{0, k.a_type}, {1, k.a_type}, {2, k.b_type}, {3, k.b_type}, {5, k.c_type},
+                                     {6, k.c_type}, {7, has_residual ? k.residual_type : DType::F32}});
+  const Pipeline& pipe = ctx.pipeline(kernel_pipeline("gemm", path, {R, R, R, R, S, S, S, S}, sizeof(GemmPush),
+                                                      {t.local, t.tm, t.tn4, t.xc, t.unroll, vec_a, vec_bc, vec_bc,
+                                                       has_bias, int(k.epilogue.act), has_residual, in_bounds},
+                                                      f16));
   // Absent operands are bound to the first bytes of B, never read.
   const BufferRegion unused = k.b.sub(0, std::min<VkDeviceSize>(k.b.size, 16));
   const BufferRegion bias = has_bias ? k.bias : unused;

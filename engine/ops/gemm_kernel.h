@@ -17,7 +17,8 @@ struct GemmKernel {
   int64_t a_row_stride = 0, a_offset = 0;
   Epilogue epilogue;
   BufferRegion a, b, c;
-  BufferRegion bias, residual;  // optional (buffer == VK_NULL_HANDLE when absent)
+  BufferRegion bias, residual;  // optional (buffer == VK_NULL_HANDLE when absent); bias is f32
+  DType a_type = DType::F32, b_type = DType::F32, c_type = DType::F32, residual_type = DType::F32;  // F32 or F16
   double reported_flops = -1;   // what the profile counts; the GEMM's own FLOPs when negative
 
   static GemmKernel dense(int64_t M, int64_t N, int64_t K);

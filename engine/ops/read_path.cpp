@@ -9,14 +9,41 @@ uint64_t texel_bytes(VkFormat f) {
   switch (f) {
     case VK_FORMAT_R32G32B32A32_SFLOAT: case VK_FORMAT_R32G32B32A32_UINT: case VK_FORMAT_R32G32B32A32_SINT: return 16;
     case VK_FORMAT_R32_SFLOAT: case VK_FORMAT_R32_UINT: case VK_FORMAT_R32_SINT: return 4;
+    case VK_FORMAT_R16G16B16A16_SFLOAT: return 8;
+    case VK_FORMAT_R16_SFLOAT: return 2;
     default: throw Error("read_path: texel format " + std::to_string(int(f)) + " is not one vkpose reads");
   }
 }
+
+bool is_half_format(VkFormat f) { return f == VK_FORMAT_R16_SFLOAT || f == VK_FORMAT_R16G16B16A16_SFLOAT; }
 }  // namespace
+
+bool is_float(DType dtype) { return dtype == DType::F32 || dtype == DType::F16; }
+
+VkFormat float_texel_format(DType dtype, int lanes) {
+  if (!is_float(dtype) || (lanes != 1 && lanes != 4))
+    throw Error(std::string("read_path: no float view of ") + dtype_name(dtype) + " x" + std::to_string(lanes));
+  if (dtype == DType::F16) return lanes == 4 ? VK_FORMAT_R16G16B16A16_SFLOAT : VK_FORMAT_R16_SFLOAT;
+  return lanes == 4 ? VK_FORMAT_R32G32B32A32_SFLOAT : VK_FORMAT_R32_SFLOAT;
+}
+
+ReadOperand float_operand(const BufferRegion& region, DType dtype, int lanes) {
+  return {region, float_texel_format(dtype, lanes)};
+}
+
+uint32_t f16_bindings(const std::vector<std::pair<uint32_t, DType>>& bindings) {
+  uint32_t mask = 0;
+  for (const auto& [binding, dtype] : bindings) {
+    if (binding >= 31) throw Error("read_path: binding " + std::to_string(binding) + " past F16_BINDINGS");
+    if (dtype == DType::F16) mask |= 1u << binding;
+  }
+  return mask;
+}
 
 ReadPath choose_read_path(const DeviceCaps& caps, const std::vector<ReadOperand>& operands) {
   if (!caps.uniform_texel_formats) return ReadPath::Storage;
   for (const ReadOperand& o : operands) {
+    if (is_half_format(o.format) && !caps.uniform_texel_formats_f16) return ReadPath::Storage;
     const uint64_t tb = texel_bytes(o.format);
     if ((o.region.size + tb - 1) / tb > caps.max_texel_buffer_elements) return ReadPath::Storage;
   }
@@ -27,8 +54,13 @@ bool has_subgroup_ops(const DeviceCaps& caps, VkSubgroupFeatureFlags ops) {
   return (caps.subgroup_stages & VK_SHADER_STAGE_COMPUTE_BIT) && (caps.subgroup_ops & ops) == ops;
 }
 
-std::string kernel_variant(const std::string& base, ReadPath path, bool subgroups) {
-  return base + (path == ReadPath::Storage ? ".ssbo" : "") + (subgroups ? "" : ".nosubgroup");
+std::string kernel_variant(const std::string& base, ReadPath path, bool subgroups, bool f16) {
+  return base + (path == ReadPath::Storage ? ".ssbo" : "") + (subgroups ? "" : ".nosubgroup") + (f16 ? ".f16" : "");
+}
+
+PipelineDesc kernel_pipeline(const std::string& base, ReadPath path, std::vector<BindingType> bindings,
+                             uint32_t push_bytes, std::vector<int32_t> spec, uint32_t f16_mask, bool subgroups) {
+  return {kernel_variant(base, path, subgroups, f16_mask != 0), std::move(bindings), push_bytes, std::move(spec), f16_mask};
 }
 
 BindingType read_binding_type(ReadPath path) {

@@ -1,9 +1,11 @@
-// Kernel variants as ops choose them from DeviceCaps (never from driver ids), and the bindings
-// of their read-only operands. A kernel with read-only operands is compiled twice from one
+// Kernel variants as ops choose them from DeviceCaps (never from driver ids) and from the dtypes
+// of their operands, and the bindings of their read-only operands. A kernel with read-only operands is compiled twice from one
 // source (shaders/read_path.glsl): reading through uniform texel buffers, the speed choice
 // wherever the device allows it, and through storage buffers (the `.ssbo` module), for devices
 // whose maxTexelBufferElements is smaller than an operand (PanVK: 65,536) or that lack the
-// texel formats. Kernels with subgroup operations have a `.nosubgroup` module for devices
+// texel formats. A kernel with an fp16 operand (a tensor of dtype F16) runs its `.f16` module,
+// told which bindings hold fp16 by PipelineDesc::f16_bindings; on the texel path an R16F/RGBA16F
+// view widens the values on fetch. Kernels with subgroup operations have a `.nosubgroup` module for devices
 // without them in compute shaders (shaders/subgroup_vote.glsl, normal_angles.comp).
 #pragma once
 #include <string>
@@ -12,6 +14,8 @@
 #include <vulkan/vulkan.h>
 
 #include "engine/command.h"
+#include "engine/pipeline.h"
+#include "engine/tensor.h"
 
 namespace vkpose {
 
@@ -19,22 +23,37 @@ struct DeviceCaps;
 
 enum class ReadPath { Texel, Storage };
 
-// A read-only operand and the texel format of its view on the texel path (R32F, RGBA32F, R32I,
-// RGBA32UI), which sets how many texels it spans.
+// A read-only operand and the texel format of its view on the texel path (R32F, RGBA32F, R16F,
+// RGBA16F, R32I, RGBA32UI), which sets how many texels it spans.
 struct ReadOperand {
   BufferRegion region;
   VkFormat format;
 };
 
-// Texel when the device has the texel formats and every operand fits maxTexelBufferElements.
+// The view format of a float operand stored as `dtype` (F32 or F16), read `lanes` (1 or 4) at a time.
+VkFormat float_texel_format(DType dtype, int lanes);
+// A float operand's read: its region and the view format its dtype gives.
+ReadOperand float_operand(const BufferRegion& region, DType dtype, int lanes);
+
+// Texel when the device has the texel formats (the fp16 ones for fp16 operands) and every operand
+// fits maxTexelBufferElements.
 ReadPath choose_read_path(const DeviceCaps& caps, const std::vector<ReadOperand>& operands);
+
+// The kernels' F16_BINDINGS for (binding, dtype) pairs: bit b where binding b holds fp16.
+uint32_t f16_bindings(const std::vector<std::pair<uint32_t, DType>>& bindings);
+// F32 or F16: the dtypes every float kernel reads and writes.
+bool is_float(DType dtype);
 
 // Whether the device has `ops` (VkSubgroupFeatureFlags) in compute shaders.
 bool has_subgroup_ops(const DeviceCaps& caps, VkSubgroupFeatureFlags ops);
 
-// The module of `base` for the choices: "gemm", "gemm.ssbo", "knn.ssbo.nosubgroup" (the order
-// cmake/shaders.cmake builds them in).
-std::string kernel_variant(const std::string& base, ReadPath path, bool subgroups = true);
+// The module of `base` for the choices: "gemm", "gemm.ssbo", "knn.ssbo.nosubgroup", "gemm.ssbo.f16"
+// (the order cmake/shaders.cmake builds them in).
+std::string kernel_variant(const std::string& base, ReadPath path, bool subgroups = true, bool f16 = false);
+// The pipeline of `base` on `path` whose bindings of fp16 operands are `f16_mask`: its `.f16`
+// module when the mask is not empty.
+PipelineDesc kernel_pipeline(const std::string& base, ReadPath path, std::vector<BindingType> bindings,
+                             uint32_t push_bytes, std::vector<int32_t> spec, uint32_t f16_mask, bool subgroups = true);
 
 BindingType read_binding_type(ReadPath path);
 // The binding of a read-only operand on `path` (storage buffers are bound padded to 16 bytes,

@@ -12,6 +12,7 @@
 #include <unistd.h>
 
 #include "engine/error.h"
+#include "engine/half.h"
 #include "models/format/input_file.h"
 #include "models/format/json.h"
 #include "models/format/sha256.h"
@@ -31,25 +32,6 @@ constexpr DTypeInfo kDTypes[] = {
 };
 constexpr uint64_t kMaxHeader = 100u << 20;
 constexpr uint64_t kAlign = 64;  // weights_converter/NOTES.md
-
-float half_to_float(uint16_t h) {
-  uint32_t sign = uint32_t(h & 0x8000) << 16, exp = (h >> 10) & 0x1f, mant = h & 0x3ff, bits;
-  if (exp == 0) {
-    if (mant == 0) bits = sign;
-    else {  // subnormal
-      exp = 127 - 15 + 1;
-      while (!(mant & 0x400)) mant <<= 1, --exp;
-      bits = sign | (exp << 23) | ((mant & 0x3ff) << 13);
-    }
-  } else if (exp == 31) {
-    bits = sign | 0x7f800000u | (mant << 13);
-  } else {
-    bits = sign | ((exp - 15 + 127) << 23) | (mant << 13);
-  }
-  float f;
-  std::memcpy(&f, &bits, 4);
-  return f;
-}
 
 template <class T>
 T load(const uint8_t* p, int64_t i) {

@@ -28,7 +28,7 @@ add_link_options(${VKPOSE_SAN})
 file(GLOB VKPOSE_CPU_SOURCES CONFIGURE_DEPENDS
      ${VKPOSE_ROOT}/models/format/*.cpp ${VKPOSE_ROOT}/src/io/*.cpp ${VKPOSE_ROOT}/src/pose/*.cpp ${VKPOSE_ROOT}/src/metrics/*.cpp)
 list(APPEND VKPOSE_CPU_SOURCES ${VKPOSE_ROOT}/src/preprocess/depth_fill.cpp ${VKPOSE_ROOT}/src/preprocess/point_selection.cpp
-     ${VKPOSE_ROOT}/src/cli/options.cpp ${VKPOSE_ROOT}/src/cli/score.cpp ${VKPOSE_ROOT}/engine/error.cpp ${VKPOSE_ROOT}/engine/tensor.cpp
+     ${VKPOSE_ROOT}/src/cli/options.cpp ${VKPOSE_ROOT}/src/cli/score.cpp ${VKPOSE_ROOT}/engine/error.cpp ${VKPOSE_ROOT}/engine/half.cpp ${VKPOSE_ROOT}/engine/tensor.cpp
      ${VKPOSE_ROOT}/src/api/bop_score.cpp ${VKPOSE_ROOT}/src/api/numbers.cpp)  # what the two commands use of the API
 list(FILTER VKPOSE_CPU_SOURCES EXCLUDE REGEX ".*/src/main\\.cpp$")
 add_library(vkpose_cpu STATIC ${VKPOSE_CPU_SOURCES})
