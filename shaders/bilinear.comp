@@ -1,5 +1,5 @@
 #version 450
-// vkpose-variants: ssbo
+// vkpose-variants: ssbo f16
 // Bilinear resampling of a channels-last image x [h, w, C] (PyTorch F.interpolate, bilinear,
 // align_corners=False, same float arithmetic), either onto a whole output grid [oh, ow, C]
 // (+ an optional addend of that shape), or (AT_PIXELS) only at listed pixels of a virtual
@@ -17,9 +17,9 @@ layout(constant_id = 3) const bool VEC4 = true;  // C % 4 == 0
 READ_F32(0, x4);      // RGBA32F view
 READ_F32(1, x1);      // R32F view
 READ_I32(2, pixels);  // [n] R32I, row-major pixel index (AT_PIXELS)
-layout(binding = 3) readonly buffer Addend { vec4 addend[]; };
-layout(binding = 4) writeonly buffer O4 { vec4 o4[]; };
-layout(binding = 5) writeonly buffer O1 { float o1[]; };  // the same buffer as O4
+BUFFER_F32(3, addend);
+WRITE_F32(4, o4);
+WRITE_F32(5, o1);  // the same buffer as o4
 
 layout(push_constant) uniform Params {
   int h, w, channels;
@@ -43,7 +43,7 @@ void main() {
   const int g = flat_invocation_index();
   const int o = g / c4s, c = (g % c4s) * 4;
   if (o >= p.outputs) return;
-  const int pix = AT_PIXELS ? clamp(load1(pixels, o), 0, p.oh * p.ow - 1) : o;
+  const int pix = AT_PIXELS ? clamp(iload1(pixels, o), 0, p.oh * p.ow - 1) : o;
   const int oy = pix / p.ow, ox = pix % p.ow;
 
   const float sy = source(p.scale_y, oy), sx = source(p.scale_x, ox);
@@ -53,13 +53,13 @@ void main() {
   const float ly0 = 1.0 - ly1, lx0 = 1.0 - lx1;
   vec4 v = ly0 * (lx0 * load(y0 * p.w + x0, c) + lx1 * load(y0 * p.w + x1, c)) +
            ly1 * (lx0 * load(y1 * p.w + x0, c) + lx1 * load(y1 * p.w + x1, c));
-  if (HAS_ADDEND) v += addend[(o * p.channels + c) >> 2];  // VEC4 only (checked by the op)
+  if (HAS_ADDEND) v += bload4(addend, (o * p.channels + c) >> 2);  // VEC4 only (checked by the op)
 
   const int e = o * p.channels + c;
   if (VEC4) {
-    o4[e >> 2] = v;
+    store4(o4, e >> 2, v);
   } else {
     [[unroll]] for (int j = 0; j < 4; ++j)
-      if (c + j < p.channels) o1[e + j] = v[j];
+      if (c + j < p.channels) store1(o1, e + j, v[j]);
   }
 }

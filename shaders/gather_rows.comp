@@ -1,5 +1,5 @@
 #version 450
-// vkpose-variants: ssbo
+// vkpose-variants: ssbo f16
 // out[r, col0 + c] = max over k < K of x[idx[r * K + k], c]   (c < C)
 // K = 1 is a plain row gather, INDEXED = false a plain copy of row r (idx[r] = r). The output
 // may be wider than C (ldo columns), so the parts of a channel concatenation write side by side.
@@ -21,8 +21,8 @@ layout(constant_id = 4) const int VEC4S = 4;     // vec4 columns per invocation
 READ_F32(0, x4);   // x [src_rows, C], RGBA32F view
 READ_F32(1, x1);   // the same, R32F view
 READ_I32(2, idx);  // [rows * K], R32I (unread when !INDEXED)
-layout(binding = 3) writeonly buffer O4 { vec4 o4[]; };
-layout(binding = 4) writeonly buffer O1 { float o1[]; };  // the same buffer as O4
+WRITE_F32(3, o4);
+WRITE_F32(4, o1);  // the same buffer as o4
 
 layout(push_constant) uniform Params {
   int rows, channels, src_rows, ldo, col0;
@@ -45,7 +45,7 @@ void main() {
 
   int src[K];
   [[unroll]] for (int k = 0; k < K; ++k)
-    src[k] = INDEXED ? clamp(load1(idx, r * K + k), 0, p.src_rows - 1) : r;
+    src[k] = INDEXED ? clamp(iload1(idx, r * K + k), 0, p.src_rows - 1) : r;
 
   [[unroll]] for (int v = 0; v < VEC4S; ++v) {
     const int c = cbase + 4 * v;
@@ -54,10 +54,10 @@ void main() {
     [[unroll]] for (int k = 1; k < K; ++k) m = max(m, load(src[k], c));
     const int e = r * p.ldo + p.col0 + c;
     if (VEC4) {
-      o4[e >> 2] = m;
+      store4(o4, e >> 2, m);
     } else {
       [[unroll]] for (int j = 0; j < 4; ++j)
-        if (c + j < p.channels) o1[e + j] = m[j];
+        if (c + j < p.channels) store1(o1, e + j, m[j]);
     }
   }
 }

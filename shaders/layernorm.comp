@@ -1,5 +1,5 @@
 #version 450
-// vkpose-variants: ssbo
+// vkpose-variants: ssbo f16
 // LayerNorm over the last (channel) dimension of a [rows, C] tensor, one row per invocation:
 // two passes (mean, then centred variance) as PyTorch does, biased variance, then affine.
 // Every read goes through a uniform texel buffer, lavapipe's cheapest read path (or a storage
@@ -17,8 +17,8 @@ layout(constant_id = 2) const int UNROLL = 4;
 READ_F32(0, x);  // RGBA32F view with VEC, else R32F
 READ_F32(1, gamma);
 READ_F32(2, beta);
-layout(binding = 3) writeonly buffer Y4 { vec4 y4[]; };
-layout(binding = 4) writeonly buffer Y1 { float y1[]; };  // the same buffer as Y4
+WRITE_F32(3, y4);
+WRITE_F32(4, y1);  // the same buffer as y4
 
 layout(push_constant) uniform Params {
   int rows, channels;
@@ -61,7 +61,7 @@ void main() {
 
   for (int i = 0; i < n; ++i) {
     vec4 v = (fetch(x, xi + i) - mean) * inv * fetch(gamma, i) + fetch(beta, i);
-    if (VEC) y4[yi + i] = v;
-    else y1[yi + i] = v.x;
+    if (VEC) store4(y4, yi + i, v);
+    else store1(y1, yi + i, v.x);
   }
 }

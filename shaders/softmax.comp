@@ -1,5 +1,5 @@
 #version 450
-// vkpose-variants: ssbo
+// vkpose-variants: ssbo f16
 // Softmax over the last dimension of a [rows, C] tensor, one row per invocation, max-subtracted.
 // Reads go through a uniform texel buffer (lavapipe's cheapest read path; a storage buffer in the
 // `ssbo` variant): with VEC (C a multiple of 4) 4 values per RGBA32F fetch and vec4 stores, else
@@ -13,8 +13,8 @@ layout(constant_id = 1) const bool VEC = true;
 layout(constant_id = 2) const int UNROLL = 4;  // fetches per loop trip
 
 READ_F32(0, x);  // RGBA32F view with VEC, else R32F
-layout(binding = 1) writeonly buffer Y4 { vec4 y4[]; };
-layout(binding = 2) writeonly buffer Y1 { float y1[]; };  // the same buffer as Y4
+WRITE_F32(1, y4);
+WRITE_F32(2, y1);  // the same buffer as y4
 
 layout(push_constant) uniform Params {
   int rows, channels;
@@ -54,7 +54,7 @@ void main() {
 
   for (int i = 0; i < n; ++i) {
     vec4 v = exp(fetch_x(base + i) - m) * inv;
-    if (VEC) y4[base + i] = v;
-    else y1[base + i] = v.x;
+    if (VEC) store4(y4, base + i, v);
+    else store1(y1, base + i, v.x);
   }
 }

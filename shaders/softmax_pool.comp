@@ -1,5 +1,5 @@
 #version 450
-// vkpose-variants: ssbo
+// vkpose-variants: ssbo f16
 // Softmax-weighted pooling over K neighbours, independently per row and channel:
 //   y[r, c] = sum_k x[r, k, c] * exp(s[r, k, c] - m) / sum_k exp(s[r, k, c] - m),  m = max_k s[r, k, c]
 // One row and 4 channels per invocation, K unrolled (the weights stay in registers).
@@ -16,8 +16,8 @@ READ_F32(0, x4);  // x [rows, K, C], RGBA32F view
 READ_F32(1, x1);  // the same, R32F view
 READ_F32(2, s4);  // scores [rows, K, C]
 READ_F32(3, s1);
-layout(binding = 4) writeonly buffer Y4 { vec4 y4[]; };
-layout(binding = 5) writeonly buffer Y1 { float y1[]; };  // the same buffer as Y4
+WRITE_F32(4, y4);
+WRITE_F32(5, y1);  // the same buffer as y4
 
 layout(push_constant) uniform Params {
   int rows, channels;
@@ -56,9 +56,9 @@ void main() {
   const vec4 y = acc / sum;
   const int o = r * p.channels + c;
   if (VEC4) {
-    y4[o >> 2] = y;
+    store4(y4, o >> 2, y);
   } else {
     [[unroll]] for (int j = 0; j < 4; ++j)
-      if (c + j < p.channels) y1[o + j] = y[j];
+      if (c + j < p.channels) store1(y1, o + j, y[j]);
   }
 }

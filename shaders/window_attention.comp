@@ -1,5 +1,5 @@
 #version 450
-// vkpose-variants: ssbo
+// vkpose-variants: ssbo f16
 // Shifted-window multi-head self-attention (Swin W-MSA / SW-MSA), reading the QKV projection of
 // the un-padded token grid in place: zero padding to whole windows, the cyclic shift and the
 // window partition (and their reverses) are index arithmetic here, never copies.
@@ -20,7 +20,7 @@ layout(constant_id = 2) const int TQ = 7;   // queries per invocation
 READ_F32(0, qkv);       // [h*w, 3C] RGBA32F: q | k | v, heads contiguous
 READ_F32(1, qkv_bias);  // [3C] RGBA32F: q/k/v of a padded token
 READ_F32(2, rel_bias);  // [(2ws-1)^2, heads] R32F
-layout(binding = 3) writeonly buffer Out { vec4 out4[]; };  // [h*w, C], heads contiguous
+WRITE_F32(3, out4);  // [h*w, C], heads contiguous
 
 layout(push_constant) uniform Params {
   int h, w;        // token grid
@@ -110,6 +110,6 @@ void main() {
     int tok = token_of(wy, wx, a);
     if (tok < 0) continue;  // padding: cropped away
     float inv_l = 1.0 / l[t];
-    [[unroll]] for (int d = 0; d < HD4; ++d) out4[tok * p.c4 + head * HD4 + d] = acc[t * HD4 + d] * inv_l;
+    [[unroll]] for (int d = 0; d < HD4; ++d) store4(out4, tok * p.c4 + head * HD4 + d, acc[t * HD4 + d] * inv_l);
   }
 }

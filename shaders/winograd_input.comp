@@ -1,5 +1,5 @@
 #version 450
-// vkpose-variants: ssbo
+// vkpose-variants: ssbo f16
 // Winograd F(4x4, 3x3) input transform of a channels-last image x [h, w, C] (3x3 conv, stride 1,
 // zero padding 1): for each 4x4 output tile of a band of tile rows, the 6x6 input patch d
 // becomes V = B^T d B, stored as 36 matrices V[p][tile][C] that a batched GEMM multiplies by
@@ -13,7 +13,7 @@
 layout(local_size_x_id = 0) in;
 
 READ_F32(0, x4);  // [h, w, C] RGBA32F (C % 4 == 0)
-layout(binding = 1) writeonly buffer V { vec4 v[]; };  // [36, band_tiles, C]
+WRITE_F32(1, v);  // [36, band_tiles, C]
 
 layout(push_constant) uniform Params {
   int h, w, c4;
@@ -41,6 +41,6 @@ void main() {
   [[unroll]] for (int i = 0; i < 6; ++i) {  // (B^T d) B, row by row
     [[unroll]] for (int j = 0; j < 6; ++j) col[j] = d[i * 6 + j];
     winograd_bt(col, r);
-    [[unroll]] for (int j = 0; j < 6; ++j) v[((i * 6 + j) * p.band_tiles + t) * p.c4 + c] = r[j];
+    [[unroll]] for (int j = 0; j < 6; ++j) store4(v, ((i * 6 + j) * p.band_tiles + t) * p.c4 + c, r[j]);
   }
 }

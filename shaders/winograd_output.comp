@@ -1,5 +1,5 @@
 #version 450
-// vkpose-variants: ssbo
+// vkpose-variants: ssbo f16
 // Winograd F(4x4, 3x3) output transform: the batched GEMM's 36 products M[p][tile][C] of a band
 // of tile rows become the 4x4 output tile Y = A^T m A, plus bias, activation and an optional
 // residual, written into y [h, w, C] (cropped at the image edge).
@@ -17,8 +17,8 @@ layout(constant_id = 3) const bool HAS_BIAS = false;
 
 READ_F32(0, m4);  // [36, band_tiles, C] RGBA32F
 layout(binding = 1) readonly buffer Bias { vec4 bias[]; };
-layout(binding = 2) readonly buffer Residual { vec4 residual[]; };  // [h, w, C]
-layout(binding = 3) writeonly buffer Y { vec4 y[]; };               // [h, w, C]
+BUFFER_F32(2, residual);  // [h, w, C]
+WRITE_F32(3, y);         // [h, w, C]
 
 layout(push_constant) uniform Params {
   int h, w, c4;
@@ -48,8 +48,8 @@ void main() {
       if (yy >= p.h || xx >= p.w) continue;
       int e = (yy * p.w + xx) * p.c4 + c;
       vec4 v = activate(r[j] + b, ACT, p.alpha);
-      if (HAS_RESIDUAL) v += residual[e];
-      y[e] = v;
+      if (HAS_RESIDUAL) v += bload4(residual, e);
+      store4(y, e, v);
     }
   }
 }

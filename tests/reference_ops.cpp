@@ -80,4 +80,100 @@ std::vector<double> ref_softmax(const std::vector<float>& x, int64_t rows, int64
   return y;
 }
 
+std::vector<double> ref_window_attention(const std::vector<double>& qkv_tokens, const std::vector<float>& qkv_pad,
+                                         const std::vector<float>& table, int h, int w, int C, int heads, int ws,
+                                         int shift, double mask_value) {
+  const int hp = (h + ws - 1) / ws * ws, wp = (w + ws - 1) / ws * ws, hd = C / heads, span = 2 * ws - 1;
+  // 1. pad with zero tokens (whose q, k, v are the projection's bias); 2. roll by -shift
+  std::vector<double> grid(size_t(hp) * wp * 3 * C);
+  for (int r = 0; r < hp; ++r)
+    for (int c = 0; c < wp; ++c)
+      for (int k = 0; k < 3 * C; ++k)
+        grid[(size_t(r) * wp + c) * 3 * C + k] = r < h && c < w ? qkv_tokens[(size_t(r) * w + c) * 3 * C + k] : qkv_pad[k];
+  std::vector<double> rolled(grid.size());
+  for (int r = 0; r < hp; ++r)
+    for (int c = 0; c < wp; ++c)
+      for (int k = 0; k < 3 * C; ++k)
+        rolled[(size_t(r) * wp + c) * 3 * C + k] = grid[(size_t((r + shift) % hp) * wp + (c + shift) % wp) * 3 * C + k];
+  // region labels of the shifted grid
+  auto label = [&](int v, int n) { return v < n - ws ? 0 : (v < n - shift ? 1 : 2); };
+  std::vector<double> out_rolled(size_t(hp) * wp * C, 0.0);
+  const int n = ws * ws;
+  for (int wy = 0; wy < hp / ws; ++wy)
+    for (int wx = 0; wx < wp / ws; ++wx) {
+      // qkv of the window's tokens
+      std::vector<double> qkv(size_t(n) * 3 * C);
+      for (int a = 0; a < n; ++a) {
+        const int r = wy * ws + a / ws, c = wx * ws + a % ws;
+        for (int o = 0; o < 3 * C; ++o) qkv[size_t(a) * 3 * C + o] = rolled[(size_t(r) * wp + c) * 3 * C + o];
+      }
+      for (int hh = 0; hh < heads; ++hh)
+        for (int a = 0; a < n; ++a) {
+          std::vector<double> sc(n);
+          double mx = -1e300;
+          for (int b = 0; b < n; ++b) {
+            double s = 0;
+            for (int d = 0; d < hd; ++d)
+              s += qkv[size_t(a) * 3 * C + hh * hd + d] / std::sqrt(double(hd)) * qkv[size_t(b) * 3 * C + C + hh * hd + d];
+            int idx = (a / ws - b / ws + ws - 1) * span + (a % ws - b % ws + ws - 1);
+            s += table[size_t(idx) * heads + hh];
+            if (shift) {
+              int ra = 3 * label(wy * ws + a / ws, hp) + label(wx * ws + a % ws, wp);
+              int rb = 3 * label(wy * ws + b / ws, hp) + label(wx * ws + b % ws, wp);
+              if (ra != rb) s += mask_value;
+            }
+            sc[b] = s;
+            mx = std::max(mx, s);
+          }
+          double sum = 0;
+          for (double& s : sc) sum += (s = std::exp(s - mx));
+          const int r = wy * ws + a / ws, c = wx * ws + a % ws;
+          for (int d = 0; d < hd; ++d) {
+            double o = 0;
+            for (int b = 0; b < n; ++b) o += sc[b] / sum * qkv[size_t(b) * 3 * C + 2 * C + hh * hd + d];
+            out_rolled[(size_t(r) * wp + c) * C + hh * hd + d] = o;
+          }
+        }
+    }
+  // 5. roll back and crop
+  std::vector<double> out(size_t(h) * w * C);
+  for (int r = 0; r < hp; ++r)
+    for (int c = 0; c < wp; ++c) {
+      int orow = (r + shift) % hp, ocol = (c + shift) % wp;
+      if (orow >= h || ocol >= w) continue;
+      for (int k = 0; k < C; ++k) out[(size_t(orow) * w + ocol) * C + k] = out_rolled[(size_t(r) * wp + c) * C + k];
+    }
+  return out;
+}
+
+std::vector<double> ref_shift_window_msa(const std::vector<float>& x, const std::vector<float>& wqkv,
+                                         const std::vector<float>& bqkv, const std::vector<float>& table, int h, int w,
+                                         int C, int heads, int ws, int shift, double mask_value) {
+  std::vector<double> qkv(size_t(h) * w * 3 * C);
+  for (int t = 0; t < h * w; ++t)
+    for (int o = 0; o < 3 * C; ++o) {
+      double s = bqkv[o];
+      for (int k = 0; k < C; ++k) s += double(x[size_t(t) * C + k]) * wqkv[size_t(k) * 3 * C + o];
+      qkv[size_t(t) * 3 * C + o] = s;
+    }
+  return ref_window_attention(qkv, bqkv, table, h, w, C, heads, ws, shift, mask_value);
+}
+
+std::vector<double> ref_resize(const std::vector<float>& x, int h, int w, int c, int oh, int ow) {
+  std::vector<double> y(size_t(oh) * ow * c);
+  auto src = [](double scale, int d) { return std::max(scale * (d + 0.5) - 0.5, 0.0); };
+  for (int oy = 0; oy < oh; ++oy)
+    for (int ox = 0; ox < ow; ++ox) {
+      double sy = src(double(h) / oh, oy), sx = src(double(w) / ow, ox);
+      int y0 = int(sy), x0 = int(sx), y1 = std::min(y0 + 1, h - 1), x1 = std::min(x0 + 1, w - 1);
+      double ly = sy - y0, lx = sx - x0;
+      for (int k = 0; k < c; ++k) {
+        auto at = [&](int yy, int xx) { return double(x[(size_t(yy) * w + xx) * c + k]); };
+        y[(size_t(oy) * ow + ox) * c + k] =
+            (1 - ly) * ((1 - lx) * at(y0, x0) + lx * at(y0, x1)) + ly * ((1 - lx) * at(y1, x0) + lx * at(y1, x1));
+      }
+    }
+  return y;
+}
+
 }  // namespace vkpose::test

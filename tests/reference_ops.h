@@ -21,4 +21,17 @@ std::vector<double> ref_layer_norm(const std::vector<float>& x, const std::vecto
                                    int64_t rows, int64_t C, double eps);
 std::vector<double> ref_softmax(const std::vector<float>& x, int64_t rows, int64_t C);
 
+// Swin (S)W-MSA as mmseg computes it (pad, roll by -shift, window partition, relative-position
+// bias, shift mask, softmax, roll back, crop) on projected tokens qkv_tokens [h*w, 3C]; padded
+// tokens get qkv_pad [3C] (the projection's bias). table [(2ws-1)^2, heads].
+std::vector<double> ref_window_attention(const std::vector<double>& qkv_tokens, const std::vector<float>& qkv_pad,
+                                         const std::vector<float>& table, int h, int w, int C, int heads, int ws,
+                                         int shift, double mask_value);
+// The same with the projection: x the LayerNormed tokens [h*w, C]; wqkv [C, 3C], bqkv [3C].
+std::vector<double> ref_shift_window_msa(const std::vector<float>& x, const std::vector<float>& wqkv,
+                                         const std::vector<float>& bqkv, const std::vector<float>& table, int h, int w,
+                                         int C, int heads, int ws, int shift, double mask_value);
+// F.interpolate(mode="bilinear", align_corners=False) of a channels-last image to oh x ow.
+std::vector<double> ref_resize(const std::vector<float>& x, int h, int w, int c, int oh, int ow);
+
 }  // namespace vkpose::test

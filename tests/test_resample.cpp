@@ -7,28 +7,11 @@
 #include "engine/graph.h"
 #include "engine/ops/resample.h"
 #include "tests/device_variants.h"
+#include "tests/reference_ops.h"
 #include "tests/vk_test.h"
 
 namespace vkpose::test {
 namespace {
-
-// F.interpolate(mode="bilinear", align_corners=False) with an explicit output size.
-std::vector<double> ref_resize(const std::vector<float>& x, int h, int w, int c, int oh, int ow) {
-  std::vector<double> y(size_t(oh) * ow * c);
-  auto src = [](double scale, int d) { return std::max(scale * (d + 0.5) - 0.5, 0.0); };
-  for (int oy = 0; oy < oh; ++oy)
-    for (int ox = 0; ox < ow; ++ox) {
-      double sy = src(double(h) / oh, oy), sx = src(double(w) / ow, ox);
-      int y0 = int(sy), x0 = int(sx), y1 = std::min(y0 + 1, h - 1), x1 = std::min(x0 + 1, w - 1);
-      double ly = sy - y0, lx = sx - x0;
-      for (int k = 0; k < c; ++k) {
-        auto at = [&](int yy, int xx) { return double(x[(size_t(yy) * w + xx) * c + k]); };
-        y[(size_t(oy) * ow + ox) * c + k] =
-            (1 - ly) * ((1 - lx) * at(y0, x0) + lx * at(y0, x1)) + ly * ((1 - lx) * at(y1, x0) + lx * at(y1, x1));
-      }
-    }
-  return y;
-}
 
 struct Size {
   int h, w, c, oh, ow;

@@ -1,4 +1,4 @@
-// Elementwise ops over contiguous f32 tensors: x + y (same shape) and activations.
+// Elementwise ops over contiguous f32/f16 tensors: x + y (same shape) and activations.
 #pragma once
 #include "engine/op.h"
 #include "engine/ops/gemm.h"
@@ -10,6 +10,7 @@ class Add : public Op {
   std::string kind() const override { return "add"; }
   std::vector<TensorDesc> infer(const std::vector<TensorDesc>& in) const override;
   void record(RecordContext& ctx) const override;
+  bool writes_f16() const override { return true; }
 };
 
 class Activate : public Op {
@@ -18,6 +19,7 @@ class Activate : public Op {
   std::string kind() const override { return activation_name(e_.act); }
   std::vector<TensorDesc> infer(const std::vector<TensorDesc>& in) const override;
   void record(RecordContext& ctx) const override;
+  bool writes_f16() const override { return true; }
 
  private:
   Epilogue e_;

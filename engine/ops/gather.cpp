@@ -19,12 +19,14 @@ void record_gather(RecordContext& ctx, const BufferRegion& x, const TensorDesc& 
                    int64_t rows, int k, int64_t ldo, int64_t col0) {
   const int64_t c = xd.dim(-1), src_rows = xd.numel() / c;
   const bool vec4 = c % 4 == 0 && ldo % 4 == 0 && col0 % 4 == 0;
-  const std::vector<ReadOperand> reads = {
-      {x, VK_FORMAT_R32G32B32A32_SFLOAT}, {x, VK_FORMAT_R32_SFLOAT}, {index ? *index : x, VK_FORMAT_R32_SINT}};
+  const std::vector<ReadOperand> reads = {float_operand(x, xd.dtype, 4), float_operand(x, xd.dtype, 1),
+                                          {index ? *index : x, VK_FORMAT_R32_SINT}};
   const ReadPath path = choose_read_path(ctx.context.caps(), reads);
   const BindingType R = read_binding_type(path), S = BindingType::Storage;
-  const Pipeline& pipe = ctx.pipeline({kernel_variant("gather_rows", path), {R, R, R, S, S}, sizeof(GatherPush),
-                                       {kLocal, k, index != nullptr, vec4, kVec4sPerInvocation}});
+  const DType out_type = ctx.out_desc[0].dtype;
+  const uint32_t f16 = f16_bindings({{0, xd.dtype}, {1, xd.dtype}, {3, out_type}, {4, out_type}});
+  const Pipeline& pipe = ctx.pipeline(kernel_pipeline("gather_rows", path, {R, R, R, S, S}, sizeof(GatherPush),
+                                                      {kLocal, k, index != nullptr, vec4, kVec4sPerInvocation}, f16));
   const BufferRegion out = ctx.out[0].padded(16);
   std::vector<Binding> b = {read_binding(path, reads[0]), read_binding(path, reads[1]), read_binding(path, reads[2]),
                             {out, Access::Write}, {out, Access::Write}};
@@ -50,7 +52,7 @@ std::vector<TensorDesc> Concat::infer(const std::vector<TensorDesc>& in) const {
   int64_t rows = -1, channels = 0;
   for (size_t p = 0, i = 0; p < indexed_.size(); ++p) {
     const std::string part = "part " + std::to_string(p);
-    expect_dtype(kind(), in, i, DType::F32);
+    expect_float(kind(), in, i);
     if (indexed_[p] ? in[i].rank() != 2 : in[i].rank() < 1)
       shape_error(kind(), part + (indexed_[p] ? ": gathered x must be [M, C]" : ": must have rank >= 1"), in);
     Shape lead;
@@ -85,7 +87,7 @@ void Concat::record(RecordContext& ctx) const {
 
 std::vector<TensorDesc> GatherMax::infer(const std::vector<TensorDesc>& in) const {
   expect_inputs(kind(), in, 2);
-  expect_dtype(kind(), in, 0, DType::F32);
+  expect_float(kind(), in, 0);
   expect_dtype(kind(), in, 1, DType::I32);
   if (in[0].rank() != 2 || in[1].rank() != 2) shape_error(kind(), "x must be [M, C] and index [R, K]", in);
   if (in[1].dim(1) < 1 || in[1].dim(1) > 64) shape_error(kind(), "K (index columns) must be in 1..64", in);

@@ -21,6 +21,7 @@ class Concat : public Op {
   std::string kind() const override { return "concat"; }
   std::vector<TensorDesc> infer(const std::vector<TensorDesc>& in) const override;
   void record(RecordContext& ctx) const override;
+  bool writes_f16() const override { return true; }
 
  private:
   std::vector<bool> indexed_;
@@ -33,6 +34,7 @@ class GatherMax : public Op {
   std::string kind() const override { return "gather_max"; }
   std::vector<TensorDesc> infer(const std::vector<TensorDesc>& in) const override;
   void record(RecordContext& ctx) const override;
+  bool writes_f16() const override { return true; }
 };
 
 namespace ops {

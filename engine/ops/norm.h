@@ -11,6 +11,7 @@ class LayerNorm : public Op {
   std::string kind() const override { return "layer_norm"; }
   std::vector<TensorDesc> infer(const std::vector<TensorDesc>& in) const override;
   void record(RecordContext& ctx) const override;
+  bool writes_f16() const override { return true; }
 
  private:
   float eps_;
@@ -21,6 +22,7 @@ class Softmax : public Op {
   std::string kind() const override { return "softmax"; }
   std::vector<TensorDesc> infer(const std::vector<TensorDesc>& in) const override;
   void record(RecordContext& ctx) const override;
+  bool writes_f16() const override { return true; }
 };
 
 }  // namespace vkpose

@@ -16,6 +16,7 @@ class RelativePosition : public Op {
   std::string kind() const override { return "relative_position"; }
   std::vector<TensorDesc> infer(const std::vector<TensorDesc>& in) const override;
   void record(RecordContext& ctx) const override;
+  bool writes_f16() const override { return true; }
 };
 
 namespace ops {

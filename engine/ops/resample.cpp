@@ -18,7 +18,7 @@ struct GridPush {
 };
 
 void expect_image(const std::string& op, const std::vector<TensorDesc>& in) {
-  expect_dtype(op, in, 0, DType::F32);
+  expect_float(op, in, 0);
   if (in[0].rank() != 3) shape_error(op, "x must be a channels-last image [h, w, C]", in);
 }
 
@@ -31,12 +31,15 @@ void record_bilinear(RecordContext& ctx, int64_t oh, int64_t ow, bool at_pixels,
   const BufferRegion pixels = at_pixels ? ctx.in[1] : ctx.in[0];
   const BufferRegion addend = has_addend ? ctx.in[1].padded(16) : ctx.in[0].padded(16);
   const BufferRegion out = ctx.out[0].padded(16);
-  const std::vector<ReadOperand> reads = {
-      {ctx.in[0], VK_FORMAT_R32G32B32A32_SFLOAT}, {ctx.in[0], VK_FORMAT_R32_SFLOAT}, {pixels, VK_FORMAT_R32_SINT}};
+  const DType x_type = x.dtype, out_type = ctx.out_desc[0].dtype;
+  const std::vector<ReadOperand> reads = {float_operand(ctx.in[0], x_type, 4), float_operand(ctx.in[0], x_type, 1),
+                                          {pixels, VK_FORMAT_R32_SINT}};
   const ReadPath path = choose_read_path(ctx.context.caps(), reads);
   const BindingType R = read_binding_type(path), S = BindingType::Storage;
-  const Pipeline& pipe = ctx.pipeline({kernel_variant("bilinear", path), {R, R, R, S, S, S}, sizeof(BilinearPush),
-                                       {kLocal, at_pixels, has_addend, vec4}});
+  const uint32_t f16 = f16_bindings({{0, x_type}, {1, x_type}, {3, has_addend ? ctx.in_desc[1].dtype : x_type},
+                                     {4, out_type}, {5, out_type}});
+  const Pipeline& pipe = ctx.pipeline(kernel_pipeline("bilinear", path, {R, R, R, S, S, S}, sizeof(BilinearPush),
+                                                      {kLocal, at_pixels, has_addend, vec4}, f16));
   std::vector<Binding> b = {read_binding(path, reads[0]), read_binding(path, reads[1]), read_binding(path, reads[2]),
                             {addend, Access::Read},       {out, Access::Write},         {out, Access::Write}};
   BilinearPush push{int32_t(x.dim(0)), int32_t(x.dim(1)), int32_t(c), int32_t(oh), int32_t(ow), int32_t(outputs),
@@ -46,7 +49,10 @@ void record_bilinear(RecordContext& ctx, int64_t oh, int64_t ow, bool at_pixels,
 
 void record_grid(RecordContext& ctx, const char* shader, int64_t items) {
   const TensorDesc &x = ctx.in_desc[0], &y = ctx.out_desc[0];
-  const Pipeline& pipe = ctx.pipeline({shader, {BindingType::Storage, BindingType::Storage}, sizeof(GridPush), {kLocal}});
+  const uint32_t f16 = f16_bindings({{0, x.dtype}, {1, y.dtype}});
+  // Storage buffers only: the path only names the module (no `.ssbo`).
+  const Pipeline& pipe = ctx.pipeline(kernel_pipeline(shader, ReadPath::Texel, {BindingType::Storage, BindingType::Storage},
+                                                      sizeof(GridPush), {kLocal}, f16));
   std::vector<Binding> b = {{ctx.in[0]}, {ctx.out[0], Access::Write}};
   GridPush push{int32_t(x.dim(0)), int32_t(x.dim(1)), int32_t(x.dim(2)), int32_t(y.dim(0)), int32_t(y.dim(1))};
   ctx.dispatch(pipe, b, push, grid_1d(ctx.context.caps(), items, kLocal), double(x.numel()));
@@ -58,7 +64,8 @@ std::vector<TensorDesc> ResizeBilinear::infer(const std::vector<TensorDesc>& in)
   expect_image(kind(), in);
   if (oh_ <= 0 || ow_ <= 0) shape_error(kind(), "output size must be positive", in);
   const TensorDesc out{DType::F32, {oh_, ow_, in[0].dim(2)}};
-  if (in.size() == 2 && !(in[1] == out)) shape_error(kind(), "addend must be " + out.str(), in);
+  if (in.size() == 2 && !(is_float(in[1].dtype) && in[1].shape == out.shape))
+    shape_error(kind(), "addend must be " + out.str(), in);
   if (in.size() == 2 && in[0].dim(2) % 4) shape_error(kind(), "an addend needs C % 4 == 0", in);
   return {out};
 }

@@ -14,6 +14,7 @@ class ResizeBilinear : public Op {
   std::string kind() const override { return "resize_bilinear"; }
   std::vector<TensorDesc> infer(const std::vector<TensorDesc>& in) const override;
   void record(RecordContext& ctx) const override;
+  bool writes_f16() const override { return true; }
 
  private:
   int64_t oh_, ow_;
@@ -27,6 +28,7 @@ class SampleAtPixels : public Op {
   std::string kind() const override { return "sample_at_pixels"; }
   std::vector<TensorDesc> infer(const std::vector<TensorDesc>& in) const override;
   void record(RecordContext& ctx) const override;
+  bool writes_f16() const override { return true; }
 
  private:
   int64_t oh_, ow_;
@@ -39,6 +41,7 @@ class AdaptiveAvgPool : public Op {
   std::string kind() const override { return "adaptive_avg_pool"; }
   std::vector<TensorDesc> infer(const std::vector<TensorDesc>& in) const override;
   void record(RecordContext& ctx) const override;
+  bool writes_f16() const override { return true; }
 
  private:
   int64_t oh_, ow_;
@@ -50,6 +53,7 @@ class PatchMerge : public Op {
   std::string kind() const override { return "patch_merge"; }
   std::vector<TensorDesc> infer(const std::vector<TensorDesc>& in) const override;
   void record(RecordContext& ctx) const override;
+  bool writes_f16() const override { return true; }
 };
 
 namespace ops {

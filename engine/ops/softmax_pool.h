@@ -15,6 +15,7 @@ class SoftmaxPool : public Op {
   std::string kind() const override { return "softmax_pool"; }
   std::vector<TensorDesc> infer(const std::vector<TensorDesc>& in) const override;
   void record(RecordContext& ctx) const override;
+  bool writes_f16() const override { return true; }
 };
 
 namespace ops {

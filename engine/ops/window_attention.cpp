@@ -22,7 +22,7 @@ int queries_per_invocation(const DeviceCaps& caps, int ws) { return caps.quirks.
 
 std::vector<TensorDesc> WindowAttention::infer(const std::vector<TensorDesc>& in) const {
   expect_inputs(kind(), in, 3);
-  for (size_t i = 0; i < 3; ++i) expect_dtype(kind(), in, i, DType::F32);
+  for (size_t i = 0; i < 3; ++i) expect_float(kind(), in, i);
   if (in[0].rank() != 3 || in[0].dim(2) % 3) shape_error(kind(), "qkv must be [h, w, 3C]", in);
   const int64_t c = in[0].dim(2) / 3, span = 2 * p_.window - 1;
   if (p_.heads <= 0 || c % (4 * p_.heads))
@@ -44,13 +44,15 @@ void WindowAttention::record(RecordContext& ctx) const {
   const int groups = (ws * ws + tq - 1) / tq;
   const int windows = (hp / ws) * (wp / ws);
   const int total = windows * p_.heads * groups;
-  const std::vector<ReadOperand> reads = {{ctx.in[0], VK_FORMAT_R32G32B32A32_SFLOAT},
-                                          {ctx.in[1], VK_FORMAT_R32G32B32A32_SFLOAT},
-                                          {ctx.in[2], VK_FORMAT_R32_SFLOAT}};
+  const std::vector<ReadOperand> reads = {float_operand(ctx.in[0], x.dtype, 4),
+                                          float_operand(ctx.in[1], ctx.in_desc[1].dtype, 4),
+                                          float_operand(ctx.in[2], ctx.in_desc[2].dtype, 1)};
   const ReadPath path = choose_read_path(ctx.context.caps(), reads);
   const BindingType R = read_binding_type(path);
-  const Pipeline& pipe = ctx.pipeline({kernel_variant("window_attention", path), {R, R, R, BindingType::Storage},
-                                       sizeof(WindowAttentionPush), {kLocal, hd / 4, tq}});
+  const uint32_t f16 = f16_bindings({{0, x.dtype}, {1, ctx.in_desc[1].dtype}, {2, ctx.in_desc[2].dtype},
+                                     {3, ctx.out_desc[0].dtype}});
+  const Pipeline& pipe = ctx.pipeline(kernel_pipeline("window_attention", path, {R, R, R, BindingType::Storage},
+                                                      sizeof(WindowAttentionPush), {kLocal, hd / 4, tq}, f16));
   std::vector<Binding> b = {read_binding(path, reads[0]), read_binding(path, reads[1]), read_binding(path, reads[2]),
                             {ctx.out[0], Access::Write}};
   WindowAttentionPush push{h, w, hp, wp, ws, p_.shift, wp / ws, p_.heads, c / 4, groups, total,

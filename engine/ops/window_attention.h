@@ -22,6 +22,7 @@ class WindowAttention : public Op {
   std::string kind() const override { return p_.shift ? "sw_msa" : "w_msa"; }
   std::vector<TensorDesc> infer(const std::vector<TensorDesc>& in) const override;
   void record(RecordContext& ctx) const override;
+  bool writes_f16() const override { return true; }
 
  private:
   WindowAttentionParams p_;

@@ -58,14 +58,15 @@ std::vector<float> winograd_f43_weights(const std::vector<float>& w, int64_t cin
 std::vector<TensorDesc> Conv3x3Winograd::infer(const std::vector<TensorDesc>& in) const {
   if (in.size() != 2 + size_t(has_bias_) + size_t(has_residual_))
     shape_error(kind(), "expects {x, transformed weights, [bias], [residual]}", in);
-  for (size_t i = 0; i < in.size(); ++i) expect_dtype(kind(), in, i, DType::F32);
+  for (size_t i = 0; i < in.size(); ++i) expect_float(kind(), in, i);
+  if (has_bias_) expect_dtype(kind(), in, 2, DType::F32);
   if (in[0].rank() != 3 || in[1].rank() != 3 || in[1].dim(0) != kPositions || in[1].dim(1) != in[0].dim(2))
     shape_error(kind(), "x must be [H, W, Cin] and the weights [36, Cin, Cout]", in);
   const int64_t cout = in[1].dim(2);
   if (in[0].dim(2) % 4 || cout % 4) shape_error(kind(), "Cin and Cout must be multiples of 4", in);
   const TensorDesc out{DType::F32, {in[0].dim(0), in[0].dim(1), cout}};
   if (has_bias_ && in[2].shape != Shape{cout}) shape_error(kind(), "bias must be [Cout]", in);
-  if (has_residual_ && !(in.back() == out)) shape_error(kind(), "residual must be " + out.str(), in);
+  if (has_residual_ && in.back().shape != out.shape) shape_error(kind(), "residual must be " + out.str(), in);
   return {out};
 }
 
@@ -85,15 +86,18 @@ void Conv3x3Winograd::record(RecordContext& ctx) const {
   const BufferRegion bias = has_bias_ ? ctx.in[2] : unused;
   const BufferRegion residual = has_residual_ ? ctx.in.back() : unused;
   const DeviceCaps& caps = ctx.context.caps();
-  const ReadOperand image{ctx.in[0], VK_FORMAT_R32G32B32A32_SFLOAT}, products{ctx.scratch[1], VK_FORMAT_R32G32B32A32_SFLOAT};
+  // The transformed tiles and their products (scratch) stay f32 whatever the storage: the
+  // output transform sums 36 of them with coefficients up to 8, which fp16 rounding would amplify.
+  const DType x_type = x.dtype, y_type = ctx.out_desc[0].dtype;
+  const ReadOperand image = float_operand(ctx.in[0], x_type, 4), products{ctx.scratch[1], VK_FORMAT_R32G32B32A32_SFLOAT};
   const ReadPath in_path = choose_read_path(caps, {image}), out_path = choose_read_path(caps, {products});
   const BindingType S = BindingType::Storage;
-  const Pipeline& input = ctx.pipeline({kernel_variant("winograd_input", in_path), {read_binding_type(in_path), S},
-                                        sizeof(TransformPush), {kLocal}});
-  const Pipeline& output = ctx.pipeline({kernel_variant("winograd_output", out_path),
-                                         {read_binding_type(out_path), S, S, S},
-                                         sizeof(TransformPush),
-                                         {kLocal, int(e_.act), has_residual_, has_bias_}});
+  const Pipeline& input = ctx.pipeline(kernel_pipeline("winograd_input", in_path, {read_binding_type(in_path), S},
+                                                       sizeof(TransformPush), {kLocal}, f16_bindings({{0, x_type}})));
+  const uint32_t out_f16 = f16_bindings({{2, has_residual_ ? ctx.in_desc.back().dtype : DType::F32}, {3, y_type}});
+  const Pipeline& output = ctx.pipeline(kernel_pipeline("winograd_output", out_path,
+                                                        {read_binding_type(out_path), S, S, S}, sizeof(TransformPush),
+                                                        {kLocal, int(e_.act), has_residual_, has_bias_}, out_f16));
   // All three kernels count under this op; the GEMM reports the direct convolution's FLOPs,
   // so the profile's GFLOP/s is the effective rate.
   for (int64_t row0 = 0; row0 < ty; row0 += rows) {
@@ -105,6 +109,7 @@ void Conv3x3Winograd::record(RecordContext& ctx) const {
     GemmKernel k = GemmKernel::dense(bt, cout, cin);
     k.batch = kPositions, k.a_batch_stride = bt * cin, k.b_batch_stride = cin * cout, k.c_batch_stride = bt * cout;
     k.a = v, k.b = ctx.in[1], k.c = m;
+    k.b_type = u.dtype;
     k.reported_flops = 2.0 * 9 * double(std::min(rows * kTile, H - row0 * kTile)) * double(W) * double(cin * cout);
     record_gemm_kernel(ctx, k);
     TransformPush out_push{int32_t(H), int32_t(W), int32_t(cout / 4), int32_t(tx), int32_t(row0), int32_t(bt), e_.alpha};
@@ -120,6 +125,9 @@ Tensor conv3x3_winograd(Graph& g, Tensor x, const std::vector<float>& weights, T
                         const std::string& name, Tensor residual) {
   const TensorDesc& xd = g.desc(x);
   const int64_t cin = xd.dim(-1), cout = int64_t(weights.size()) / (9 * cin);
+  // The transformed weights stay f32 in any float storage: rounded to fp16, the output transform
+  // (coefficients up to 8 over 36 products) amplified their error to 1.5 % of the result, 4x the
+  // output's own fp16 rounding (tests/test_fp16_storage.cpp).
   Tensor u = g.constant(name + " winograd weights", {kPositions, cin, cout}, winograd_f43_weights(weights, cin, cout));
   std::vector<Tensor> in = {x, u};
   if (bias.valid()) in.push_back(bias);

@@ -23,6 +23,7 @@ class Conv3x3Winograd : public Op {
   std::vector<TensorDesc> infer(const std::vector<TensorDesc>& in) const override;
   std::vector<TensorDesc> scratch(const std::vector<TensorDesc>& in) const override;
   void record(RecordContext& ctx) const override;
+  bool writes_f16() const override { return true; }
 
  private:
   Epilogue e_;
