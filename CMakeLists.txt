@@ -132,6 +132,14 @@ add_test(NAME cli.verify_lm COMMAND ${VKPOSE_PYTHON} weights_converter/verify.py
          --golden ${VKPOSE_GOLDEN_LM_DIR} --vkpose $<TARGET_FILE:vkpose> WORKING_DIRECTORY ${CMAKE_CURRENT_SOURCE_DIR})
 # ...inside a 512 MiB device budget (the parity of every stage, dump outputs included).
 set_tests_properties(cli.verify_lm PROPERTIES FIXTURES_REQUIRED golden_lm TIMEOUT 900 ENVIRONMENT "VKPOSE_DEVICE_MEMORY_MIB=512")
+# fp16 storage (--precision fp16): every stage against tolerances derived from the reference run
+# with fp16 storage emulated, which must reject the same emulation in bfloat16 (verify.py); tiny
+# here and under every device profile, LineMod within a 256 MiB budget.
+add_test(NAME cli.verify_tiny_fp16 COMMAND ${VKPOSE_PYTHON} weights_converter/verify.py --precision fp16
+         --golden tests/data/tiny --vkpose $<TARGET_FILE:vkpose> WORKING_DIRECTORY ${CMAKE_CURRENT_SOURCE_DIR})
+add_test(NAME cli.verify_lm_fp16 COMMAND ${VKPOSE_PYTHON} weights_converter/verify.py --precision fp16
+         --golden ${VKPOSE_GOLDEN_LM_DIR} --vkpose $<TARGET_FILE:vkpose> WORKING_DIRECTORY ${CMAKE_CURRENT_SOURCE_DIR})
+set_tests_properties(cli.verify_lm_fp16 PROPERTIES FIXTURES_REQUIRED golden_lm TIMEOUT 900 ENVIRONMENT "VKPOSE_DEVICE_MEMORY_MIB=256")
 # The LineMod model inside device-memory budgets: Winograd dropped when it does not fit, a clear
 # refusal when nothing does (about 90 s).
 add_test(NAME cli.memory_budget COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/tests/cli/memory_budget.sh
@@ -149,7 +157,9 @@ add_test(NAME golden.tiny_rgb COMMAND ${VKPOSE_PYTHON} weights_converter/make_go
 set_tests_properties(golden.tiny_rgb PROPERTIES FIXTURES_SETUP golden_tiny_rgb)
 add_test(NAME cli.verify_tiny_rgb COMMAND ${VKPOSE_PYTHON} weights_converter/verify.py
          --golden ${VKPOSE_GOLDEN_RGB_DIR} --vkpose $<TARGET_FILE:vkpose> WORKING_DIRECTORY ${CMAKE_CURRENT_SOURCE_DIR})
-set_tests_properties(cli.verify_tiny_rgb PROPERTIES FIXTURES_REQUIRED golden_tiny_rgb)
+add_test(NAME cli.verify_tiny_rgb_fp16 COMMAND ${VKPOSE_PYTHON} weights_converter/verify.py --precision fp16
+         --golden ${VKPOSE_GOLDEN_RGB_DIR} --vkpose $<TARGET_FILE:vkpose> WORKING_DIRECTORY ${CMAKE_CURRENT_SOURCE_DIR})
+set_tests_properties(cli.verify_tiny_rgb cli.verify_tiny_rgb_fp16 PROPERTIES FIXTURES_REQUIRED golden_tiny_rgb)
 # Colour frames through the stream and the benchmark (one --color per depth frame).
 add_test(NAME cli.estimate_stream.color COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/tests/cli/estimate_stream.sh
          $<TARGET_FILE:vkpose> color ${VKPOSE_GOLDEN_RGB_DIR})
@@ -202,10 +212,12 @@ set(VKPOSE_DEVICE_PROFILES rpi4 rpi5 mali-g610 adreno-740 jetson-orin radv-rdna3
 foreach(profile ${VKPOSE_DEVICE_PROFILES})
   add_test(NAME cli.profile.${profile}.verify_tiny COMMAND ${VKPOSE_PYTHON} weights_converter/verify.py
            --golden tests/data/tiny --vkpose $<TARGET_FILE:vkpose> WORKING_DIRECTORY ${CMAKE_CURRENT_SOURCE_DIR})
+  add_test(NAME cli.profile.${profile}.verify_tiny_fp16 COMMAND ${VKPOSE_PYTHON} weights_converter/verify.py
+           --precision fp16 --golden tests/data/tiny --vkpose $<TARGET_FILE:vkpose> WORKING_DIRECTORY ${CMAKE_CURRENT_SOURCE_DIR})
   add_test(NAME cli.profile.${profile}.example COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/tests/cli/device_profiles.sh
            $<TARGET_FILE:vkpose> example ${VKPOSE_EXAMPLE} ${profile})
-  set_tests_properties(cli.profile.${profile}.verify_tiny cli.profile.${profile}.example PROPERTIES
-                       ENVIRONMENT "VKPOSE_DEVICE_PROFILE=${profile}")
+  set_tests_properties(cli.profile.${profile}.verify_tiny cli.profile.${profile}.verify_tiny_fp16
+                       cli.profile.${profile}.example PROPERTIES ENVIRONMENT "VKPOSE_DEVICE_PROFILE=${profile}")
 endforeach()
 # vulkan-1.1-minimum: SwinDePose cannot run within the specification's minimum limits: 4 storage
 # buffers per stage are fewer than gather_points (7) and the storage-buffer GEMM (8) bind, and its

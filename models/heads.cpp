@@ -11,8 +11,9 @@ namespace {
 
 void expect_features(Graph& g, Tensor t, const char* what, int64_t channels, int64_t rows) {
   const TensorDesc& d = g.desc(t);
-  if (d.dtype != DType::F32 || d.rank() != 2 || d.dim(1) != channels || (rows >= 0 && d.dim(0) != rows))
-    throw Error(std::string(what) + " must be f32 [" + (rows >= 0 ? std::to_string(rows) : "N") + ", " +
+  if ((d.dtype != DType::F32 && d.dtype != DType::F16) || d.rank() != 2 || d.dim(1) != channels ||
+      (rows >= 0 && d.dim(0) != rows))
+    throw Error(std::string(what) + " must be f32/f16 [" + (rows >= 0 ? std::to_string(rows) : "N") + ", " +
                 std::to_string(channels) + "] (got " + d.str() + ")");
 }
 
@@ -31,7 +32,7 @@ Tensor first_layers(Graph& g, const ModelWeights& w, Tensor fused) {
     bias.insert(bias.end(), bh.begin(), bh.end());
   }
   g.set_scope("head.first_layers");
-  return ops::matmul(g, fused, g.constant("heads.0.conv.weight", {in, heads * hidden}, weight),
+  return ops::matmul(g, fused, weight_constant(g, "heads.0.conv.weight", {in, heads * hidden}, weight),
                      g.constant("heads.0.conv.bias", {heads * hidden}, bias), {Activation::Relu});
 }
 
@@ -43,7 +44,13 @@ Tensor head(Graph& g, const ModelWeights& w, Tensor first, int index) {
   Tensor x = ops::matmul_columns(g, first, index * w.config().head_hidden, weight(name + ".1.conv.weight"),
                                  weight(name + ".1.conv.bias"), {Activation::Relu});
   x = add_folded_conv(g, w, x, name + ".2.conv", {Activation::Relu});
-  return add_folded_conv(g, w, x, name + ".3.conv");
+  // The outputs (segmentation logits and offsets, MeanShift's input) are stored f32 in any float
+  // storage: the offsets are added to point coordinates of ~1 m, where fp16 resolves 0.5 mm.
+  const DType storage = g.float_storage();
+  g.set_float_storage(DType::F32);
+  Tensor out = add_folded_conv(g, w, x, name + ".3.conv");
+  g.set_float_storage(storage);
+  return out;
 }
 
 }  // namespace

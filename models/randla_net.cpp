@@ -29,7 +29,12 @@ struct Block {
 
   // Building_block (LFA): f [N, d/2] -> [N, d].
   Tensor local_feature_aggregation(Tensor f, const PointLevel& lv, const std::string& p) {
+    // The encoding holds absolute coordinates (~1 m, where fp16 resolves 0.5 mm): f32 in any
+    // float storage.
+    const DType storage = g.float_storage();
+    g.set_float_storage(DType::F32);
     Tensor enc = ops::relative_position(g, lv.xyz, lv.nei, p + ".relative_position");  // [N, K, 10]
+    g.set_float_storage(storage);
     Tensor geo = conv(enc, p + ".mlp1");                                                // [N, K, d/2]
     // The neighbours' features first, then the encoding (official order).
     Tensor a1 = attentive_pooling(ops::concat(g, {{f, lv.nei}, {geo}}, p + ".cat1"), p + ".att_pooling_1");
@@ -47,7 +52,7 @@ struct Block {
     const std::vector<float> sw = w.f32(p + ".shortcut.conv.weight"), sb = w.f32(p + ".shortcut.conv.bias");
     stacked.insert(stacked.end(), sw.begin(), sw.end());
     for (size_t i = 0; i < bias.size(); ++i) bias[i] += sb[i];
-    Tensor wt = g.constant(p + ".mlp2+shortcut.weight", {w2.shape[0] + ws.shape[0], w2.shape[1]}, stacked);
+    Tensor wt = weight_constant(g, p + ".mlp2+shortcut.weight", {w2.shape[0] + ws.shape[0], w2.shape[1]}, stacked);
     Tensor bt = g.constant(p + ".mlp2+shortcut.bias", {int64_t(bias.size())}, bias);
     return ops::matmul(g, ops::concat(g, {{lfa}, {f}}, p + ".cat_shortcut"), wt, bt, lrelu, p + ".mlp2+shortcut");
   }

@@ -20,8 +20,13 @@ struct SwinDePoseOptions {
   // results stay readable in `pre.levels` (parity runs: verify.py).
   bool replay_indices = false;
   // UPerHead's 3x3 convolutions as Winograd F(4x4, 3x3): faster, 4x their weight memory (the
-  // pose estimator drops it when the device's memory budget is too small).
+  // pose estimator drops it when the device's memory budget is too small, and in fp16: its
+  // transformed weights stay f32, engine/ops/winograd.cpp).
   bool winograd = true;
+  // The network's activations and conv/linear weights: F32, or F16 (fp16 storage, fp32
+  // arithmetic). The preprocessing (depth, normals, the angle image, point coordinates and their
+  // KNN levels) and the heads' outputs stay f32 either way.
+  DType storage = DType::F32;
 };
 
 struct SwinDePoseGraph {

@@ -21,7 +21,7 @@ struct Command {
 const Command kCommands[] = {
     {"estimate", vkpose::cmd_estimate,
      "--model M.vkpw --depth D.png|DIR [--depth ...] --camera K.json|fx,fy,cx,cy [--depth-scale MM_PER_UNIT]\n"
-     "           [--color C.png|DIR [--color ...]] [--seed S] [--device D] [--precision auto|fp32] [--fit resize|crop [--crop X,Y]]\n"
+     "           [--color C.png|DIR [--color ...]] [--seed S] [--device D] [--precision auto|fp32|fp16] [--fit resize|crop [--crop X,Y]]\n"
      "           [--overlay out.png [--mesh M.ply] [--gt scene_gt.json]] [--timings]\n"
      "                  poses of the model's objects in one depth frame, as JSON on stdout; several frames\n"
      "                  (--depth repeated, or a directory's *.png in name order): one JSON line per frame;\n"
@@ -30,22 +30,23 @@ const Command kCommands[] = {
      "                  (--fit crop: a window, centred or at --crop X,Y, without resizing)\n"},
     {"eval", vkpose::cmd_eval,
      "--model M.vkpw --bop DIR [--split test] [--targets F.json] [--models models_eval] [--out R.csv] [--seed S]\n"
+     "           [--device D] [--precision auto|fp32|fp16] [--fit resize|crop [--crop X,Y]]\n"
      "                  a BOP dataset: results CSV + ADD(S) accuracy and AUC per object (colour models: rgb/)\n"},
     {"score", vkpose::cmd_score,
      "--bop DIR --results R.csv [--split test] [--targets F.json] [--models models_eval] [--errors mssd,mspd,add,adi,ad]\n"
      "                  BOP'19 (MSSD, MSPD, ADD, ADD-S, AR) and PVN3D-style scores of a results CSV\n"},
     {"bench", vkpose::cmd_bench,
      "--model M.vkpw --depth D.png --camera K [--depth-scale MM_PER_UNIT] [--color C.png] [--frames K] [--device D]\n"
-     "           [--compare-pytorch CHECKPOINT [--python P] [--pytorch-script bench_reference.py]]\n"
+     "           [--precision auto|fp32|fp16] [--compare-pytorch CHECKPOINT [--python P] [--pytorch-script bench_reference.py]]\n"
      "                  start-up and first frame, frames per second one frame after another and overlapped,\n"
      "                  per-stage times; --compare-pytorch: the PyTorch reference's forward pass on the same\n"
      "                  frame (the checkpoint M was converted from) and the ratio\n"},
     {"dump", vkpose::cmd_dump,
      "--model M.vkpw --depth D.png --camera K [--depth-scale MM_PER_UNIT] [--color C.png] [--seed S]\n"
-     "           [--choose choose.bin] [--indices I.safetensors] --out dump.safetensors\n"
-     "                  every intermediate of one frame (for weights_converter/verify.py)\n"},
+     "           [--choose choose.bin] [--indices I.safetensors] [--precision fp32|fp16|auto] --out dump.safetensors\n"
+     "                  every intermediate of one frame (for weights_converter/verify.py; default fp32)\n"},
     {"info", vkpose::cmd_info,
-     "[--all] [--profiles] [--model M.vkpw [--verify] [--memory]]\n"
+     "[--all] [--profiles] [--model M.vkpw [--verify] [--memory [--precision auto|fp32|fp16]]]\n"
      "                  the Vulkan device vkpose would use (--all: every device; --profiles: the\n"
      "                  device profiles, one a line), a weights file (--verify: its data checksum; --memory:\n"
      "                  built on the device, its device memory, staging and process peak memory)\n"},

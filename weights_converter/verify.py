@@ -4,7 +4,8 @@
     verify.py CHECKPOINT --depth D.png --camera K.json|fx,fy,cx,cy
               [--depth-scale MM_PER_UNIT] [--seed S] [--config C] [--object NAME]
               [--input angles|rgb] [--color C.png] [--vkpose build/vkpose] [--rtol 1e-3]
-    verify.py --golden DIR [--vkpose build/vkpose]     # compare against DIR/golden.safetensors
+              [--precision fp32|fp16]
+    verify.py --golden DIR [--vkpose build/vkpose] [--precision fp32|fp16]   # against DIR/golden.safetensors
 
 Converts the checkpoint, runs the reference (preprocessing with --seed, forward,
 post-processing), writes the sampled pixels to choose.bin and the reference's point-level
@@ -27,6 +28,17 @@ codes, the stages computed from them may hold elements beyond rtol, at most OUTL
 of them and none beyond OUTLIER_BOUND * rtol * max|ref|, and a pose may differ by up to
 OUTLIER_BOUND_POSE times the pose tolerance (a point whose codes differ can move a mode of the
 voting a few millimetres).
+
+--precision fp16 (vkpose stores the network's activations and weights as fp16): the
+preprocessing stays fp32 and keeps its tolerances; each network stage's tolerance becomes
+FP16_FACTOR times the error of the reference itself run with fp16 storage emulated
+(reference/storage_rounding.py: PyTorch's own fp16 conversion of every weight and module
+output), against the fp32 reference (never below --rtol). The same emulation in bfloat16 (8
+mantissa bits instead of 11: a conversion that loses bits) must fail every network stage, or
+the tolerances could not catch a wrong half conversion and the run fails. FP16_FACTOR = 4: on
+the tiny and LineMod golden sets vkpose's fp16 errors are 0.7-3.0x the emulation's (vkpose
+stores fewer intermediates, fused in its kernels, and some others, e.g. attentive-pooling
+scores) and the bfloat16 emulation's are 5.3-42x. Poses keep the fp32 pose tolerance.
 """
 import argparse
 import json
@@ -61,11 +73,46 @@ def parse_camera(s):
 OUTLIER_FRACTION = 5e-3
 OUTLIER_BOUND = 30.0
 OUTLIER_BOUND_POSE = 5.0
+FP16_FACTOR = 4.0
 INDEX_NAMES = ("nei_idx", "sub_idx", "interp_idx")
 
 
-def compare(ref, dump, rtol=1e-3, pose_deg=1.0, pose_mm=2.0, out=print):
-    """Returns number of failures. Names missing from the dump count as failures."""
+def relative_errors(ref, got):
+    """max|got - ref| / max|ref| per float network stage."""
+    out = {}
+    for name, r in ref.items():
+        if name.startswith("net.") and r.dtype.kind == "f" and name in got:
+            b = r.astype(np.float64)
+            out[name] = float(np.max(np.abs(got[name].astype(np.float64) - b))) / max(float(np.max(np.abs(b))), 1e-12)
+    return out
+
+
+def fp16_tolerances(model, cfg, depth, cam, seed, objects, choose, rtol, color=None, out=print):
+    """Per-stage fp16 tolerances from the emulated fp16 reference, and the number of network
+    stages the bfloat16 emulation passes under them (0 when they would catch it)."""
+    import torch
+    from reference import pipeline
+    from reference.storage_rounding import rounded_storage
+    base, _, _ = pipeline.run(model, cfg, depth, cam, seed, objects, choose=choose, color=color)
+    errors = {}
+    for dtype in (torch.float16, torch.bfloat16):
+        with rounded_storage(model, dtype):
+            emulated, _, _ = pipeline.run(model, cfg, depth, cam, seed, objects, choose=choose, color=color)
+        errors[dtype] = relative_errors(base, emulated)
+    tol = {n: max(rtol, FP16_FACTOR * e) for n, e in errors[torch.float16].items()}
+    passing = [n for n, e in errors[torch.bfloat16].items() if e <= tol[n]]
+    out("fp16 tolerances: %g x the emulated fp16 reference's error per stage (%.2e to %.2e); the bfloat16 "
+        "emulation's errors are %.1f-%.1fx those tolerances: %s" % (
+            FP16_FACTOR, min(tol.values()), max(tol.values()),
+            min(errors[torch.bfloat16][n] / tol[n] for n in tol), max(errors[torch.bfloat16][n] / tol[n] for n in tol),
+            "caught at every network stage" if not passing else "NOT caught at %s" % ", ".join(passing)))
+    return tol, len(passing)
+
+
+def compare(ref, dump, rtol=1e-3, pose_deg=1.0, pose_mm=2.0, out=print, stage_rtol=None):
+    """Returns number of failures. Names missing from the dump count as failures. stage_rtol:
+    per-stage tolerances replacing rtol (fp16)."""
+    stage_rtol = stage_rtol or {}
     from reference import postprocess as P
     fails = 0
     codes_differ = 0  # angle codes off by one: the discrete difference later stages may inherit
@@ -100,18 +147,20 @@ def compare(ref, dump, rtol=1e-3, pose_deg=1.0, pose_mm=2.0, out=print):
             ok = bad == 0
             out("%-28s %12d %12s  %s" % (name, bad, "mismatches", "ok" if ok else "FAIL"))
         else:
+            tol = stage_rtol.get(name, rtol)
             a, b = d.astype(np.float64), r.astype(np.float64)
             err = np.abs(a - b)
             mx = float(err.max()) if a.size else 0.0
             scale = max(float(np.max(np.abs(b))) if b.size else 0.0, 1e-12)
             rel = mx / scale
-            outliers = int(np.count_nonzero(err > rtol * scale))
+            outliers = int(np.count_nonzero(err > tol * scale))
             # Only an inherited angle-code difference may explain elements beyond rtol, and within bounds.
             allowed = int(OUTLIER_FRACTION * a.size) if codes_differ else 0
-            ok = bool(np.all(np.isfinite(a))) and outliers <= allowed and rel <= (OUTLIER_BOUND * rtol if codes_differ else rtol)
+            ok = bool(np.all(np.isfinite(a))) and outliers <= allowed and rel <= (OUTLIER_BOUND * tol if codes_differ else tol)
             note = "" if outliers == 0 else " (%d elements, %.3f%%, beyond rtol%s)" % (
                 outliers, 100.0 * outliers / a.size, ", from the angle codes" if codes_differ else "")
-            out("%-28s %12.3e %12.3e  %s%s" % (name, mx, rel, "ok" if ok else "FAIL", note))
+            out("%-28s %12.3e %12.3e  %s%s%s" % (name, mx, rel, "ok" if ok else "FAIL", note,
+                                                 "" if name not in stage_rtol else " (tolerance %.2e)" % tol))
         fails += 0 if ok else 1
     if "post.poses" in ref:
         if "post.poses" not in dump or dump["post.poses"].shape != ref["post.poses"].shape:
@@ -162,15 +211,35 @@ def write_indices(ref, path):
     vkpw.save(path, {n: np.ascontiguousarray(ref[n], np.int32) for n in names}, {"vkpose.indices": "1"})
 
 
-def run_vkpose(exe, model, depth, camera, choose, indices, outpath, color=None):
+def run_vkpose(exe, model, depth, camera, choose, indices, outpath, color=None, precision="fp32"):
     if not (os.path.isfile(exe) and os.access(exe, os.X_OK)):
         raise FileNotFoundError("vkpose executable not found at %s (build the engine first, or pass --vkpose)" % exe)
     cmd = [exe, "dump", "--model", model, "--depth", depth, "--camera", ",".join("%.17g" % c for c in camera),
-           "--choose", choose, "--indices", indices, "--out", outpath] + (["--color", color] if color else [])
+           "--choose", choose, "--indices", indices, "--out", outpath, "--precision", precision] + (
+               ["--color", color] if color else [])
     r = subprocess.run(cmd)
     if r.returncode != 0:
         raise RuntimeError("vkpose dump failed (exit %d): %s" % (r.returncode, " ".join(cmd)))
     return vkpw.load(outpath)[0]
+
+
+def golden_fp16_tolerances(golden, camera, rtol):
+    """fp16_tolerances() for a make_golden.py directory (its checkpoint, frame and point selection)."""
+    import convert
+    from reference import model as M, render as R
+    _, meta = vkpw.load(os.path.join(golden, "model.vkpw"))
+    cfg = json.loads(meta["vkpose.config"])
+    sd, _ = convert.load_checkpoint(os.path.join(golden, "model.pth.tar"))
+    model = M.SwinDePose(cfg)
+    model.load_state_dict(sd)
+    color = None
+    if cfg["image_modality"] == "rgb":
+        import cv2
+        color = np.ascontiguousarray(cv2.imread(os.path.join(golden, "color.png"), cv2.IMREAD_COLOR)[:, :, ::-1])
+    choose = np.fromfile(os.path.join(golden, "choose.bin"), "<i4")
+    cam = [float(camera[n]) for n in ("fx", "fy", "cx", "cy")]
+    return fp16_tolerances(model, cfg, R.load_png_u16(os.path.join(golden, "depth.png")), cam, int(camera.get("seed", 0)),
+                           json.loads(meta["vkpose.objects"]), choose, rtol, color=color)
 
 
 def main(argv=None):
@@ -187,8 +256,11 @@ def main(argv=None):
     ap.add_argument("--color", help="the colour image (RGB PNG), for checkpoints trained on colour")
     ap.add_argument("--vkpose", default=DEFAULT_VKPOSE)
     ap.add_argument("--rtol", type=float, default=1e-3)
+    ap.add_argument("--precision", choices=("fp32", "fp16"), default="fp32",
+                    help="the network's storage in vkpose (fp16: fp16 tolerances, see FP16_RTOL)")
     a = ap.parse_args(argv)
     tmp = tempfile.mkdtemp(prefix="vkpose_verify_")
+    stage_rtol, uncaught = None, 0
     try:
         if a.golden:
             ref, _ = vkpw.load(os.path.join(a.golden, "golden.safetensors"))
@@ -199,7 +271,10 @@ def main(argv=None):
             color = os.path.join(a.golden, "color.png")
             dump = run_vkpose(a.vkpose, os.path.join(a.golden, "model.vkpw"), os.path.join(a.golden, "depth.png"),
                               cam, os.path.join(a.golden, "choose.bin"), os.path.join(tmp, "indices.safetensors"),
-                              os.path.join(tmp, "dump.safetensors"), color if os.path.exists(color) else None)
+                              os.path.join(tmp, "dump.safetensors"), color if os.path.exists(color) else None,
+                              a.precision)
+            if a.precision == "fp16":
+                stage_rtol, uncaught = golden_fp16_tolerances(a.golden, k, a.rtol)
         else:
             if not (a.checkpoint and a.depth and a.camera):
                 ap.error("CHECKPOINT, --depth and --camera are required (or --golden DIR)")
@@ -236,8 +311,11 @@ def main(argv=None):
             ipath = os.path.join(tmp, "indices.safetensors")
             write_indices(ref, ipath)
             dump = run_vkpose(a.vkpose, mpath, dpath, cam, cpath, ipath, os.path.join(tmp, "dump.safetensors"),
-                              a.color if color is not None else None)
-        fails = compare(ref, dump, a.rtol)
+                              a.color if color is not None else None, a.precision)
+            if a.precision == "fp16":
+                stage_rtol, uncaught = fp16_tolerances(model, cfg, depth, cam, a.seed, json.loads(meta["vkpose.objects"]),
+                                                       pre["choose"][0, 0], a.rtol, color=color)
+        fails = compare(ref, dump, a.rtol, stage_rtol=stage_rtol) + uncaught
     except FileNotFoundError as e:
         print("verify.py: error: %s" % e, file=sys.stderr)
         return 2

@@ -76,6 +76,7 @@ void dump_intermediates(const std::string& model_path, const DepthU16& depth, co
   eo.seed = settings.seed;
   eo.keep_intermediates = true;
   eo.replay_indices = in.indices != nullptr;
+  eo.precision = network_precision(settings.precision);
   PoseEstimator est(ctx, weights, depth.height, depth.width, eo);
   est.estimate(image, {k.fx, k.fy, k.cx, k.cy}, depth.scale_mm, in);
   write_tensor_file(out_path, est.intermediates(), {{"vkpose.dump", "1"}});

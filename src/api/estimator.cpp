@@ -55,6 +55,10 @@ Precision parse_precision(const std::string& text, const std::string& what) {
   throw Error(what + " '" + text + "': expected auto, fp32 or fp16");
 }
 
+NetworkPrecision network_precision(Precision p) {
+  return p == Precision::FP16 ? NetworkPrecision::F16 : p == Precision::FP32 ? NetworkPrecision::F32 : NetworkPrecision::Auto;
+}
+
 ContextOptions context_options(const EstimatorSettings& s) {
   ContextOptions co = ContextOptions::from_environment();
   if (!s.device.empty()) co.device_selector = s.device;
@@ -101,14 +105,13 @@ ObjectPose to_internal(const Pose& p) {
 Estimator::Impl::Impl(const std::string& model_path, const EstimatorSettings& s) : profile(s.profile) {
   mapping.mode = s.fit == CameraFit::Crop ? MappingMode::Crop : MappingMode::Resize;
   mapping.crop_x = s.crop_x, mapping.crop_y = s.crop_y;
-  if (s.precision == Precision::FP16)
-    throw Error("precision fp16 is not available yet (the network runs in fp32): use auto or fp32");
   weights = std::make_shared<const ModelWeights>(ModelWeights::load(model_path));
   context = std::make_unique<Context>(context_options(s));
   const ModelConfig& c = weights->config();
   EstimatorOptions eo;
   eo.seed = s.seed;
   eo.profile = s.profile;
+  eo.precision = network_precision(s.precision);
   estimator = std::make_unique<PoseEstimator>(*context, weights, c.img_h, c.img_w, eo);
   summary = summary_of(*weights);
 }
@@ -206,10 +209,11 @@ std::string Estimator::memory_report() const {
   getrusage(RUSAGE_SELF, &usage);
   char text[512];
   std::snprintf(text, sizeof text,
-                "device memory: weights %.1f MiB (UPerHead 3x3 convolutions %s), activation arena %.1f MiB (%.1f MiB "
-                "without reuse), inputs and outputs %.1f MiB, peak %.1f MiB (budget: %s)\n"
+                "device memory (%s storage): weights %.1f MiB (UPerHead 3x3 convolutions %s), activation arena %.1f MiB "
+                "(%.1f MiB without reuse), inputs and outputs %.1f MiB, peak %.1f MiB (budget: %s)\n"
                 "host: staging peak %.1f MiB, process peak RSS %.1f MiB\n",
-                m.constant_bytes / 1048576.0, impl_->estimator->uses_winograd() ? "Winograd" : "direct",
+                precision_name(impl_->estimator->precision()), m.constant_bytes / 1048576.0,
+                impl_->estimator->uses_winograd() ? "Winograd" : "direct",
                 m.arena_bytes / 1048576.0, m.intermediate_bytes / 1048576.0, m.io_bytes / 1048576.0,
                 m.device_peak_bytes / 1048576.0, budget ? (std::to_string(budget >> 20) + " MiB").c_str() : "none",
                 m.staging_peak_bytes / 1048576.0, usage.ru_maxrss / 1024.0);

@@ -40,6 +40,8 @@ std::vector<uint16_t> packed_depth(const DepthU16& depth);
 void check_color_view(const ColorRgb8& color);
 // The engine's context options for these settings (the environment's, then the settings').
 ContextOptions context_options(const EstimatorSettings& settings);
+// The pose estimator's precision for the public one.
+NetworkPrecision network_precision(Precision p);
 ModelSummary summary_of(const ModelWeights& weights);
 // Internal pose -> public pose.
 Pose to_public(const ObjectPose& p);

@@ -12,7 +12,8 @@
 namespace vkpose {
 
 int cmd_dump(const std::vector<std::string>& args) {
-  Options o(args, {"--model", "--depth", "--camera", "--depth-scale", "--color", "--seed", "--choose", "--indices", "--out"});
+  Options o(args, {"--model", "--depth", "--camera", "--depth-scale", "--color", "--seed", "--choose", "--indices", "--out",
+                   "--precision"});
   o.require_distinct("--out", {"--model", "--depth", "--camera", "--color", "--choose", "--indices"});
   const std::string model = o.required("--model"), out = o.required("--out");
   const io::DepthFile depth = io::read_depth_png(o.required("--depth"));
@@ -23,6 +24,7 @@ int cmd_dump(const std::vector<std::string>& args) {
   DumpSettings s;
   s.seed = uint32_t(o.integer("--seed", 0, 0, UINT32_MAX));
   s.choose_file = o.get("--choose"), s.indices_file = o.get("--indices");
+  s.precision = parse_precision(o.get("--precision", "fp32"), "--precision");
   const ModelSummary summary = model_summary(model);
   check_color_option(summary, color.has_value());
   const double scale_mm = o.has("--depth-scale") ? o.number("--depth-scale", 0) : summary.depth_unit_mm;

@@ -80,26 +80,50 @@ struct PoseEstimator::Impl {
     if (h != c.img_h || wd != c.img_w)
       throw Error("the depth image is " + std::to_string(wd) + "x" + std::to_string(h) + ", the model " + w.path() +
                   " takes " + std::to_string(c.img_w) + "x" + std::to_string(c.img_h) + " images");
-    // Winograd's 4x larger UPerHead weights where the device's memory budget has room for them;
-    // without them otherwise (the graph checks the budget before it allocates or compiles).
-    for (bool winograd : {true, false}) {
+    // The first of the builds the precision allows that fits the device's memory budget (the
+    // graph checks the budget before it allocates or compiles): Winograd's 4x larger UPerHead
+    // weights where there is room, fp16 (direct convolutions: Winograd's weights stay f32) where
+    // asked or needed.
+    const std::vector<Build> builds = candidate_builds(ctx.caps(), o.precision, w.path());
+    for (size_t i = 0; i < builds.size(); ++i) {
       try {
-        build(ctx, c, winograd);
+        build(ctx, c, builds[i]);
         break;
       } catch (const OutOfDeviceMemory& e) {
-        if (!winograd)
-          throw Error("the model " + w.path() + " does not fit the device's memory budget, even without Winograd "
-                      "convolutions: " + e.what());
+        if (i + 1 == builds.size())
+          throw Error("the model " + w.path() + " does not fit the device's memory budget in " +
+                      (builds[i].storage == DType::F16 ? "fp16" : "fp32") + ", even without Winograd convolutions: " +
+                      e.what());
       }
     }
     w.release_tensor_pages();  // uploaded: neither the file's pages nor the graph's copies stay
   }
 
-  void build(Context& ctx, const ModelConfig& c, bool winograd) {
+  struct Build {
+    DType storage;
+    bool winograd;
+  };
+  static std::vector<Build> candidate_builds(const DeviceCaps& caps, NetworkPrecision p, const std::string& path) {
+    const bool fp16_ok = caps.storage_buffer_16bit;
+    if (p == NetworkPrecision::F16 && !fp16_ok)
+      throw Error("the model " + path + " cannot run in fp16 on '" + caps.name +
+                  "': the device has no 16-bit storage (storageBuffer16BitAccess); use precision fp32 or auto");
+    const std::vector<Build> f32 = {{DType::F32, true}, {DType::F32, false}}, f16 = {{DType::F16, false}};
+    if (p == NetworkPrecision::F32) return f32;
+    if (p == NetworkPrecision::F16) return f16;
+    if (!fp16_ok) return f32;
+    std::vector<Build> all = caps.type == VK_PHYSICAL_DEVICE_TYPE_CPU ? f32 : f16;
+    for (const Build& b : caps.type == VK_PHYSICAL_DEVICE_TYPE_CPU ? f16 : f32) all.push_back(b);
+    return all;
+  }
+
+  void build(Context& ctx, const ModelConfig& c, Build b) {
     graph = std::make_unique<Graph>(ctx, "swindepose");
     dump.clear();
-    this->winograd = winograd;
-    net = add_swindepose(*graph, weights, {.replay_indices = options.replay_indices, .winograd = winograd});
+    this->winograd = b.winograd;
+    storage = b.storage;
+    net = add_swindepose(*graph, weights,
+                         {.replay_indices = options.replay_indices, .winograd = b.winograd, .storage = b.storage});
     graph->output("xyz0", net.pre.levels[0].xyz);
     graph->output("seg", net.heads.seg);
     graph->output("ctr", net.heads.ctr);
@@ -188,6 +212,7 @@ struct PoseEstimator::Impl {
   const ModelWeights& weights;
   std::unique_ptr<Graph> graph;
   bool winograd = false;
+  DType storage = DType::F32;
   SwinDePoseGraph net;
   std::unique_ptr<Program> program;
   EstimatorOptions options;
@@ -301,7 +326,6 @@ std::vector<ObjectPose> PoseEstimator::recover(const HeadOutputs& h, PoseTimings
 FrameResult PoseEstimator::estimate(const DepthImage& depth, const CameraIntrinsics& cam, double depth_scale_mm,
                                     const FrameInputs& in) {
   Impl& m = *impl_;
-  const ModelConfig& c = weights_->config();
   const auto start = Clock::now();
   PreparedFrame& f = m.frame;
   prepare(depth, cam, depth_scale_mm, in.choose, f);
@@ -380,5 +404,18 @@ std::vector<TensorBlob> PoseEstimator::intermediates() const {
 Profile PoseEstimator::profile() const { return impl_->program->profile(); }
 const MemoryPlanStats& PoseEstimator::memory() const { return impl_->program->memory(); }
 bool PoseEstimator::uses_winograd() const { return impl_->winograd; }
+
+NetworkPrecision PoseEstimator::precision() const {
+  return impl_->storage == DType::F16 ? NetworkPrecision::F16 : NetworkPrecision::F32;
+}
+
+const char* precision_name(NetworkPrecision p) {
+  switch (p) {
+    case NetworkPrecision::Auto: return "auto";
+    case NetworkPrecision::F32: return "fp32";
+    case NetworkPrecision::F16: return "fp16";
+  }
+  return "?";
+}
 
 }  // namespace vkpose

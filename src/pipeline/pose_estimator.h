@@ -19,11 +19,18 @@
 
 namespace vkpose {
 
+// How the network stores its activations and conv/linear weights (arithmetic is fp32 either way).
+// Auto: fp16 on GPUs with 16-bit storage, fp32 on CPU devices (lavapipe, where fp16 measured
+// slower); then whichever of fp32 with Winograd, fp32 without, fp16 fits the device's memory budget.
+enum class NetworkPrecision { Auto, F32, F16 };
+const char* precision_name(NetworkPrecision p);  // "auto", "fp32", "fp16"
+
 struct EstimatorOptions {
   uint32_t seed = 0;        // point selection
   bool profile = false;     // per-dispatch GPU timestamps
   bool keep_intermediates = false;  // every stage readable afterwards (vkpose dump, verify.py)
   bool replay_indices = false;  // RandLA-Net uses FrameInputs::indices instead of the engine's KNN
+  NetworkPrecision precision = NetworkPrecision::Auto;
 };
 
 // What a frame may bring besides the depth image.
@@ -89,6 +96,7 @@ class PoseEstimator {
   const MemoryPlanStats& memory() const;
   // Whether UPerHead's 3x3 convolutions run as Winograd (dropped when the memory budget is tight).
   bool uses_winograd() const;
+  NetworkPrecision precision() const;  // F32 or F16: what Auto chose
 
  private:
   struct Impl;

@@ -35,6 +35,7 @@ struct DumpSettings {
   uint32_t seed = 0;          // the point selection's seed
   std::string choose_file;    // the reference's point selection (int32 pixel indices) instead
   std::string indices_file;   // the reference's KNN indices (safetensors) instead of the engine's
+  Precision precision = Precision::FP32;  // the network's storage (verify.py --precision)
 };
 // Runs one frame of the depth's own size (no camera mapping) with every intermediate kept and
 // writes them to `out_path` (safetensors, the names weights_converter/NOTES.md lists). `color`:

@@ -72,10 +72,13 @@ struct Pose {
   int points = 0;             // points labelled with the object
 };
 
+// How the network stores activations and conv/linear weights; arithmetic is fp32 either way.
 enum class Precision {
-  Auto,  // the best the device runs correctly: fp32 for now
+  Auto,  // fp16 on GPUs with 16-bit storage, fp32 on CPU devices (lavapipe: faster there); then
+         // whichever fits the device's memory budget
   FP32,
-  FP16,  // not available yet: the constructor refuses it
+  FP16,  // fp16 storage (storageBuffer16BitAccess): half the memory and bandwidth; a device
+         // without 16-bit storage refuses it
 };
 // "auto", "fp32" or "fp16"; throws naming `what` otherwise.
 Precision parse_precision(const std::string& text, const std::string& what = "precision");
