@@ -137,18 +137,20 @@ set_tests_properties(cli.verify_lm PROPERTIES FIXTURES_REQUIRED golden_lm TIMEOU
 # here and under every device profile, LineMod within a 256 MiB budget.
 add_test(NAME cli.verify_tiny_fp16 COMMAND ${VKPOSE_PYTHON} weights_converter/verify.py --precision fp16
          --golden tests/data/tiny --vkpose $<TARGET_FILE:vkpose> WORKING_DIRECTORY ${CMAKE_CURRENT_SOURCE_DIR})
+add_test(NAME cli.fp16_file COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/tests/cli/fp16_file.sh $<TARGET_FILE:vkpose>
+         ${VKPOSE_PYTHON} ${CMAKE_CURRENT_SOURCE_DIR}/tests/data/tiny)
 add_test(NAME cli.verify_lm_fp16 COMMAND ${VKPOSE_PYTHON} weights_converter/verify.py --precision fp16
          --golden ${VKPOSE_GOLDEN_LM_DIR} --vkpose $<TARGET_FILE:vkpose> WORKING_DIRECTORY ${CMAKE_CURRENT_SOURCE_DIR})
 set_tests_properties(cli.verify_lm_fp16 PROPERTIES FIXTURES_REQUIRED golden_lm TIMEOUT 900 ENVIRONMENT "VKPOSE_DEVICE_MEMORY_MIB=256")
-# The LineMod model inside device-memory budgets: Winograd dropped when it does not fit, a clear
-# refusal when nothing does (about 90 s).
+# The LineMod model inside device-memory budgets: Winograd dropped when it does not fit,
+# fp16 storage when fp32 does not fit, a clear refusal when nothing does (about 2 minutes).
 add_test(NAME cli.memory_budget COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/tests/cli/memory_budget.sh
          $<TARGET_FILE:vkpose> ${VKPOSE_GOLDEN_LM_DIR})
 set_tests_properties(cli.memory_budget PROPERTIES FIXTURES_REQUIRED golden_lm TIMEOUT 900)
 # vkpose info --memory: the model built on the device, its memory figures.
 add_test(NAME cli.info_memory COMMAND $<TARGET_FILE:vkpose> info --model ${VKPOSE_EXAMPLE}/model.vkpw --memory)
 set_tests_properties(cli.info_memory PROPERTIES PASS_REGULAR_EXPRESSION
-  "device memory: weights [0-9.]+ MiB \\(UPerHead 3x3 convolutions Winograd\\), activation arena [0-9.]+ MiB.*peak [0-9.]+ MiB.*staging peak [0-9.]+ MiB, process peak RSS [0-9.]+ MiB")
+  "device memory \\(fp32 storage\\): weights [0-9.]+ MiB \\(UPerHead 3x3 convolutions Winograd\\), activation arena [0-9.]+ MiB.*peak [0-9.]+ MiB.*staging peak [0-9.]+ MiB, process peak RSS [0-9.]+ MiB")
 # The colour path (image_modality rgb, the released YCB-Video loader): a tiny golden set made at
 # test time, its parity, and the errors around the colour image and replayed indices.
 set(VKPOSE_GOLDEN_RGB_DIR ${CMAKE_BINARY_DIR}/golden/tiny_rgb)

@@ -132,6 +132,31 @@ TEST_F(Api, TwoEstimatorsInTwoThreads) {
   }
 }
 
+// fp16 storage: the pose within a millimetre and a tenth of a degree of fp32's, the memory report
+// says which storage ran, and auto is fp32 on this CPU device (lavapipe: fp16 measured slower).
+TEST_F(Api, Fp16StorageGivesThePoseOfFp32) {
+  Estimator f32(kTiny + "model.vkpw", {.precision = Precision::FP32}), f16(kTiny + "model.vkpw", {.precision = Precision::FP16});
+  const std::vector<Pose> a = f32.estimate(view(), camera), b = f16.estimate(view(), camera);
+  ASSERT_EQ(a.size(), b.size());
+  for (size_t i = 0; i < a.size(); ++i) {
+    ASSERT_TRUE(a[i].found && b[i].found);
+    double dt = 0, trace = 0;
+    for (int r = 0; r < 3; ++r) {
+      dt += (a[i].t[r] - b[i].t[r]) * (a[i].t[r] - b[i].t[r]);
+      for (int c = 0; c < 3; ++c) trace += a[i].R[r][c] * b[i].R[r][c];
+    }
+    EXPECT_LT(std::sqrt(dt), 1e-3);
+    EXPECT_LT(std::acos(std::clamp((trace - 1) / 2, -1.0, 1.0)) * 180 / M_PI, 0.1);
+    EXPECT_NE(a[i].t, b[i].t) << "fp16 gave fp32's pose bit for bit: did it run in fp16?";
+  }
+  EXPECT_NE(f16.memory_report().find("device memory (fp16 storage)"), std::string::npos) << f16.memory_report();
+  EXPECT_NE(f32.memory_report().find("device memory (fp32 storage)"), std::string::npos) << f32.memory_report();
+  if (f32.device_name().find("llvmpipe") != std::string::npos) {
+    const Estimator automatic(kTiny + "model.vkpw");
+    EXPECT_NE(automatic.memory_report().find("(fp32 storage)"), std::string::npos);
+  }
+}
+
 TEST_F(Api, Errors) {
   auto message = [](auto&& f) {
     try {
@@ -141,8 +166,14 @@ TEST_F(Api, Errors) {
     }
     return std::string("no exception");
   };
-  EXPECT_EQ(message([] { Estimator(kTiny + "model.vkpw", {.precision = Precision::FP16}); }),
-            "precision fp16 is not available yet (the network runs in fp32): use auto or fp32");
+  {  // A device without 16-bit storage refuses fp16 (the Vulkan 1.1 minimum profile has none).
+    setenv("VKPOSE_DEVICE_PROFILE", "vulkan-1.1-minimum", 1);
+    const std::string e = message([] { Estimator(kTiny + "model.vkpw", {.precision = Precision::FP16}); });
+    unsetenv("VKPOSE_DEVICE_PROFILE");
+    EXPECT_NE(e.find("cannot run in fp16 on '"), std::string::npos) << e;
+    EXPECT_NE(e.find("the device has no 16-bit storage (storageBuffer16BitAccess); use precision fp32 or auto"),
+              std::string::npos) << e;
+  }
   EXPECT_EQ(message([] { parse_precision("fp8", "--precision"); }), "--precision 'fp8': expected auto, fp32 or fp16");
   EXPECT_NE(message([] { Estimator(kTiny + "nope.vkpw"); }).find("nope.vkpw"), std::string::npos);
   // A device-memory budget the tiny model cannot fit (it needs a few MiB), and one out of range.

@@ -96,7 +96,6 @@ struct PoseEstimator::Impl {
                       e.what());
       }
     }
-    w.release_tensor_pages();  // uploaded: neither the file's pages nor the graph's copies stay
   }
 
   struct Build {
@@ -129,6 +128,9 @@ struct PoseEstimator::Impl {
     graph->output("ctr", net.heads.ctr);
     graph->output("kp", net.heads.kp);
     if (options.keep_intermediates) add_dump_outputs(c);
+    // The graph holds its own copies of the weights now: the file's pages go before the upload
+    // (a retry under a smaller budget reads them from the file again).
+    weights.release_tensor_pages();
     program = graph->compile({.profile = options.profile});
   }
 

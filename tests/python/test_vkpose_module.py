@@ -81,8 +81,8 @@ def test_threads_share_an_estimator(estimator, depth):
 def test_errors_are_exceptions_with_the_message(estimator, depth):
     with pytest.raises(RuntimeError, match="nope.vkpw"):
         vkpose.Estimator("nope.vkpw")
-    with pytest.raises(RuntimeError, match="precision fp16 is not available yet"):
-        vkpose.Estimator(str(EXAMPLE / "model.vkpw"), precision="fp16")
+    with pytest.raises(RuntimeError, match="--precision|expected auto, fp32 or fp16"):
+        vkpose.Estimator(str(EXAMPLE / "model.vkpw"), precision="fp8")
     with pytest.raises(RuntimeError, match="expected a uint16 array"):
         estimator.estimate(depth.astype(np.int32), camera())
     with pytest.raises(RuntimeError, match="depth_scale_mm: a float32 depth is in metres"):
@@ -93,6 +93,15 @@ def test_errors_are_exceptions_with_the_message(estimator, depth):
         estimator.estimate(depth, (0, 500, 80, 60))
     with pytest.raises(RuntimeError, match="does not fit the device's memory budget"):
         vkpose.Estimator(str(EXAMPLE / "model.vkpw"), device_memory_mib=1)
+
+
+def test_fp16_storage_gives_the_fp32_pose(estimator, depth):
+    half = vkpose.Estimator(str(EXAMPLE / "model.vkpw"), precision="fp16")
+    full = vkpose.Estimator(str(EXAMPLE / "model.vkpw"), precision="fp32")
+    a, b = full.estimate(depth, camera())[0], half.estimate(depth, camera())[0]
+    assert a.found and b.found
+    assert np.linalg.norm(a.t - b.t) < 2e-3  # metres
+    assert not np.array_equal(a.t, b.t)  # it did run in fp16
 
 
 def test_a_budget_that_fits_gives_the_same_pose(estimator, depth):

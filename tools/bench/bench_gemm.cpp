@@ -1,7 +1,8 @@
 // GEMM and convolution kernels at SwinDePose's real shapes, timed with GPU timestamps. Baselines
 // in the same run: Eigen's sgemm (same thread count as lavapipe: 2) on the largest shapes, and
 // the kernel with the one fixed per-device tile it used before tiles were chosen per problem
-// ("device_tile"). VKPOSE_GEMM_TILE=TMxTN4xXCxLOCALxUNROLL forces one tile on the "vkpose" runs
+// ("device_tile"); and fp16 storage against fp32 ("<shape>_fp16/vkpose" against its "fp32"
+// baseline: image, weights and output stored as fp16, fp32 arithmetic). VKPOSE_GEMM_TILE=TMxTN4xXCxLOCALxUNROLL forces one tile on the "vkpose" runs
 // (how the per-problem table in engine/ops/gemm.cpp was measured).
 #include <benchmark/benchmark.h>
 
@@ -12,6 +13,7 @@
 
 #include "engine/device.h"
 #include "engine/graph.h"
+#include "engine/half.h"
 #include "engine/ops/ops.h"
 #include "engine/ops/winograd.h"
 
@@ -85,6 +87,24 @@ void vk_conv(benchmark::State& state, Tile tile, int64_t H, int64_t W, int64_t C
   time_program(state, *prog, 2.0 * H * W * Cout * k * k * Cin, tile_label(tile, {H * W, Cout, k * k * Cin, k * k}));
 }
 
+// A GEMM or k x k convolution with its image, weights and output stored as `storage` (F32, F16).
+void vk_stored(benchmark::State& state, DType storage, int64_t H, int64_t W, int64_t Cin, int64_t Cout, int k) {
+  Graph g(context(), "bench storage");
+  Tensor x = g.input("x", {storage, {H, W, Cin}});
+  const std::vector<float> w = random_floats(size_t(k * k * Cin * Cout), 2);
+  const std::vector<uint16_t> w16 = to_half(w);
+  Tensor tw = storage == DType::F16 ? g.constant("w", {DType::F16, {k, k, Cin, Cout}}, w16.data())
+                                    : g.constant("w", {k, k, Cin, Cout}, w);
+  Tensor b = g.constant("b", {Cout}, random_floats(size_t(Cout), 3));
+  g.set_float_storage(storage);
+  g.output("y", ops::conv2d(g, x, tw, b, ConvParams::same(1, k / 2), {Activation::Relu}));
+  auto prog = compile(g, Tile::PerProblem);
+  const std::vector<float> input = random_floats(size_t(H * W * Cin), 1);
+  if (storage == DType::F16) prog->write_input("x", to_half(input));
+  else prog->write_input("x", input);
+  time_program(state, *prog, 2.0 * H * W * Cout * k * k * Cin, tile_label(Tile::PerProblem, {H * W, Cout, k * k * Cin, k * k}));
+}
+
 // Winograd F(4x4,3x3) 3x3 convolution: transforms + 36 batched GEMMs [H*W/16, Cin] x [Cin, Cout].
 // GFLOP/s counts the direct convolution's FLOPs, as the model profile does.
 void vk_winograd(benchmark::State& state, Tile tile, int64_t H, int64_t W, int64_t Cin, int64_t Cout) {
@@ -154,3 +174,17 @@ VK_BOTH(MinTime(0.5), vk_matmul, randla_19200x64x32, 19200, 64, 32);
 VK_BOTH(MinTime(0.5), vk_matmul, randla_19200x32x16, 19200, 32, 16);
 // Heads: first layer of the shared MLPs over the fused 320-channel point features.
 VK_BOTH(MinTime(0.5), vk_matmul, heads_19200x128x320, 19200, 128, 320);
+// fp16 storage against fp32 on the model's GEMM shapes (a dense [M, K] x [K, N] is the 1x1 case
+// over an M x 1 image).
+#define VK_PRECISIONS(run_length, shape, ...)                                                        \
+  BENCHMARK_CAPTURE(vk_stored, shape##_fp16/fp32, DType::F32, __VA_ARGS__)                          \
+      ->UseManualTime()->Unit(benchmark::kMillisecond)->run_length;                                  \
+  BENCHMARK_CAPTURE(vk_stored, shape##_fp16/vkpose, DType::F16, __VA_ARGS__)                         \
+      ->UseManualTime()->Unit(benchmark::kMillisecond)->run_length
+VK_PRECISIONS(Iterations(3), conv3x3_256to256_120x160, 120, 160, 256, 256, 3);
+VK_PRECISIONS(MinTime(0.5), conv1x1_96to256_120x160, 120, 160, 96, 256, 1);
+VK_PRECISIONS(MinTime(0.5), swin_s1_qkv_19200x288x96, 19200, 1, 96, 288, 1);
+VK_PRECISIONS(MinTime(0.5), swin_s1_fc2_19200x96x384, 19200, 1, 384, 96, 1);
+VK_PRECISIONS(MinTime(0.5), swin_s3_fc1_1200x1536x384, 1200, 1, 384, 1536, 1);
+VK_PRECISIONS(MinTime(0.5), randla_307200x16x16, 307200, 1, 16, 16, 1);
+VK_PRECISIONS(MinTime(0.5), heads_19200x128x320, 19200, 1, 320, 128, 1);
