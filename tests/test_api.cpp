@@ -178,7 +178,7 @@ TEST_F(Api, Errors) {
   EXPECT_NE(message([] { Estimator(kTiny + "nope.vkpw"); }).find("nope.vkpw"), std::string::npos);
   // A device-memory budget the tiny model cannot fit (it needs a few MiB), and one out of range.
   EXPECT_NE(message([] { Estimator(kTiny + "model.vkpw", {.device_memory_mib = 1}); })
-                .find("does not fit the device's memory budget, even without Winograd convolutions"),
+                .find("does not fit the device's memory budget in fp16, even without Winograd convolutions"),
             std::string::npos);
   EXPECT_EQ(message([] { Estimator(kTiny + "model.vkpw", {.device_memory_mib = uint64_t(1) << 40}); }),
             "device_memory_mib 1099511627776: at most 16777216 MiB (16 TiB)");
