@@ -1,12 +1,13 @@
 // Kernel variants as ops choose them from DeviceCaps (never from driver ids) and from the dtypes
-// of their operands, and the bindings of their read-only operands. A kernel with read-only operands is compiled twice from one
-// source (shaders/read_path.glsl): reading through uniform texel buffers, the speed choice
-// wherever the device allows it, and through storage buffers (the `.ssbo` module), for devices
-// whose maxTexelBufferElements is smaller than an operand (PanVK: 65,536) or that lack the
-// texel formats. A kernel with an fp16 operand (a tensor of dtype F16) runs its `.f16` module,
-// told which bindings hold fp16 by PipelineDesc::f16_bindings; on the texel path an R16F/RGBA16F
-// view widens the values on fetch. Kernels with subgroup operations have a `.nosubgroup` module for devices
-// without them in compute shaders (shaders/subgroup_vote.glsl, normal_angles.comp).
+// of their operands, and the bindings of their read-only operands. A kernel with read-only
+// operands is compiled twice from one source (shaders/read_path.glsl): reading through uniform
+// texel buffers, the speed choice wherever the device allows it, and through storage buffers
+// (the `.ssbo` module), for devices whose maxTexelBufferElements is smaller than an operand
+// (PanVK: 65,536) or that lack the texel formats. A kernel with an fp16 operand (a tensor of
+// dtype F16) runs its `.f16` module, told which bindings hold fp16 by PipelineDesc::f16_bindings;
+// on the texel path an R16F/RGBA16F view widens the values on fetch. Kernels with subgroup
+// operations have a `.nosubgroup` module for devices without them in compute shaders
+// (shaders/subgroup_vote.glsl, normal_angles.comp).
 #pragma once
 #include <string>
 #include <vector>
