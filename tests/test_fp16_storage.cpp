@@ -35,7 +35,8 @@ Tensor half_constant(Graph& g, const std::string& name, const Shape& shape, cons
 TEST(HalfConversion, RoundsToNearestEven) {
   for (uint32_t h = 0; h < 65536; ++h) {
     const float f = half_to_float(uint16_t(h));
-    if (!std::isnan(f)) EXPECT_EQ(float_to_half(f), h) << h;
+    if (std::isnan(f)) continue;
+    EXPECT_EQ(float_to_half(f), h) << h;
   }
   const std::vector<float> v = random_floats(20000, 41, -70000.f, 70000.f), small = random_floats(20000, 42, -1e-4f, 1e-4f);
   for (const std::vector<float>* set : {&v, &small})
