@@ -15,16 +15,17 @@ constexpr VkAccessFlags kAllDeviceAccess = VK_ACCESS_SHADER_READ_BIT | VK_ACCESS
                                            VK_ACCESS_TRANSFER_READ_BIT | VK_ACCESS_TRANSFER_WRITE_BIT;
 constexpr VkPipelineStageFlags kDeviceStages = VK_PIPELINE_STAGE_COMPUTE_SHADER_BIT | VK_PIPELINE_STAGE_TRANSFER_BIT;
 
+}  // namespace
+
 uint32_t texel_bytes(VkFormat f) {
   switch (f) {
     case VK_FORMAT_R32G32B32A32_SFLOAT: case VK_FORMAT_R32G32B32A32_UINT: case VK_FORMAT_R32G32B32A32_SINT: return 16;
     case VK_FORMAT_R32_SFLOAT: case VK_FORMAT_R32_UINT: case VK_FORMAT_R32_SINT: return 4;
     case VK_FORMAT_R16G16B16A16_SFLOAT: return 8;
     case VK_FORMAT_R16_SFLOAT: return 2;
-    default: throw Error("unsupported texel buffer format");
+    default: throw Error("texel buffer format " + std::to_string(int(f)) + " is not one vkpose binds");
   }
 }
-}  // namespace
 
 CommandList::CommandList(Context& context, std::string name, bool profile)
     : context_(context), name_(std::move(name)), profile_(profile && context.caps().timestamps) {

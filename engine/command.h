@@ -38,6 +38,10 @@ struct Binding {
   VkFormat texel_format = VK_FORMAT_R32G32B32A32_SFLOAT;  // UniformTexel only
 };
 
+// Bytes per texel of the texel-buffer formats vkpose binds (R32F, RGBA32F, R16F, RGBA16F, R32I,
+// RGBA32I, R32UI, RGBA32UI); throws for any other.
+uint32_t texel_bytes(VkFormat format);
+
 struct DispatchInfo {
   std::string name;   // op kind, for errors and the profile
   std::string scope;  // model stage, for the profile

@@ -5,16 +5,6 @@
 
 namespace vkpose {
 namespace {
-uint64_t texel_bytes(VkFormat f) {
-  switch (f) {
-    case VK_FORMAT_R32G32B32A32_SFLOAT: case VK_FORMAT_R32G32B32A32_UINT: case VK_FORMAT_R32G32B32A32_SINT: return 16;
-    case VK_FORMAT_R32_SFLOAT: case VK_FORMAT_R32_UINT: case VK_FORMAT_R32_SINT: return 4;
-    case VK_FORMAT_R16G16B16A16_SFLOAT: return 8;
-    case VK_FORMAT_R16_SFLOAT: return 2;
-    default: throw Error("read_path: texel format " + std::to_string(int(f)) + " is not one vkpose reads");
-  }
-}
-
 bool is_half_format(VkFormat f) { return f == VK_FORMAT_R16_SFLOAT || f == VK_FORMAT_R16G16B16A16_SFLOAT; }
 }  // namespace
 
