@@ -91,6 +91,20 @@ class Graph {
   std::vector<std::pair<std::string, uint32_t>> outputs_;
 };
 
+// The graph's float storage set to `dtype` for the scope's lifetime, then restored (e.g. a stage
+// that must stay f32 inside an fp16 network).
+class FloatStorageScope {
+ public:
+  FloatStorageScope(Graph& g, DType dtype) : g_(g), saved_(g.float_storage()) { g.set_float_storage(dtype); }
+  ~FloatStorageScope() { g_.set_float_storage(saved_); }
+  FloatStorageScope(const FloatStorageScope&) = delete;
+  FloatStorageScope& operator=(const FloatStorageScope&) = delete;
+
+ private:
+  Graph& g_;
+  DType saved_;
+};
+
 class Program {
  public:
   ~Program();

@@ -46,11 +46,8 @@ Tensor head(Graph& g, const ModelWeights& w, Tensor first, int index) {
   x = add_folded_conv(g, w, x, name + ".2.conv", {Activation::Relu});
   // The outputs (segmentation logits and offsets, MeanShift's input) are stored f32 in any float
   // storage: the offsets are added to point coordinates of ~1 m, where fp16 resolves 0.5 mm.
-  const DType storage = g.float_storage();
-  g.set_float_storage(DType::F32);
-  Tensor out = add_folded_conv(g, w, x, name + ".3.conv");
-  g.set_float_storage(storage);
-  return out;
+  const FloatStorageScope f32(g, DType::F32);
+  return add_folded_conv(g, w, x, name + ".3.conv");
 }
 
 }  // namespace

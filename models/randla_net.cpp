@@ -31,10 +31,11 @@ struct Block {
   Tensor local_feature_aggregation(Tensor f, const PointLevel& lv, const std::string& p) {
     // The encoding holds absolute coordinates (~1 m, where fp16 resolves 0.5 mm): f32 in any
     // float storage.
-    const DType storage = g.float_storage();
-    g.set_float_storage(DType::F32);
-    Tensor enc = ops::relative_position(g, lv.xyz, lv.nei, p + ".relative_position");  // [N, K, 10]
-    g.set_float_storage(storage);
+    Tensor enc;  // [N, K, 10]
+    {
+      const FloatStorageScope f32(g, DType::F32);
+      enc = ops::relative_position(g, lv.xyz, lv.nei, p + ".relative_position");
+    }
     Tensor geo = conv(enc, p + ".mlp1");                                                // [N, K, d/2]
     // The neighbours' features first, then the encoding (official order).
     Tensor a1 = attentive_pooling(ops::concat(g, {{f, lv.nei}, {geo}}, p + ".cat1"), p + ".att_pooling_1");

@@ -28,12 +28,11 @@ SwinDePoseGraph add_swindepose(Graph& g, const ModelWeights& weights, const Swin
   g.set_scope("");
   s.levels = options.replay_indices ? replayed_levels(g, s.pre.levels) : s.pre.levels;
 
-  g.set_float_storage(options.storage);
+  const FloatStorageScope network(g, options.storage);
   s.image = add_image_branch(WeightTensors(g, weights), s.pre.image, s.in.choose, options.winograd);
   s.points = add_randla_net(g, weights, s.pre.cld, s.levels);
   s.fused = add_fused_features(g, weights, s.image.point_features, s.points.features());
   s.heads = add_heads(g, weights, s.fused);
-  g.set_float_storage(DType::F32);
   return s;
 }
 
