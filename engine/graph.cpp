@@ -122,7 +122,7 @@ std::vector<Tensor> Graph::add(std::unique_ptr<Op> op, const std::vector<Tensor>
 }
 
 void Graph::set_float_storage(DType dtype) {
-  if (dtype != DType::F32 && dtype != DType::F16)
+  if (!is_float(dtype))
     throw Error("graph '" + name_ + "': float storage must be f32 or f16, not " + dtype_name(dtype));
   float_storage_ = dtype;
 }

@@ -36,8 +36,7 @@ void expect_dtype(const std::string& op, const std::vector<TensorDesc>& inputs, 
 }
 
 void expect_float(const std::string& op, const std::vector<TensorDesc>& inputs, size_t index) {
-  const DType t = inputs.at(index).dtype;
-  if (t != DType::F32 && t != DType::F16) shape_error(op, "input " + std::to_string(index) + " must be f32 or f16", inputs);
+  if (!is_float(inputs.at(index).dtype)) shape_error(op, "input " + std::to_string(index) + " must be f32 or f16", inputs);
 }
 
 }  // namespace vkpose

@@ -11,6 +11,8 @@ enum class DType : uint8_t { F32, F16, I32, U32, U16, U8 };
 
 size_t dtype_size(DType t);
 const char* dtype_name(DType t);
+// F32 or F16: the dtypes float kernels read and write (fp16 storage, fp32 arithmetic).
+inline bool is_float(DType t) { return t == DType::F32 || t == DType::F16; }
 
 using Shape = std::vector<int64_t>;
 

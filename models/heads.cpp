@@ -11,8 +11,7 @@ namespace {
 
 void expect_features(Graph& g, Tensor t, const char* what, int64_t channels, int64_t rows) {
   const TensorDesc& d = g.desc(t);
-  if ((d.dtype != DType::F32 && d.dtype != DType::F16) || d.rank() != 2 || d.dim(1) != channels ||
-      (rows >= 0 && d.dim(0) != rows))
+  if (!is_float(d.dtype) || d.rank() != 2 || d.dim(1) != channels || (rows >= 0 && d.dim(0) != rows))
     throw Error(std::string(what) + " must be f32/f16 [" + (rows >= 0 ? std::to_string(rows) : "N") + ", " +
                 std::to_string(channels) + "] (got " + d.str() + ")");
 }

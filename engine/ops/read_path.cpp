@@ -8,8 +8,6 @@ namespace {
 bool is_half_format(VkFormat f) { return f == VK_FORMAT_R16_SFLOAT || f == VK_FORMAT_R16G16B16A16_SFLOAT; }
 }  // namespace
 
-bool is_float(DType dtype) { return dtype == DType::F32 || dtype == DType::F16; }
-
 VkFormat float_texel_format(DType dtype, int lanes) {
   if (!is_float(dtype) || (lanes != 1 && lanes != 4))
     throw Error(std::string("read_path: no float view of ") + dtype_name(dtype) + " x" + std::to_string(lanes));

@@ -42,8 +42,6 @@ ReadPath choose_read_path(const DeviceCaps& caps, const std::vector<ReadOperand>
 
 // The kernels' F16_BINDINGS for (binding, dtype) pairs: bit b where binding b holds fp16.
 uint32_t f16_bindings(const std::vector<std::pair<uint32_t, DType>>& bindings);
-// F32 or F16: the dtypes every float kernel reads and writes.
-bool is_float(DType dtype);
 
 // Whether the device has `ops` (VkSubgroupFeatureFlags) in compute shaders.
 bool has_subgroup_ops(const DeviceCaps& caps, VkSubgroupFeatureFlags ops);
