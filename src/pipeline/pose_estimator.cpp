@@ -103,24 +103,20 @@ struct PoseEstimator::Impl {
     bool winograd;
   };
   static std::vector<Build> candidate_builds(const DeviceCaps& caps, NetworkPrecision p, const std::string& path) {
-    const bool fp16_ok = caps.storage_buffer_16bit;
-    if (p == NetworkPrecision::F16 && !fp16_ok)
+    if (p == NetworkPrecision::F16 && !caps.storage_buffer_16bit)
       throw Error("the model " + path + " cannot run in fp16 on '" + caps.name +
                   "': the device has no 16-bit storage (storageBuffer16BitAccess); use precision fp32 or auto");
-    const std::vector<Build> f32 = {{DType::F32, true}, {DType::F32, false}}, f16 = {{DType::F16, false}};
-    if (p == NetworkPrecision::F32) return f32;
-    if (p == NetworkPrecision::F16) return f16;
-    if (!fp16_ok) return f32;
-    std::vector<Build> all = caps.type == VK_PHYSICAL_DEVICE_TYPE_CPU ? f32 : f16;
-    for (const Build& b : caps.type == VK_PHYSICAL_DEVICE_TYPE_CPU ? f16 : f32) all.push_back(b);
-    return all;
+    const Build f32_winograd{DType::F32, true}, f32_direct{DType::F32, false}, f16{DType::F16, false};
+    if (p == NetworkPrecision::F16) return {f16};
+    if (p == NetworkPrecision::F32 || !caps.storage_buffer_16bit) return {f32_winograd, f32_direct};
+    if (caps.type == VK_PHYSICAL_DEVICE_TYPE_CPU) return {f32_winograd, f32_direct, f16};  // fp16 slower there
+    return {f16, f32_winograd, f32_direct};
   }
 
   void build(Context& ctx, const ModelConfig& c, Build b) {
     graph = std::make_unique<Graph>(ctx, "swindepose");
     dump.clear();
-    this->winograd = b.winograd;
-    storage = b.storage;
+    chosen = b;
     net = add_swindepose(*graph, weights,
                          {.replay_indices = options.replay_indices, .winograd = b.winograd, .storage = b.storage});
     graph->output("xyz0", net.pre.levels[0].xyz);
@@ -213,8 +209,7 @@ struct PoseEstimator::Impl {
 
   const ModelWeights& weights;
   std::unique_ptr<Graph> graph;
-  bool winograd = false;
-  DType storage = DType::F32;
+  Build chosen{DType::F32, false};
   SwinDePoseGraph net;
   std::unique_ptr<Program> program;
   EstimatorOptions options;
@@ -405,10 +400,10 @@ std::vector<TensorBlob> PoseEstimator::intermediates() const {
 
 Profile PoseEstimator::profile() const { return impl_->program->profile(); }
 const MemoryPlanStats& PoseEstimator::memory() const { return impl_->program->memory(); }
-bool PoseEstimator::uses_winograd() const { return impl_->winograd; }
+bool PoseEstimator::uses_winograd() const { return impl_->chosen.winograd; }
 
 NetworkPrecision PoseEstimator::precision() const {
-  return impl_->storage == DType::F16 ? NetworkPrecision::F16 : NetworkPrecision::F32;
+  return impl_->chosen.storage == DType::F16 ? NetworkPrecision::F16 : NetworkPrecision::F32;
 }
 
 const char* precision_name(NetworkPrecision p) {
