@@ -176,4 +176,32 @@ std::vector<double> ref_resize(const std::vector<float>& x, int h, int w, int c,
   return y;
 }
 
+std::vector<double> ref_adaptive_avg_pool(const std::vector<float>& x, int h, int w, int c, int oh, int ow) {
+  std::vector<double> out;
+  for (int i = 0; i < oh; ++i)
+    for (int j = 0; j < ow; ++j)
+      for (int k = 0; k < c; ++k) {
+        const int y0 = i * h / oh, y1 = ((i + 1) * h + oh - 1) / oh, x0 = j * w / ow, x1 = ((j + 1) * w + ow - 1) / ow;
+        double sum = 0;
+        for (int yy = y0; yy < y1; ++yy)
+          for (int xx = x0; xx < x1; ++xx) sum += x[(size_t(yy) * w + xx) * c + k];
+        out.push_back(sum / ((y1 - y0) * (x1 - x0)));
+      }
+  return out;
+}
+
+std::vector<double> ref_patch_merge(const std::vector<float>& x, int h, int w, int c) {
+  const int oh = (h + 1) / 2, ow = (w + 1) / 2;
+  std::vector<double> out(size_t(oh) * ow * 4 * c);
+  for (int i = 0; i < oh; ++i)
+    for (int j = 0; j < ow; ++j)
+      for (int k = 0; k < c; ++k)
+        for (int di = 0; di < 2; ++di)
+          for (int dj = 0; dj < 2; ++dj) {
+            const int yy = 2 * i + di, xx = 2 * j + dj;
+            out[(size_t(i) * ow + j) * 4 * c + 4 * k + 2 * di + dj] = (yy < h && xx < w) ? x[(size_t(yy) * w + xx) * c + k] : 0.0;
+          }
+  return out;
+}
+
 }  // namespace vkpose::test

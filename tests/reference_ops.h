@@ -33,5 +33,9 @@ std::vector<double> ref_shift_window_msa(const std::vector<float>& x, const std:
                                          int C, int heads, int ws, int shift, double mask_value);
 // F.interpolate(mode="bilinear", align_corners=False) of a channels-last image to oh x ow.
 std::vector<double> ref_resize(const std::vector<float>& x, int h, int w, int c, int oh, int ow);
+// F.adaptive_avg_pool2d to oh x ow: bins [floor(i h / oh), ceil((i + 1) h / oh)), likewise columns.
+std::vector<double> ref_adaptive_avg_pool(const std::vector<float>& x, int h, int w, int c, int oh, int ow);
+// mmseg's PatchMerging gather: out[i, j, 4k + 2di + dj] = x[2i + di, 2j + dj, k], zero outside.
+std::vector<double> ref_patch_merge(const std::vector<float>& x, int h, int w, int c);
 
 }  // namespace vkpose::test

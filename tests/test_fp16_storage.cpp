@@ -216,25 +216,9 @@ TEST_F(Fp16Storage, PatchMergePoolingAndWinograd) {
   std::vector<double> conv_sum;
   int64_t oh, ow;
   const auto conv_want = ref_conv2d(x, wt, nullptr, h, w, cin, 3, 3, cout, 1, 1, 1, &oh, &ow, &conv_sum);
-  std::vector<double> merge_want, pool_want;
-  const int64_t mh = (h + 1) / 2, mw = (w + 1) / 2;
-  for (int64_t i = 0; i < mh; ++i)
-    for (int64_t j = 0; j < mw; ++j)
-      for (int64_t ch = 0; ch < cin; ++ch)
-        for (int d = 0; d < 4; ++d) {
-          const int64_t yy = 2 * i + d / 2, xx = 2 * j + d % 2;
-          merge_want.push_back(yy < h && xx < w ? x[size_t((yy * w + xx) * cin + ch)] : 0.0);
-        }
   const int64_t s = 3;
-  for (int64_t i = 0; i < s; ++i)
-    for (int64_t j = 0; j < s; ++j)
-      for (int64_t ch = 0; ch < cin; ++ch) {
-        const int64_t y0 = i * h / s, y1 = ((i + 1) * h + s - 1) / s, x0 = j * w / s, x1 = ((j + 1) * w + s - 1) / s;
-        double sum = 0;
-        for (int64_t yy = y0; yy < y1; ++yy)
-          for (int64_t xx = x0; xx < x1; ++xx) sum += x[size_t((yy * w + xx) * cin + ch)];
-        pool_want.push_back(sum / double((y1 - y0) * (x1 - x0)));
-      }
+  const std::vector<double> merge_want = ref_patch_merge(x, int(h), int(w), int(cin));
+  const std::vector<double> pool_want = ref_adaptive_avg_pool(x, int(h), int(w), int(cin), int(s), int(s));
   // Winograd's transforms add rounding of their own (the fp32 test allows 2e-5 of sum |a b|).
   const auto wino_slack = scaled(conv_sum, 2e-5);
   for (const DeviceVariant& v : read_paths()) {

@@ -82,17 +82,8 @@ TEST_F(VkTest, AdaptiveAvgPoolMatchesPyTorchBins) {
     auto prog = g.compile();
     prog->write_input("x", x);
     prog->run();
-    std::vector<double> want;
-    for (int i = 0; i < s; ++i)
-      for (int j = 0; j < s; ++j)
-        for (int k = 0; k < c; ++k) {
-          int y0 = i * h / s, y1 = ((i + 1) * h + s - 1) / s, x0 = j * w / s, x1 = ((j + 1) * w + s - 1) / s;
-          double sum = 0;
-          for (int yy = y0; yy < y1; ++yy)
-            for (int xx = x0; xx < x1; ++xx) sum += x[(size_t(yy) * w + xx) * c + k];
-          want.push_back(sum / ((y1 - y0) * (x1 - x0)));
-        }
-    expect_near_all(prog->output_f32("y"), want, 1e-6, 1e-6, "adaptive_avg_pool " + std::to_string(s));
+    expect_near_all(prog->output_f32("y"), ref_adaptive_avg_pool(x, h, w, c, s, s), 1e-6, 1e-6,
+                    "adaptive_avg_pool " + std::to_string(s));
   }
 }
 
@@ -108,17 +99,7 @@ TEST_F(VkTest, PatchMergeUsesMmsegChannelOrderAndZeroPads) {
     auto prog = g.compile();
     prog->write_input("x", x);
     prog->run();
-    std::vector<double> want(size_t(oh) * ow * 4 * c);
-    for (int i = 0; i < oh; ++i)
-      for (int j = 0; j < ow; ++j)
-        for (int k = 0; k < c; ++k)
-          for (int di = 0; di < 2; ++di)
-            for (int dj = 0; dj < 2; ++dj) {
-              int yy = 2 * i + di, xx = 2 * j + dj;
-              want[(size_t(i) * ow + j) * 4 * c + 4 * k + 2 * di + dj] =
-                  (yy < h && xx < w) ? x[(size_t(yy) * w + xx) * c + k] : 0.0;
-            }
-    expect_near_all(prog->output_f32("y"), want, 0, 0, "patch_merge");
+    expect_near_all(prog->output_f32("y"), ref_patch_merge(x, h, w, c), 0, 0, "patch_merge");
   }
 }
 
