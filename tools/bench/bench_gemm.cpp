@@ -76,20 +76,11 @@ void vk_matmul(benchmark::State& state, Tile tile, int64_t M, int64_t N, int64_t
   time_program(state, *prog, 2.0 * M * N * K, tile_label(tile, {M, N, K}));
 }
 
-void vk_conv(benchmark::State& state, Tile tile, int64_t H, int64_t W, int64_t Cin, int64_t Cout, int k) {
+// A k x k convolution (a dense [M, K] x [K, N] GEMM is the 1x1 case over an M x 1 image) with its
+// image, weights and output stored as `storage` (F32, or F16: fp32 arithmetic).
+void vk_conv(benchmark::State& state, Tile tile, int64_t H, int64_t W, int64_t Cin, int64_t Cout, int k,
+             DType storage = DType::F32) {
   Graph g(context(), "bench conv");
-  Tensor x = g.input("x", {DType::F32, {H, W, Cin}});
-  Tensor w = g.constant("w", {k, k, Cin, Cout}, random_floats(size_t(k * k * Cin * Cout), 2));
-  Tensor b = g.constant("b", {Cout}, random_floats(size_t(Cout), 3));
-  g.output("y", ops::conv2d(g, x, w, b, ConvParams::same(1, k / 2), {Activation::Relu}));
-  auto prog = compile(g, tile);
-  prog->write_input("x", random_floats(size_t(H * W * Cin), 1));
-  time_program(state, *prog, 2.0 * H * W * Cout * k * k * Cin, tile_label(tile, {H * W, Cout, k * k * Cin, k * k}));
-}
-
-// A GEMM or k x k convolution with its image, weights and output stored as `storage` (F32, F16).
-void vk_stored(benchmark::State& state, DType storage, int64_t H, int64_t W, int64_t Cin, int64_t Cout, int k) {
-  Graph g(context(), "bench storage");
   Tensor x = g.input("x", {storage, {H, W, Cin}});
   const std::vector<float> w = random_floats(size_t(k * k * Cin * Cout), 2);
   const std::vector<uint16_t> w16 = to_half(w);
@@ -98,11 +89,11 @@ void vk_stored(benchmark::State& state, DType storage, int64_t H, int64_t W, int
   Tensor b = g.constant("b", {Cout}, random_floats(size_t(Cout), 3));
   g.set_float_storage(storage);
   g.output("y", ops::conv2d(g, x, tw, b, ConvParams::same(1, k / 2), {Activation::Relu}));
-  auto prog = compile(g, Tile::PerProblem);
+  auto prog = compile(g, tile);
   const std::vector<float> input = random_floats(size_t(H * W * Cin), 1);
   if (storage == DType::F16) prog->write_input("x", to_half(input));
   else prog->write_input("x", input);
-  time_program(state, *prog, 2.0 * H * W * Cout * k * k * Cin, tile_label(Tile::PerProblem, {H * W, Cout, k * k * Cin, k * k}));
+  time_program(state, *prog, 2.0 * H * W * Cout * k * k * Cin, tile_label(tile, {H * W, Cout, k * k * Cin, k * k}));
 }
 
 // Winograd F(4x4,3x3) 3x3 convolution: transforms + 36 batched GEMMs [H*W/16, Cin] x [Cin, Cout].
@@ -174,12 +165,11 @@ VK_BOTH(MinTime(0.5), vk_matmul, randla_19200x64x32, 19200, 64, 32);
 VK_BOTH(MinTime(0.5), vk_matmul, randla_19200x32x16, 19200, 32, 16);
 // Heads: first layer of the shared MLPs over the fused 320-channel point features.
 VK_BOTH(MinTime(0.5), vk_matmul, heads_19200x128x320, 19200, 128, 320);
-// fp16 storage against fp32 on the model's GEMM shapes (a dense [M, K] x [K, N] is the 1x1 case
-// over an M x 1 image).
+// fp16 storage against fp32 on the model's GEMM shapes, both with the per-problem tile.
 #define VK_PRECISIONS(run_length, shape, ...)                                                        \
-  BENCHMARK_CAPTURE(vk_stored, shape##_fp16/fp32, DType::F32, __VA_ARGS__)                          \
+  BENCHMARK_CAPTURE(vk_conv, shape##_fp16/fp32, Tile::PerProblem, __VA_ARGS__, DType::F32)           \
       ->UseManualTime()->Unit(benchmark::kMillisecond)->run_length;                                  \
-  BENCHMARK_CAPTURE(vk_stored, shape##_fp16/vkpose, DType::F16, __VA_ARGS__)                         \
+  BENCHMARK_CAPTURE(vk_conv, shape##_fp16/vkpose, Tile::PerProblem, __VA_ARGS__, DType::F16)         \
       ->UseManualTime()->Unit(benchmark::kMillisecond)->run_length
 VK_PRECISIONS(Iterations(3), conv3x3_256to256_120x160, 120, 160, 256, 256, 3);
 VK_PRECISIONS(MinTime(0.5), conv1x1_96to256_120x160, 120, 160, 96, 256, 1);
