@@ -48,6 +48,8 @@ def load_config(spec):
 
 def _pointwise(self, x):
     w = self.weight.view(self.weight.shape[0], -1)
+    if hasattr(self, "input_scale"):
+        w = w * self.input_scale
     y = torch.matmul(w, x.reshape(x.shape[0], x.shape[1], -1))
     if self.bias is not None:
         y = y + self.bias[:, None]
@@ -62,6 +64,59 @@ def fast_pointwise_convs(model):
                 all(k == 1 for k in m.kernel_size) and all(s == 1 for s in m.stride) and \
                 all(p == 0 for p in m.padding):
             m.forward = types.MethodType(_pointwise, m)
+
+
+def input_layers(model):
+    """The layers that read raw inputs of very different magnitudes: RandLA's fc0 (xyz in metres,
+    the angle image's 0-255 values, unit normals) and each level's local spatial encoding
+    (neighbour distance and offsets of ~1-10 cm beside absolute coordinates of ~1 m)."""
+    return [model.rndla_pre_stages.conv] + [b.lfa.mlp1.conv for b in model.rndla_ds_stages]
+
+
+def balance_inputs(model, batch):
+    """Give every input channel of input_layers() a power-of-two scale s with s * std near 1.
+
+    The trained weight is W' = W * s (per input channel), which is what the checkpoint holds, so
+    the network is unchanged; only Adam, which moves every weight by about the learning rate
+    whatever its input's magnitude, now learns the small geometric inputs as fast as the large
+    ones (unscaled, fc0's angle channels outweigh xyz 250x and the encodings' offsets are 20x
+    smaller than the coordinates beside them). Powers of two make W <-> W' exact on resume.
+    The scales come from one batch in eval mode (no running statistic changes)."""
+    layers = input_layers(model)
+    stds = {}
+    hooks = [m.register_forward_pre_hook(
+        lambda m, inp: stds.__setitem__(m, inp[0].transpose(0, 1).reshape(inp[0].shape[1], -1).std(1)))
+        for m in layers]
+    was_training = model.training
+    model.eval()
+    with torch.no_grad():
+        model(batch)
+    model.train(was_training)
+    for h in hooks:
+        h.remove()
+    for m in layers:
+        s = torch.exp2(-torch.round(torch.log2(stds[m].clamp_min(1e-6))))
+        m.register_buffer("input_scale", s[None], persistent=False)
+
+
+def effective_state(model):
+    """state_dict() with the input scales folded into the weights: the official checkpoint."""
+    st = {k: v.detach().cpu().clone() for k, v in model.state_dict().items()}
+    for name, m in model.named_modules():
+        if hasattr(m, "input_scale"):
+            w = st[name + ".weight"]
+            st[name + ".weight"] = w * m.input_scale.cpu().view(1, -1, *([1] * (w.dim() - 2)))
+    return st
+
+
+def load_effective_state(model, state):
+    """Inverse of effective_state (exact: the scales are powers of two)."""
+    state = dict(state)
+    for name, m in model.named_modules():
+        if hasattr(m, "input_scale"):
+            w = state[name + ".weight"]
+            state[name + ".weight"] = w / m.input_scale.to(w.device).view(1, -1, *([1] * (w.dim() - 2)))
+    model.load_state_dict(state)
 
 
 def frame_order(seed, step, batch, n_frames):
@@ -89,7 +144,7 @@ def wait_for(path, workers):
 
 
 def save(path, model, opt, step, epoch, loss):
-    state = {"model_state": {k: v.detach().cpu() for k, v in model.state_dict().items()},
+    state = {"model_state": effective_state(model),
              "epoch": epoch, "it": step, "best_prec": loss, "optimizer_state": opt.state_dict(), "amp": None}
     torch.save(state, path + ".partial")
     os.replace(path + ".partial", path)
@@ -124,12 +179,17 @@ def train(a, log=sys.stderr):
         w.start()
     model = M.SwinDePose(cfg).to(dev)
     fast_pointwise_convs(model)
+    if a.balance_inputs:
+        first = list(range(min(16, needed)))
+        for i in first:
+            wait_for(train_data.frame_path(cache, i), workers)
+        balance_inputs(model, {k: v.to(dev) for k, v in train_data.load_batch(cfg, cache, first, a.object).items()})
     opt = torch.optim.Adam(model.parameters(), lr=a.lr)
     ckpt = os.path.join(a.out, "%s.pth.tar" % a.object)
     step = 0
     if os.path.exists(ckpt):
         st = torch.load(ckpt, map_location=dev)
-        model.load_state_dict(st["model_state"])
+        load_effective_state(model, st["model_state"])
         opt.load_state_dict(st["optimizer_state"])
         step = st["it"]
         print("resuming %s at step %d" % (ckpt, step), file=log)
@@ -184,6 +244,8 @@ def parse_args(argv=None):
     ap.add_argument("--threads", type=int, default=1, help="torch CPU threads")
     ap.add_argument("--ckpt-every", type=float, default=300, help="seconds between checkpoints")
     ap.add_argument("--log-every", type=int, default=10)
+    ap.add_argument("--no-balance-inputs", dest="balance_inputs", action="store_false",
+                    help="train the raw input layers unscaled (the first runs' recipe; see NOTES.md)")
     ap.add_argument("--stop-at", type=int, default=0, help="pause after this step (rerun to continue)")
     return ap.parse_args(argv)
 

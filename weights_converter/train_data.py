@@ -47,7 +47,7 @@ def frame_path(cache, index):
 
 
 def write_frame(cache, index, frame):
-    tmp = frame_path(cache, index) + ".partial.npz"
+    tmp = frame_path(cache, index) + ".%d.partial.npz" % os.getpid()   # two generators may race
     np.savez(tmp, **frame)
     os.replace(tmp, frame_path(cache, index))
 

@@ -71,6 +71,32 @@ class TrainTest(unittest.TestCase):
             self.assertTrue(np.isfinite(r).all(), k)
             self.assertLess(np.abs(out[k].numpy() - r).max() / np.abs(r).max(), 1e-4, k)
 
+    def test_checkpoint_holds_the_balanced_network(self):
+        """The input scales fold into the saved weights: a plain model loaded from effective_state
+        computes what the scaled training model computes, and loading it back restores the weights."""
+        cfg = C.get_config("tiny")
+        batch = train_data.load_batch(cfg, os.path.join(self.a, "cache"), [0, 1], "ape")
+        torch.manual_seed(3)
+        trained = M.SwinDePose(cfg)
+        train.fast_pointwise_convs(trained)
+        train.balance_inputs(trained, batch)
+        scales = torch.cat([m.input_scale.view(-1) for m in train.input_layers(trained)])
+        self.assertTrue((scales <= 1 / 16).any() and (scales >= 16).any(), scales)  # angles; neighbour offsets
+        plain = M.SwinDePose(cfg)
+        plain.load_state_dict(train.effective_state(trained))
+        trained.eval()
+        plain.eval()
+        with torch.no_grad():
+            a, b = trained(batch), plain(batch)
+        for k in ("rndla.fc0", "head.pred_kp_ofs", "head.pred_ctr_ofs"):
+            self.assertLess((a[k] - b[k]).abs().max().item(), 1e-5 * b[k].abs().max().item() + 1e-7, k)
+        again = M.SwinDePose(cfg)
+        train.fast_pointwise_convs(again)
+        train.balance_inputs(again, batch)
+        train.load_effective_state(again, train.effective_state(trained))
+        for k, v in trained.state_dict().items():
+            self.assertTrue(torch.equal(v, again.state_dict()[k]), k)
+
     def test_offset_loss_is_the_official_mean_over_object_points(self):
         pred = torch.zeros(1, 1, 4, 3)
         target = torch.tensor([[[1.0, 2, 3]], [[5, 5, 5]], [[-1, 0, 0]], [[9, 9, 9]]])[None]  # [1,4,1,3]
