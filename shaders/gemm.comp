@@ -23,12 +23,12 @@ layout(constant_id = 4) const int UNROLL = 2;      // k-steps per loop iteration
 layout(constant_id = 5) const bool VEC_A = true;   // Cin, a_stride, a_offset multiples of 4
 layout(constant_id = 6) const bool VEC_B = true;   // N and ldb multiples of 4
 layout(constant_id = 7) const bool VEC_C = true;   // N, ldc and c_offset multiples of 4
-layout(constant_id = 8) const bool HAS_BIAS = false;
-layout(constant_id = 9) const int ACT = ACT_NONE;
-layout(constant_id = 10) const bool HAS_RESIDUAL = false;  // R [M, N], same layout as C
 // No tap of any output pixel falls into the zero padding (dense GEMM, unpadded convolutions):
 // the row operand needs no validity mask, saving TM multiplies per k-step.
-layout(constant_id = 11) const bool IN_BOUNDS = false;
+layout(constant_id = 8) const bool IN_BOUNDS = false;
+// The epilogue (bias, activation, residual) is chosen by push constants, not specialization
+// constants: it runs once per output, and every specialization is one more pipeline that
+// lavapipe must optimise at start-up (docs/ARCHITECTURE.md, "Start-up").
 
 READ_F32(0, a4);  // the image, RGBA32F view
 READ_F32(1, a1);  // the same, R32F view (unaligned shapes)
@@ -50,6 +50,9 @@ layout(push_constant) uniform Params {
   int ldc, c_offset;    // C row stride and column offset: lets a GEMM write a channel slice
   int a_batch, b_batch, c_batch;  // element strides between the problems of a batch (z)
   float alpha;          // LeakyReLU slope
+  int has_bias;         // C += bias[N]
+  int act;              // ACT_* (activation.glsl)
+  int has_residual;     // C += R [M, N], same layout as C
 } p;
 
 vec4 acc[TM * TN4];
@@ -137,7 +140,7 @@ void main() {
 
   vec4 bias_v[TN4];  // loaded once per column, not per row (SSBO loads are per-lane loops)
   [[unroll]] for (int n = 0; n < TN4; ++n)
-    [[unroll]] for (int j = 0; j < 4; ++j) bias_v[n][j] = HAS_BIAS ? bias[min(col0 + 4 * n + j, p.N - 1)] : 0.0;
+    [[unroll]] for (int j = 0; j < 4; ++j) bias_v[n][j] = p.has_bias != 0 ? bias[min(col0 + 4 * n + j, p.N - 1)] : 0.0;
   [[unroll]] for (int m = 0; m < TM; ++m) {
     const int r = row0 + m;
     if (r >= p.M) break;
@@ -145,9 +148,9 @@ void main() {
       const int col = col0 + 4 * n;
       if (col >= p.N) break;
       vec4 v = acc[m * TN4 + n];
-      if (HAS_BIAS) v += bias_v[n];
-      v = activate(v, ACT, p.alpha);
-      if (HAS_RESIDUAL) {
+      if (p.has_bias != 0) v += bias_v[n];
+      v = activate(v, p.act, p.alpha);
+      if (p.has_residual != 0) {
         vec4 rv;
         [[unroll]] for (int j = 0; j < 4; ++j) rv[j] = bload1(r1, batch * p.c_batch + r * p.N + min(col + j, p.N - 1));
         v += rv;

@@ -19,6 +19,7 @@ struct GemmPush {
   int32_t ldc, c_offset;
   int32_t a_batch, b_batch, c_batch;
   float alpha;
+  int32_t has_bias, act, has_residual;
 };
 static_assert(sizeof(GemmPush) <= 128, "GemmPush must match shaders/gemm.comp and fit 128 bytes");
 
@@ -48,8 +49,7 @@ void record_gemm_kernel(RecordContext& ctx, const GemmKernel& k) {
   const uint32_t f16 = f16_bindings({{0, k.a_type}, {1, k.a_type}, {2, k.b_type}, {3, k.b_type}, {5, k.c_type},
                                      {6, k.c_type}, {7, has_residual ? k.residual_type : DType::F32}});
   const Pipeline& pipe = ctx.pipeline(kernel_pipeline("gemm", path, {R, R, R, R, S, S, S, S}, sizeof(GemmPush),
-                                                      {t.local, t.tm, t.tn4, t.xc, t.unroll, vec_a, vec_bc, vec_bc,
-                                                       has_bias, int(k.epilogue.act), has_residual, in_bounds},
+                                                      {t.local, t.tm, t.tn4, t.xc, t.unroll, vec_a, vec_bc, vec_bc, in_bounds},
                                                       f16));
   // Absent operands are bound to the first bytes of B, never read.
   const BufferRegion unused = k.b.sub(0, std::min<VkDeviceSize>(k.b.size, 16));
@@ -70,7 +70,8 @@ void record_gemm_kernel(RecordContext& ctx, const GemmKernel& k) {
                 int32_t(k.h),      int32_t(k.w),      int32_t(k.ow),          int32_t(k.kh),
                 int32_t(k.kw),     int32_t(k.stride), int32_t(k.pad),         int32_t(a_stride),
                 int32_t(k.a_offset), int32_t(k.N),    int32_t(k.N),           0,
-                int32_t(k.a_batch_stride), int32_t(k.b_batch_stride), int32_t(k.c_batch_stride), k.epilogue.alpha};
+                int32_t(k.a_batch_stride), int32_t(k.b_batch_stride), int32_t(k.c_batch_stride), k.epilogue.alpha,
+                has_bias,          int32_t(k.epilogue.act), has_residual};
   ctx.dispatch(pipe, bindings, push, {div_up(k.N, t.cols()), div_up(k.M, t.rows()), uint32_t(k.batch)},
                k.reported_flops >= 0 ? k.reported_flops : k.flops());
 }
