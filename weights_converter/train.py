@@ -81,7 +81,9 @@ def balance_inputs(model, batch):
     whatever its input's magnitude, now learns the small geometric inputs as fast as the large
     ones (unscaled, fc0's angle channels outweigh xyz 250x and the encodings' offsets are 20x
     smaller than the coordinates beside them). Powers of two make W <-> W' exact on resume.
-    The scales come from one batch in eval mode (no running statistic changes)."""
+    The scales come from one batch in eval mode (no running statistic changes); these layers'
+    inputs depend on no weight, so a resumed run computes the same scales. The layers run as
+    matrix products (_pointwise), which apply the scale, whether or not fast_pointwise_convs ran."""
     layers = input_layers(model)
     stds = {}
     hooks = [m.register_forward_pre_hook(
@@ -97,26 +99,28 @@ def balance_inputs(model, batch):
     for m in layers:
         s = torch.exp2(-torch.round(torch.log2(stds[m].clamp_min(1e-6))))
         m.register_buffer("input_scale", s[None], persistent=False)
+        m.forward = types.MethodType(_pointwise, m)
 
 
-def effective_state(model):
-    """state_dict() with the input scales folded into the weights: the official checkpoint."""
-    st = {k: v.detach().cpu().clone() for k, v in model.state_dict().items()}
-    for name, m in model.named_modules():
-        if hasattr(m, "input_scale"):
-            w = st[name + ".weight"]
-            st[name + ".weight"] = w * m.input_scale.cpu().view(1, -1, *([1] * (w.dim() - 2)))
-    return st
-
-
-def load_effective_state(model, state):
-    """Inverse of effective_state (exact: the scales are powers of two)."""
+def _fold_input_scales(model, state, fold):
+    """`state` with fold(weight, scale) applied to the weight of every balanced layer."""
     state = dict(state)
     for name, m in model.named_modules():
         if hasattr(m, "input_scale"):
             w = state[name + ".weight"]
-            state[name + ".weight"] = w / m.input_scale.to(w.device).view(1, -1, *([1] * (w.dim() - 2)))
-    model.load_state_dict(state)
+            state[name + ".weight"] = fold(w, m.input_scale.to(w.device).view(1, -1, *([1] * (w.dim() - 2))))
+    return state
+
+
+def effective_state(model):
+    """state_dict() with the input scales folded into the weights: the official checkpoint."""
+    return _fold_input_scales(model, {k: v.detach().cpu().clone() for k, v in model.state_dict().items()},
+                              lambda w, s: w * s)
+
+
+def load_effective_state(model, state):
+    """Inverse of effective_state (exact: the scales are powers of two)."""
+    model.load_state_dict(_fold_input_scales(model, state, lambda w, s: w / s))
 
 
 def frame_order(seed, step, batch, n_frames):
