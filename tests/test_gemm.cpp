@@ -117,7 +117,8 @@ TEST_F(VkTest, GemmAnyTileMatchesReference) {
   const auto mm_want = ref_matmul(a, b, &bias, M, N, K, &mm_sum);
   int64_t oh, ow;
   const auto conv_want = ref_conv2d(x, w, nullptr, 13, 17, 8, 3, 3, 12, 1, 1, 1, &oh, &ow, &conv_sum);
-  for (const char* tile : {"32x2x1x64x1", "32x4x8x64x1", "16x4x8x64x2", "8x2x16x128x1", "3x3x5x40x3"}) {
+  for (const char* tile : {"32x2x1x64x1", "16x2x1x64x1", "8x2x1x64x1", "32x4x8x64x1", "16x4x8x64x1", "8x4x8x64x1",
+                           "16x4x8x64x2", "8x4x8x64x2", "8x2x16x128x1", "3x3x5x40x3"}) {
     with_tile(tile, [&] {
       Graph g(ctx(), "matmul");
       Tensor ta = g.input("a", {DType::F32, {M, K}});
@@ -146,6 +147,16 @@ TEST_F(VkTest, GemmNarrowProblemsGetNarrowTiles) {
   for (int64_t n : {4, 8, 10, 16, 32, 64}) {
     const GemmTiling t = GemmTiling::for_problem(ctx().caps(), {307200, n, 16});
     EXPECT_LE(t.cols(), std::max<int64_t>(8, 2 * n)) << "N=" << n << ": " << t.str();
+  }
+}
+
+// A small problem is spread over several workgroups (so over every lavapipe thread or GPU core).
+TEST_F(VkTest, GemmSmallProblemsGetSeveralWorkgroups) {
+  if (std::getenv("VKPOSE_GEMM_TILE")) GTEST_SKIP() << "VKPOSE_GEMM_TILE forces the tile";
+  for (GemmShape s : {GemmShape{1200, 16, 16}, GemmShape{1024, 64, 72}, GemmShape{4800, 128, 32, 9}}) {
+    const GemmTiling t = GemmTiling::for_problem(ctx().caps(), s);
+    const int64_t wgs = (s.M + t.rows() - 1) / t.rows() * ((s.N + t.cols() - 1) / t.cols());
+    EXPECT_GE(wgs, 2) << s.M << "x" << s.N << ": " << t.str();
   }
 }
 

@@ -2,9 +2,11 @@
 
 #include "engine/ops/gemm_kernel.h"
 
+#include <algorithm>
 #include <cstdio>
 #include <cstdlib>
 #include <optional>
+#include <thread>
 
 #include "engine/device.h"
 #include "engine/error.h"
@@ -46,10 +48,25 @@ std::optional<GemmTiling> tile_override() {
 // Narrow problems: 8 columns per invocation and all 64 lanes along M, so no lane idles on
 // columns past N. Wide dense GEMMs: TM32 (more FLOPs per B fetch); implicit convolutions keep
 // TM16 U2 (3x3 256->256: 46 GFLOP/s against 27 for TM32, the per-tap row setup spills).
+// Small problems (the bundled example's layers: M of 1,000-16,000) get one small tile: the default
+// tiles' workgroups cover 2,048 rows, so a 1,200-row GEMM ran on one core, and big unrolled tiles
+// are big kernels, which lavapipe optimises at every process start. Bundled example with every
+// GEMM forced to TM32 TN4=2 / TM8 TN4=2: 130 / 69 ms a frame, 293 / 46 ms to create each GEMM
+// pipeline. With this rule, paired runs on a noisy machine: whole `vkpose estimate` 1.42-1.77 s
+// -> 0.70-0.84 s; LineMod frame unchanged or faster (matmul 5.1-5.8 s -> 4.5-4.9 s).
+int64_t workgroups(const GemmTiling& t, const GemmShape& s) {
+  return (s.M + t.rows() - 1) / t.rows() * ((s.N + t.cols() - 1) / t.cols()) * s.batch;
+}
+
 GemmTiling cpu_tile(const GemmShape& s) {
-  if (s.N <= 64) return {32, 2, 1, 64, 1};
-  if (s.taps > 1) return {16, 4, 8, 64, 2};
-  return {32, 4, 8, 64, 1};
+  GemmTiling t = s.N <= 64 ? GemmTiling{32, 2, 1, 64, 1} : s.taps > 1 ? GemmTiling{16, 4, 8, 64, 2} : GemmTiling{32, 4, 8, 64, 1};
+  // lavapipe runs one thread per host CPU (LP_NUM_THREADS, at most 16).
+  const int64_t threads = std::clamp<int64_t>(std::thread::hardware_concurrency(), 1, 16);
+  // One small tile for all of them, not a halved one per shape: every distinct tile is one more
+  // pipeline to create at start-up. Below 128 MFLOP a big tile's speed is not worth its pipeline.
+  const double flops = 2.0 * double(s.M) * double(s.N) * double(s.K) * double(s.batch);
+  if (workgroups(t, s) < 4 * threads || flops < 128e6) t = {8, 2, 1, 64, 1};
+  return t;
 }
 
 // GPUs (not measured here: no GPU in this project's runs): 64x128 workgroup tiles of 128
