@@ -191,7 +191,7 @@ void CommandList::check_limits(const std::vector<Binding>& bindings, const std::
         over(binding, b.region.size, "maxStorageBufferRange", caps.max_storage_buffer_range);
     } else {
       const uint32_t tb = texel_bytes(b.texel_format);
-      const uint64_t texels = (b.region.size + tb - 1) / tb;
+      const uint64_t texels = context_.allocator().reserved_bytes(b.region.size) / tb;  // what the view covers
       if (texels > caps.max_texel_buffer_elements)
         over(binding + " texels", texels, "maxTexelBufferElements", caps.max_texel_buffer_elements);
     }
@@ -223,6 +223,7 @@ void CommandList::dispatch(const Pipeline& p, const std::vector<Binding>& bindin
   double bytes = 0;
   for (size_t i = 0; i < bindings.size(); ++i) {
     const Binding& b = bindings[i];
+    BufferRegion view = b.region;
     VkWriteDescriptorSet& w = writes[i];
     w = {VK_STRUCTURE_TYPE_WRITE_DESCRIPTOR_SET};
     w.dstSet = set;
@@ -233,19 +234,21 @@ void CommandList::dispatch(const Pipeline& p, const std::vector<Binding>& bindin
       w.descriptorType = VK_DESCRIPTOR_TYPE_STORAGE_BUFFER;
       w.pBufferInfo = &infos[i];
     } else {
-      const uint32_t tb = texel_bytes(b.texel_format);
-      // Allocations are padded to the allocator alignment, so rounding up stays inside them.
+      // The view covers what the tensor reserved (Allocator::reserved_bytes: one lavapipe shader
+      // variant per pipeline); every texel binding starts where its allocation or tensor does.
+      view = b.region;
+      view.size = context_.allocator().reserved_bytes(b.region.size);
       VkBufferViewCreateInfo vinfo{VK_STRUCTURE_TYPE_BUFFER_VIEW_CREATE_INFO};
       vinfo.buffer = b.region.buffer;
       vinfo.format = b.texel_format;
       vinfo.offset = b.region.offset;
-      vinfo.range = (b.region.size + tb - 1) / tb * tb;
+      vinfo.range = view.size;
       vk_check(vkCreateBufferView(context_.device(), &vinfo, nullptr, &views[i]), where + ": vkCreateBufferView");
       views_.push_back(views[i]);
       w.descriptorType = VK_DESCRIPTOR_TYPE_UNIFORM_TEXEL_BUFFER;
       w.pTexelBufferView = &views[i];
     }
-    accesses.push_back({b.region, b.access});
+    accesses.push_back({view, b.access});  // the whole view: its tail may be another tensor's past writes
     bytes += double(b.region.size);
   }
   vkUpdateDescriptorSets(context_.device(), uint32_t(writes.size()), writes.data(), 0, nullptr);

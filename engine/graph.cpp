@@ -151,7 +151,7 @@ void Graph::check_device_budget(uint64_t arena_bytes, const std::vector<bool>& u
   uint64_t constants = 0, io = 0, largest = 0;
   std::string largest_name;
   for (uint32_t t = 0; t < tensors_.size(); ++t) {
-    const uint64_t bytes = align_up(tensors_[t].desc.bytes(), alloc.alignment());
+    const uint64_t bytes = alloc.reserved_bytes(tensors_[t].desc.bytes());
     const bool constant = tensors_[t].kind == Kind::Constant && used[t];
     const bool io_buffer = tensors_[t].kind == Kind::Input || (is_output[t] && tensors_[t].kind == Kind::Intermediate);
     if (constant) constants += bytes;
@@ -222,7 +222,7 @@ std::unique_ptr<Program> Graph::compile(const CompileOptions& options) {
       for (uint32_t t : *list)
         if (!is_output[t]) {
           lifetime_of[t] = int(lifetimes.size());
-          lifetimes.push_back({t, align_up(tensors_[t].desc.bytes(), align), step[n], step[n]});
+          lifetimes.push_back({t, alloc.reserved_bytes(tensors_[t].desc.bytes()), step[n], step[n]});
         }
   for (int n : order)
     for (uint32_t t : nodes_[n].inputs)
@@ -249,7 +249,7 @@ std::unique_ptr<Program> Graph::compile(const CompileOptions& options) {
         throw Error("graph '" + name_ + "': constant '" + tensors_[t].name +
                     "' has no data: compile() uploads the constants once and releases them");
       used_constants.push_back(t);
-      constant_total += align_up(tensors_[t].desc.bytes(), align);
+      constant_total += alloc.reserved_bytes(tensors_[t].desc.bytes());
     }
   if (!used_constants.empty()) {
     TracePhase phase(context_.trace(), "weight upload");

@@ -79,7 +79,7 @@ uint32_t Allocator::memory_type(MemoryKind kind, uint32_t allowed_types, const s
 size_t Allocator::create_block(MemoryKind kind, VkDeviceSize bytes, const std::string& what) {
   VkDevice dev = context_.device();
   Block b;
-  b.size = std::max(kMinBlock[int(kind)], align_up(bytes, kMiB));
+  b.size = std::max(kMinBlock[int(kind)], align_up(bytes, kMiB)) + alignment_;  // never a power of two
   VkBufferCreateInfo binfo{VK_STRUCTURE_TYPE_BUFFER_CREATE_INFO};
   binfo.size = b.size;
   binfo.usage = VK_BUFFER_USAGE_STORAGE_BUFFER_BIT | VK_BUFFER_USAGE_UNIFORM_TEXEL_BUFFER_BIT |
@@ -117,9 +117,14 @@ size_t Allocator::create_block(MemoryKind kind, VkDeviceSize bytes, const std::s
   return id;
 }
 
+VkDeviceSize Allocator::reserved_bytes(VkDeviceSize bytes) const {
+  const VkDeviceSize r = align_up(bytes, alignment_);
+  return ((r >> 8) & 0xFF) == 0 ? r + alignment_ : r;
+}
+
 Buffer Allocator::allocate(VkDeviceSize bytes, MemoryKind kind, const std::string& what) {
   if (bytes == 0) throw Error("zero-byte buffer requested for '" + what + "'");
-  const VkDeviceSize need = align_up(bytes, alignment_);
+  const VkDeviceSize need = reserved_bytes(bytes);
   std::lock_guard<std::mutex> lock(mutex_);
   MemoryStats& st = stats_[int(kind)];
   if (kind == MemoryKind::Device && device_budget_ && st.in_use + need > device_budget_)

@@ -86,6 +86,14 @@ class Allocator {
     return stats_[int(kind)];
   }
   VkDeviceSize alignment() const { return alignment_; }
+  // The bytes an allocation or a planned tensor of `bytes` reserves, and that a texel view of it
+  // covers: a multiple of alignment() whose bits 8-15 are not all zero. Why: lavapipe (Mesa 22.3)
+  // compiles one variant of a pipeline per kind of texel view it sees, and a view whose byte range
+  // has bits 8-15 zero is another kind (its u.buf.size aliases the view's last_level); the
+  // variants after a pipeline's first are keyed on NIR that the first compile rewrote, so their
+  // disk-cache keys differ between processes and miss at every start. Blocks are never a power of
+  // two in size for the same reason (pot_width is in the key too).
+  VkDeviceSize reserved_bytes(VkDeviceSize bytes) const;
 
  private:
   friend class Buffer;

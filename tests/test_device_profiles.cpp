@@ -101,7 +101,8 @@ TEST_F(VkTest, ProfileContextSeesTheProfilesLimits) {
 TEST_F(VkTest, RecorderRejectsWhatTheProfilesDeviceWould) {
   Context c(with_profile("vulkan-1.1-minimum"));
   {
-    // 2 MiB read as RGBA32F texels: 131072 texels, twice the guaranteed 65536.
+    // 2 MiB read as RGBA32F texels: the view covers what the buffer reserved (2 MiB + 256 bytes,
+    // Allocator::reserved_bytes), 131088 texels, twice the guaranteed 65536.
     Buffer big = c.allocator().allocate(2 << 20, MemoryKind::Device, "big");
     Buffer out = c.allocator().allocate(1 << 10, MemoryKind::Device, "out");
     struct Push {
@@ -116,7 +117,7 @@ TEST_F(VkTest, RecorderRejectsWhatTheProfilesDeviceWould) {
       FAIL() << "recorded a binding over maxTexelBufferElements";
     } catch (const Error& e) {
       const std::string m = e.what();
-      for (const char* want : {"conv2d_3x3", "winograd_input", "maxTexelBufferElements", "131072", "65536",
+      for (const char* want : {"conv2d_3x3", "winograd_input", "maxTexelBufferElements", "131088", "65536",
                                "vulkan-1.1-minimum"})
         EXPECT_NE(m.find(want), std::string::npos) << want << " missing from: " << m;
     }

@@ -133,6 +133,20 @@ TEST_F(VkTest, OutOfDeviceMemoryNamesTheBuffer) {
   }
 }
 
+// lavapipe compiles one shader variant per kind of texel view (docs/ARCHITECTURE.md): every
+// reservation, so every view, has bits 8-15 of its size set, whatever the tensor's size.
+TEST_F(VkTest, ReservedBytesKeepTexelViewsOfOneKind) {
+  const Allocator& a = ctx().allocator();
+  for (uint64_t b : {1ull, 16ull, 255ull, 256ull, 257ull, 4096ull, 65535ull, 65536ull, 65537ull, 3ull << 16, 1ull << 20,
+                     (1ull << 20) + 1, 9437184ull}) {
+    const uint64_t r = a.reserved_bytes(b);
+    EXPECT_GE(r, b);
+    EXPECT_LE(r, b + 2 * a.alignment());
+    EXPECT_EQ(r % a.alignment(), 0u) << b;
+    EXPECT_NE((r >> 8) & 0xFF, 0u) << b << " reserves " << r;
+  }
+}
+
 TEST_F(VkTest, MemoryPlanReusesDeadIntermediates) {
   const int64_t n = 1 << 16;
   auto x = random_floats(n, 51);
@@ -141,9 +155,12 @@ TEST_F(VkTest, MemoryPlanReusesDeadIntermediates) {
   for (int i = 0; i < 6; ++i) t = ops::activate(g, t, {Activation::LeakyRelu, 0.5f});
   g.output("y", t);
   auto prog = g.compile();
-  // Five intermediates of 256 KiB, at most two alive at once.
-  EXPECT_EQ(prog->memory().intermediate_bytes, 5u * n * 4);
-  EXPECT_EQ(prog->memory().arena_bytes, 2u * n * 4);
+  // Five intermediates of 256 KiB (each reserving 256 bytes more: Allocator::reserved_bytes),
+  // at most two alive at once.
+  const uint64_t reserved = ctx().allocator().reserved_bytes(n * 4);
+  EXPECT_EQ(reserved, n * 4 + 256);
+  EXPECT_EQ(prog->memory().intermediate_bytes, 5 * reserved);
+  EXPECT_EQ(prog->memory().arena_bytes, 2 * reserved);
   prog->write_input("x", x);
   prog->run();
   auto y = prog->output_f32("y");
@@ -318,7 +335,8 @@ TEST_F(VkTest, DeviceBudgetIsCheckedBeforeAllocating) {
   } catch (const OutOfDeviceMemory& e) {
     alloc.set_device_budget(0);
     const std::string what = e.what();
-    EXPECT_NE(what.find("graph 'lean device' needs 0.8 MiB of device memory (weights 0.2 MiB, activations 0.0 MiB, "
+    // The 256 KiB weight reserves 256 bytes more (Allocator::reserved_bytes): 0.2502 MiB.
+    EXPECT_NE(what.find("graph 'lean device' needs 0.8 MiB of device memory (weights 0.3 MiB, activations 0.0 MiB, "
                         "inputs and outputs 0.5 MiB"), std::string::npos) << what;
     EXPECT_NE(what.find("leaves 0.5 MiB"), std::string::npos) << what;
   }
