@@ -236,7 +236,6 @@ void CommandList::dispatch(const Pipeline& p, const std::vector<Binding>& bindin
     } else {
       // The view covers what the tensor reserved (Allocator::reserved_bytes: one lavapipe shader
       // variant per pipeline); every texel binding starts where its allocation or tensor does.
-      view = b.region;
       view.size = context_.allocator().reserved_bytes(b.region.size);
       VkBufferViewCreateInfo vinfo{VK_STRUCTURE_TYPE_BUFFER_VIEW_CREATE_INFO};
       vinfo.buffer = b.region.buffer;
