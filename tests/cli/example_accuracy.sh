@@ -1,9 +1,8 @@
 #!/bin/bash
 # The bundled trained example against its ground truth: fails when the weights or the pipeline
-# regress. Issue 11's goal is ADD < 0.1 diameter; the bundled weights (README, "Trained example
-# and accuracy") place the ape 5 mm from its true position with ADD 0.20 d (the rotation is only
-# partly learned), so the limits are 10 mm and 0.25 d until better weights are trained. The overlay
-# must show the ground-truth box (yellow) given by --gt.
+# regress. Issue 11's goal: ADD < 0.1 diameter (the bundled weights reach 7.1 mm = 0.07 d with a
+# 6.6 mm translation error; README, "Trained example and accuracy"); the translation within 10 mm.
+# The overlay must show the ground-truth box (yellow) given by --gt.
 #   usage: example_accuracy.sh VKPOSE EXAMPLE_DIR DATA_DIR
 set -eu
 vkpose=$1 example=$2 data=$3
@@ -30,8 +29,8 @@ Rg, tg = np.array(g["cam_R_m2c"]).reshape(3, 3), np.array(g["cam_t_m2c"]) / 1000
 add = np.linalg.norm((v @ Re.T + te) - (v @ Rg.T + tg), axis=1).mean()
 d = json.load(open(lmo + "/models_eval/models_info.json"))["1"]["diameter"] / 1000.0
 dt = np.linalg.norm(te - tg)
-print("ADD %.1f mm = %.3f diameter (limit 0.25), t error %.1f mm (limit 10)" % (add * 1000, add / d, dt * 1000))
-if add >= 0.25 * d or dt >= 0.010:
-    sys.exit("FAIL: the example pose is further from its ground truth than the bundled weights allow")
+print("ADD %.1f mm = %.3f diameter (limit 0.1), t error %.1f mm (limit 10)" % (add * 1000, add / d, dt * 1000))
+if add >= 0.1 * d or dt >= 0.010:
+    sys.exit("FAIL: the example pose is not within ADD 0.1 d and 10 mm of its ground truth")
 PY
 echo ok

@@ -46,9 +46,10 @@ def test_uint16_pose_equals_the_cli(estimator, depth, cli_objects):
     p, o = poses[0], cli_objects[0]
     assert p.found and o["found"]
     assert p.R.shape == (3, 3) and p.t.shape == (3,)
-    # The CLI prints 9 significant digits.
+    # The CLI prints 9 significant digits: half a unit of the 9th is 5e-9 relative (for t's z
+    # beyond 1 m that is more than 1e-9 absolute).
     np.testing.assert_allclose(p.R, np.array(o["R"]), rtol=0, atol=1e-8)
-    np.testing.assert_allclose(p.t, np.array(o["t"]), rtol=0, atol=1e-9)
+    np.testing.assert_allclose(p.t, np.array(o["t"]), rtol=5e-9, atol=1e-12)
     assert p.score == pytest.approx(o["score"], abs=1e-8)
     assert p.points == o["n_points"]
 
