@@ -191,7 +191,7 @@ void CommandList::check_limits(const std::vector<Binding>& bindings, const std::
         over(binding, b.region.size, "maxStorageBufferRange", caps.max_storage_buffer_range);
     } else {
       const uint32_t tb = texel_bytes(b.texel_format);
-      const uint64_t texels = context_.allocator().reserved_bytes(b.region.size) / tb;  // what the view covers
+      const uint64_t texels = (b.region.size + tb - 1) / tb;
       if (texels > caps.max_texel_buffer_elements)
         over(binding + " texels", texels, "maxTexelBufferElements", caps.max_texel_buffer_elements);
     }
@@ -235,8 +235,11 @@ void CommandList::dispatch(const Pipeline& p, const std::vector<Binding>& bindin
       w.pBufferInfo = &infos[i];
     } else {
       // The view covers what the tensor reserved (Allocator::reserved_bytes: one lavapipe shader
-      // variant per pipeline); every texel binding starts where its allocation or tensor does.
-      view.size = context_.allocator().reserved_bytes(b.region.size);
+      // variant per pipeline), within the device's texel limit that the tensor itself was checked
+      // against; every texel binding starts where its allocation or tensor does.
+      const VkDeviceSize tb = texel_bytes(b.texel_format);
+      view.size = std::min<VkDeviceSize>(context_.allocator().reserved_bytes(b.region.size),
+                                         VkDeviceSize(context_.caps().max_texel_buffer_elements) * tb);
       VkBufferViewCreateInfo vinfo{VK_STRUCTURE_TYPE_BUFFER_VIEW_CREATE_INFO};
       vinfo.buffer = b.region.buffer;
       vinfo.format = b.texel_format;
