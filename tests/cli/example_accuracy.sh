@@ -1,7 +1,7 @@
 #!/bin/bash
 # The bundled trained example against its ground truth: fails when the weights or the pipeline
 # regress. Issue 11's goal: ADD < 0.1 diameter (the bundled weights reach 7.1 mm = 0.07 d with a
-# 6.6 mm translation error; README, "Trained example and accuracy"); the translation within 10 mm.
+# 6.5 mm translation error; README, "Trained example and accuracy"); the translation within 10 mm.
 # The overlay must show the ground-truth box (yellow) given by --gt.
 #   usage: example_accuracy.sh VKPOSE EXAMPLE_DIR DATA_DIR
 set -eu
