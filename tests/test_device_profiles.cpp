@@ -120,6 +120,12 @@ TEST_F(VkTest, RecorderRejectsWhatTheProfilesDeviceWould) {
                                "vulkan-1.1-minimum"})
         EXPECT_NE(m.find(want), std::string::npos) << want << " missing from: " << m;
     }
+    // Exactly the limit is recorded: it applies to the tensor, not to the 256 bytes more that its
+    // allocation reserves (Allocator::reserved_bytes; the view covers those only up to the limit).
+    Buffer at_limit = c.allocator().allocate(65536 * 16, MemoryKind::Device, "at limit");
+    ASSERT_GT(c.allocator().reserved_bytes(65536 * 16), 65536u * 16);
+    EXPECT_NO_THROW(cmd.dispatch(p, {{at_limit.region(), Access::Read, BindingType::UniformTexel}, {out.region(), Access::Write}},
+                                 &push, sizeof push, {1, 1, 1}, {"conv2d_3x3", "", 0}));
     try {
       cmd.dispatch(p, {{out.region(), Access::Read, BindingType::UniformTexel}, {out.region(), Access::Write}}, &push,
                    sizeof push, {70000, 1, 1}, {"conv2d_3x3", "", 0});
@@ -127,27 +133,6 @@ TEST_F(VkTest, RecorderRejectsWhatTheProfilesDeviceWould) {
     } catch (const Error& e) {
       EXPECT_NE(std::string(e.what()).find("maxComputeWorkGroupCount[0] = 65535"), std::string::npos) << e.what();
     }
-  }
-  for (const std::string& m : c.take_validation_messages()) ADD_FAILURE() << m;
-}
-
-// A texel binding of exactly the device's limit is recorded: the limit applies to the tensor,
-// not to the 256 bytes more that its allocation reserves (Allocator::reserved_bytes; the view
-// covers those only up to the limit).
-TEST_F(VkTest, TexelBindingAtTheLimitIsRecorded) {
-  Context c(with_profile("vulkan-1.1-minimum"));
-  {
-    Buffer at_limit = c.allocator().allocate(65536 * 16, MemoryKind::Device, "at limit");
-    ASSERT_GT(c.allocator().reserved_bytes(65536 * 16), 65536u * 16);
-    Buffer out = c.allocator().allocate(1 << 10, MemoryKind::Device, "out");
-    struct Push {
-      int32_t h, w, c4, tiles_x, tile_row0, band_tiles;
-      float alpha;
-    } push{};
-    const Pipeline& p = c.pipelines().get({"winograd_input", {BindingType::UniformTexel, BindingType::Storage}, sizeof(Push), {64}});
-    CommandList cmd(c, "at limit", false);
-    EXPECT_NO_THROW(cmd.dispatch(p, {{at_limit.region(), Access::Read, BindingType::UniformTexel}, {out.region(), Access::Write}},
-                                 &push, sizeof push, {1, 1, 1}, {"conv2d_3x3", "", 0}));
   }
   for (const std::string& m : c.take_validation_messages()) ADD_FAILURE() << m;
 }
