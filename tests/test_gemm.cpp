@@ -237,7 +237,12 @@ INSTANTIATE_TEST_SUITE_P(
                       ConvCase{1, 1, 4, 6, 3, 3, 1, 1, true, Activation::Relu},      // 3x3 over one pixel
                       ConvCase{11, 6, 16, 36, 3, 3, 2, 1, false, Activation::None},  // stride 2
                       ConvCase{5, 131, 12, 9, 3, 3, 1, 1, true, Activation::Relu},   // wide, odd Cout
-                      ConvCase{19, 21, 3, 8, 4, 4, 4, 0, true, Activation::None, 3}));  // patch embed, corner pad
+                      ConvCase{19, 21, 3, 8, 4, 4, 4, 0, true, Activation::None, 3},  // patch embed, corner pad
+                      // Patch convolutions read as kh x 1 over kw * cin channels (engine/ops/gemm.cpp):
+                      ConvCase{21, 24, 3, 10, 4, 4, 4, 0, true, Activation::None, 3},  // ragged rows
+                      ConvCase{9, 10, 2, 7, 2, 2, 2, 0, true, Activation::Relu},       // 2x2/2
+                      ConvCase{12, 16, 1, 5, 4, 4, 4, 0, false, Activation::None},     // one channel
+                      ConvCase{8, 12, 3, 6, 2, 4, 4, 0, true, Activation::None}));     // 2x4/4
 
 TEST_F(VkTest, Conv2dChannelMismatchIsAnError) {
   Graph g(ctx(), "bad");
