@@ -93,14 +93,15 @@ endforeach()
 add_test(NAME cli.bench_overlap COMMAND $<TARGET_FILE:vkpose> bench --model ${CMAKE_CURRENT_SOURCE_DIR}/tests/data/tiny/model.vkpw
          --depth ${CMAKE_CURRENT_SOURCE_DIR}/tests/data/tiny/depth.png --camera ${CMAKE_CURRENT_SOURCE_DIR}/tests/data/tiny/camera.json --frames 2)
 set_tests_properties(cli.bench_overlap PROPERTIES PASS_REGULAR_EXPRESSION "one frame after another: [0-9.]+ frames/s.*overlapped.*: [0-9.]+ frames/s")
-# The ratio against the PyTorch reference on the same frame (tiny model, its checkpoint; ~40 s).
+# The ratio against the PyTorch reference on the same frame, timed before and after vkpose's frames
+# (tiny model, its checkpoint; ~60 s).
 add_test(NAME cli.bench_compare_pytorch COMMAND $<TARGET_FILE:vkpose> bench --model ${CMAKE_CURRENT_SOURCE_DIR}/tests/data/tiny/model.vkpw
          --depth ${CMAKE_CURRENT_SOURCE_DIR}/tests/data/tiny/depth.png --camera ${CMAKE_CURRENT_SOURCE_DIR}/tests/data/tiny/camera.json
          --frames 1 --compare-pytorch ${CMAKE_CURRENT_SOURCE_DIR}/tests/data/tiny/model.pth.tar)
 # The two OpenBLAS variables set here must not reach the reference's process.
 set_tests_properties(cli.bench_compare_pytorch PROPERTIES TIMEOUT 300
   ENVIRONMENT "OPENBLAS_CORETYPE=Prescott;OPENBLAS_L2_SIZE=262144" PASS_REGULAR_EXPRESSION
-  "start-up: estimator created in [0-9]+ ms.*OPENBLAS_CORETYPE, OPENBLAS_L2_SIZE unset.*forward pass: [0-9.]+ ms.*image branch.*point branch.*heads.*ratio \\(vkpose / PyTorch\\): [0-9]+[.][0-9]+")
+  "start-up: estimator created in [0-9]+ ms.*before vkpose's frames, PyTorch .*OPENBLAS_CORETYPE, OPENBLAS_L2_SIZE unset.*forward pass: [0-9.]+ ms.*image branch.*point branch.*heads.*after them, PyTorch .*OPENBLAS_CORETYPE, OPENBLAS_L2_SIZE unset.*forward pass: [0-9.]+ ms.*mean of [0-9.]+ before and [0-9.]+ after.*ratio \\(vkpose / PyTorch\\): [0-9]+[.][0-9]+")
 add_test(NAME cli.example_accuracy COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/tests/cli/example_accuracy.sh
          $<TARGET_FILE:vkpose> ${VKPOSE_EXAMPLE} ${CMAKE_CURRENT_SOURCE_DIR}/tests/data)
 foreach(case missing_depth missing_model eight_bit_png colour_png malformed_camera camera_size_mismatch

@@ -1,7 +1,8 @@
 // vkpose bench: the start-up (estimator creation, first frame), then frames per second over K
 // frames of one depth image, one frame after another and as the three-stage pipeline
 // (Estimator::estimate_stream), in the same run; the per-stage and per-op times of one frame;
-// with --compare-pytorch, the PyTorch reference's forward pass on the same frame and the ratio.
+// with --compare-pytorch, the PyTorch reference's forward pass on the same frame, before and after
+// vkpose's frames, and the ratio.
 #include <chrono>
 #include <cstdio>
 #include <optional>
@@ -20,10 +21,14 @@ namespace {
 using Clock = std::chrono::steady_clock;
 double ms_since(Clock::time_point t) { return std::chrono::duration<double, std::milli>(Clock::now() - t).count(); }
 
+struct PytorchRun {
+  std::string table;  // the reference's per-stage table
+  double forward_ms = 0;
+};
+
 // weights_converter/bench_reference.py on the frame, with OpenBLAS at its best (the two variables
-// that force a slower kernel removed for that process alone); prints its table, returns the
-// median forward pass in ms.
-double pytorch_forward_ms(const Options& o, const ModelSummary& model, const io::Camera& camera, double scale_mm) {
+// that force a slower kernel removed for that process alone): its table and median forward pass.
+PytorchRun pytorch_forward(const Options& o, const ModelSummary& model, const io::Camera& camera, double scale_mm) {
   char k[160], scale[32];
   std::snprintf(k, sizeof k, "%.17g,%.17g,%.17g,%.17g", camera.intrinsics.fx, camera.intrinsics.fy,
                 camera.intrinsics.cx, camera.intrinsics.cy);
@@ -34,11 +39,11 @@ double pytorch_forward_ms(const Options& o, const ModelSummary& model, const io:
        "--repeat", "3", "--text"},
       {"OPENBLAS_CORETYPE", "OPENBLAS_L2_SIZE"});
   const size_t last = out.rfind("forward_ms ");
-  double ms = 0;
-  if (last == std::string::npos || !io::parse_decimal(out.substr(last + 11, out.find('\n', last) - last - 11), &ms))
+  PytorchRun r;
+  if (last == std::string::npos || !io::parse_decimal(out.substr(last + 11, out.find('\n', last) - last - 11), &r.forward_ms))
     throw std::runtime_error("--compare-pytorch: the reference printed no 'forward_ms' line:\n" + out);
-  std::fputs(out.substr(0, last).c_str(), stdout);
-  return ms;
+  r.table = out.substr(0, last);
+  return r;
 }
 
 }  // namespace
@@ -64,6 +69,11 @@ int cmd_bench(const std::vector<std::string>& args) {
   const ColorRgb8* rgb_ptr = color ? &rgb : nullptr;
   est.estimate(depth.view(scale_mm), camera.intrinsics, rgb_ptr);  // the first frame: pipeline compilation
   const double first_frame_ms = est.last_frame().total_ms, to_first_pose_ms = ms_since(process_start);
+  // The reference runs before and after vkpose's frames and the ratio takes the mean of the two:
+  // on a shared machine whose speed drifts over minutes, both sides then see the same average.
+  const bool compare = o.has("--compare-pytorch");
+  PytorchRun pytorch[2];
+  if (compare) pytorch[0] = pytorch_forward(o, est.model(), camera, scale_mm);
   auto load = [&](size_t) {
     return StreamFrame{depth.data, depth.width, depth.height, scale_mm, camera.intrinsics,
                        color ? color->rgb : std::vector<uint8_t>{}};
@@ -97,13 +107,13 @@ int cmd_bench(const std::vector<std::string>& args) {
               sum.cpu_before_ms / 4, sum.gpu_ms / 4, sum.cpu_after_ms / 4);
   est.estimate(depth.view(scale_mm), camera.intrinsics, rgb_ptr);
   std::printf("one more frame, %s", est.timings_report().c_str());
-  if (o.has("--compare-pytorch")) {
-    std::printf("\n");
-    std::fflush(stdout);
-    const double pytorch_ms = pytorch_forward_ms(o, est.model(), camera, scale_mm);
-    const double vkpose_ms = wall_ms[0] / frames;
-    std::printf("vkpose whole frame (depth to poses, one frame after another): %.1f ms; PyTorch forward pass: %.1f ms\n",
-                vkpose_ms, pytorch_ms);
+  if (compare) {
+    pytorch[1] = pytorch_forward(o, est.model(), camera, scale_mm);
+    const double vkpose_ms = wall_ms[0] / frames, pytorch_ms = (pytorch[0].forward_ms + pytorch[1].forward_ms) / 2;
+    std::printf("\nbefore vkpose's frames, %safter them, %s", pytorch[0].table.c_str(), pytorch[1].table.c_str());
+    std::printf("vkpose whole frame (depth to poses, one frame after another): %.1f ms; PyTorch forward pass: %.1f ms "
+                "(mean of %.1f before and %.1f after)\n",
+                vkpose_ms, pytorch_ms, pytorch[0].forward_ms, pytorch[1].forward_ms);
     std::printf("ratio (vkpose / PyTorch): %.3f\n", vkpose_ms / pytorch_ms);
   }
   return 0;
