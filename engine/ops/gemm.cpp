@@ -58,8 +58,21 @@ int64_t workgroups(const GemmTiling& t, const GemmShape& s) {
   return (s.M + t.rows() - 1) / t.rows() * ((s.N + t.cols() - 1) / t.cols()) * s.batch;
 }
 
+// Columns of C the workgroups along N compute (the last one's lanes past N idle).
+int64_t padded_columns(const GemmTiling& t, int64_t n) { return (n + t.cols() - 1) / t.cols() * t.cols(); }
+
 GemmTiling cpu_tile(const GemmShape& s) {
   GemmTiling t = s.N <= 64 ? GemmTiling{32, 2, 1, 64, 1} : s.taps > 1 ? GemmTiling{16, 4, 8, 64, 2} : GemmTiling{32, 4, 8, 64, 1};
+  // 96 columns a workgroup (TN4=3) where 128 would leave more lanes idle: Swin-T's widths are
+  // multiples of 96, so 96-, 192- and 288-column layers ran with a quarter of their lanes idle.
+  // Forced-tile sweep, 3 rounds (GFLOP/s, TN4=4 -> 3): 19200x96x384 12.4-14.5 -> 18.6-19.7,
+  // 19200x288x96 7.9-8.9 -> 9.8-11.6; but 19200x128x320 15.7-19.9 -> 10.2-12.5, hence the rule.
+  // tools/bench image_branch, 6 paired runs: Swin stage 1 and 2 faster in 5 of 6 (by 10-40 %).
+  if (t.tn4 == 4) {
+    GemmTiling narrower = t;
+    narrower.tn4 = 3;
+    if (padded_columns(narrower, s.N) < padded_columns(t, s.N)) t = narrower;
+  }
   // lavapipe runs one thread per host CPU (LP_NUM_THREADS, at most 16).
   const int64_t threads = std::clamp<int64_t>(std::thread::hardware_concurrency(), 1, 16);
   // One small tile for all of them, not a halved one per shape: every distinct tile is one more
