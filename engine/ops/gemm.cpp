@@ -62,7 +62,11 @@ int64_t workgroups(const GemmTiling& t, const GemmShape& s) {
 int64_t padded_columns(const GemmTiling& t, int64_t n) { return (n + t.cols() - 1) / t.cols() * t.cols(); }
 
 GemmTiling cpu_tile(const GemmShape& s) {
-  GemmTiling t = s.N <= 64 ? GemmTiling{32, 2, 1, 64, 1} : s.taps > 1 ? GemmTiling{16, 4, 8, 64, 2} : GemmTiling{32, 4, 8, 64, 1};
+  const double flops = 2.0 * double(s.M) * double(s.N) * double(s.K) * double(s.batch);
+  // Convolutions under 1 GFLOP (Swin's patch embedding: 0.18) share the dense GEMMs' tile: their
+  // own would be one more pipeline, whose LLVM compile costs seconds at the first start.
+  const bool conv_tile = s.taps > 1 && flops >= 1e9;
+  GemmTiling t = s.N <= 64 ? GemmTiling{32, 2, 1, 64, 1} : conv_tile ? GemmTiling{16, 4, 8, 64, 2} : GemmTiling{32, 4, 8, 64, 1};
   // 96 columns a workgroup (TN4=3) where 128 would leave more lanes idle: Swin-T's widths are
   // multiples of 96, so 96-, 192- and 288-column layers ran with a quarter of their lanes idle.
   // Forced-tile sweep, 3 rounds (GFLOP/s, TN4=4 -> 3): 19200x96x384 12.4-14.5 -> 18.6-19.7,
@@ -77,7 +81,6 @@ GemmTiling cpu_tile(const GemmShape& s) {
   const int64_t threads = std::clamp<int64_t>(std::thread::hardware_concurrency(), 1, 16);
   // One small tile for all of them, not a halved one per shape: every distinct tile is one more
   // pipeline to create at start-up. Below 128 MFLOP a big tile's speed is not worth its pipeline.
-  const double flops = 2.0 * double(s.M) * double(s.N) * double(s.K) * double(s.batch);
   if (workgroups(t, s) < 4 * threads || flops < 128e6) t = {8, 2, 1, 64, 1};
   return t;
 }
