@@ -15,9 +15,14 @@ vec4 erf_approx(vec4 x) {
   return s * (1.0 - poly * exp(-a * a));
 }
 
-vec4 activate(vec4 v, int act, float alpha) {
+// ACT_NONE, ACT_RELU or ACT_LEAKY_RELU: cheap enough to choose at run time.
+vec4 activate_piecewise_linear(vec4 v, int act, float alpha) {
   if (act == ACT_RELU) return max(v, vec4(0.0));
   if (act == ACT_LEAKY_RELU) return mix(v * alpha, v, greaterThanEqual(v, vec4(0.0)));
-  if (act == ACT_GELU) return 0.5 * v * (1.0 + erf_approx(v * 0.70710678118654752));
   return v;
+}
+
+vec4 activate(vec4 v, int act, float alpha) {
+  if (act == ACT_GELU) return 0.5 * v * (1.0 + erf_approx(v * 0.70710678118654752));
+  return activate_piecewise_linear(v, act, alpha);
 }

@@ -27,8 +27,10 @@ layout(constant_id = 7) const bool VEC_C = true;   // N, ldc and c_offset multip
 // the row operand needs no validity mask, saving TM multiplies per k-step.
 layout(constant_id = 8) const bool IN_BOUNDS = false;
 // The epilogue (bias, activation, residual) is chosen by push constants, not specialization
-// constants: it runs once per output, and every specialization is one more pipeline that
-// lavapipe must optimise at start-up (docs/ARCHITECTURE.md, "Start-up").
+// constants: every specialization is one more pipeline that lavapipe must optimise at start-up
+// (docs/ARCHITECTURE.md, "Start-up"). GELU is the exception: lavapipe runs both sides of every
+// `if` (masked), so a GELU reachable at run time cost every GEMM its erf and exp on each output.
+layout(constant_id = 9) const bool GELU = false;  // the activation is GELU (p.act is then ignored)
 
 READ_F32(0, a4);  // the image, RGBA32F view
 READ_F32(1, a1);  // the same, R32F view (unaligned shapes)
@@ -149,7 +151,7 @@ void main() {
       if (col >= p.N) break;
       vec4 v = acc[m * TN4 + n];
       if (p.has_bias != 0) v += bias_v[n];
-      v = activate(v, p.act, p.alpha);
+      v = GELU ? activate(v, ACT_GELU, 0.0) : activate_piecewise_linear(v, p.act, p.alpha);
       if (p.has_residual != 0) {
         vec4 rv;
         [[unroll]] for (int j = 0; j < 4; ++j) rv[j] = bload1(r1, batch * p.c_batch + r * p.N + min(col + j, p.N - 1));

@@ -43,6 +43,7 @@ void record_gemm_kernel(RecordContext& ctx, const GemmKernel& k) {
   const int64_t oh = div_up(k.M, k.ow), stride_x = k.stride_x ? k.stride_x : k.stride;
   // every tap of every output pixel inside the image:
   const bool in_bounds = k.pad == 0 && (oh - 1) * k.stride + k.kh <= k.h && (k.ow - 1) * stride_x + k.kw <= k.w;
+  const bool gelu = k.epilogue.act == Activation::Gelu;  // a specialization: see shaders/gemm.comp
   const std::vector<ReadOperand> reads = {float_operand(k.a, k.a_type, 4), float_operand(k.a, k.a_type, 1),
                                           float_operand(k.b, k.b_type, 4), float_operand(k.b, k.b_type, 1)};
   const ReadPath path = choose_read_path(ctx.context.caps(), reads);
@@ -50,7 +51,7 @@ void record_gemm_kernel(RecordContext& ctx, const GemmKernel& k) {
   const uint32_t f16 = f16_bindings({{0, k.a_type}, {1, k.a_type}, {2, k.b_type}, {3, k.b_type}, {5, k.c_type},
                                      {6, k.c_type}, {7, has_residual ? k.residual_type : DType::F32}});
   const Pipeline& pipe = ctx.pipeline(kernel_pipeline("gemm", path, {R, R, R, R, S, S, S, S}, sizeof(GemmPush),
-                                                      {t.local, t.tm, t.tn4, t.xc, t.unroll, vec_a, vec_bc, vec_bc, in_bounds},
+                                                      {t.local, t.tm, t.tn4, t.xc, t.unroll, vec_a, vec_bc, vec_bc, in_bounds, gelu},
                                                       f16));
   // Absent operands are bound to the first bytes of B, never read.
   const BufferRegion unused = k.b.sub(0, std::min<VkDeviceSize>(k.b.size, 16));
