@@ -37,9 +37,11 @@ READ_F32(1, a1);  // the same, R32F view (unaligned shapes)
 READ_F32(2, b4);  // B [K, N], RGBA32F view
 READ_F32(3, b1);  // the same, R32F view
 layout(binding = 4) readonly buffer Bias { float bias[]; };
-WRITE_F32(5, c4);
-WRITE_F32(6, c1);   // the same buffer as c4
-BUFFER_F32(7, r1);  // the residual
+WRITE_F32(5, c);   // seen as vec4s (store4) and scalars (store1)
+// The residual, read like A and B: lavapipe runs the epilogue's residual read on every GEMM
+// (both sides of an `if` run, masked), and a texel fetch costs far less than 4 per-lane SSBO loads.
+READ_F32(6, r4);  // RGBA32F view
+READ_F32(7, r1);  // R32F view
 
 layout(push_constant) uniform Params {
   int M, N, K;
@@ -153,16 +155,21 @@ void main() {
       if (p.has_bias != 0) v += bias_v[n];
       v = GELU ? activate(v, ACT_GELU, 0.0) : activate_piecewise_linear(v, p.act, p.alpha);
       if (p.has_residual != 0) {
+        const int re = batch * p.c_batch + r * p.N;
         vec4 rv;
-        [[unroll]] for (int j = 0; j < 4; ++j) rv[j] = bload1(r1, batch * p.c_batch + r * p.N + min(col + j, p.N - 1));
+        if (VEC_C) {
+          rv = load4(r4, (re + col) >> 2);
+        } else {
+          [[unroll]] for (int j = 0; j < 4; ++j) rv[j] = load1(r1, re + min(col + j, p.N - 1));
+        }
         v += rv;
       }
       const int e = c_base + r * p.ldc + col;
       if (VEC_C) {
-        store4(c4, e >> 2, v);
+        store4(c, e >> 2, v);
       } else {
         [[unroll]] for (int j = 0; j < 4; ++j)
-          if (col + j < p.N) store1(c1, e + j, v[j]);
+          if (col + j < p.N) store1(c, e + j, v[j]);
       }
     }
   }

@@ -44,19 +44,21 @@ void record_gemm_kernel(RecordContext& ctx, const GemmKernel& k) {
   // every tap of every output pixel inside the image:
   const bool in_bounds = k.pad == 0 && (oh - 1) * k.stride + k.kh <= k.h && (k.ow - 1) * stride_x + k.kw <= k.w;
   const bool gelu = k.epilogue.act == Activation::Gelu;  // a specialization: see shaders/gemm.comp
-  const std::vector<ReadOperand> reads = {float_operand(k.a, k.a_type, 4), float_operand(k.a, k.a_type, 1),
-                                          float_operand(k.b, k.b_type, 4), float_operand(k.b, k.b_type, 1)};
-  const ReadPath path = choose_read_path(ctx.context.caps(), reads);
-  const BindingType R = read_binding_type(path), S = BindingType::Storage;
-  const uint32_t f16 = f16_bindings({{0, k.a_type}, {1, k.a_type}, {2, k.b_type}, {3, k.b_type}, {5, k.c_type},
-                                     {6, k.c_type}, {7, has_residual ? k.residual_type : DType::F32}});
-  const Pipeline& pipe = ctx.pipeline(kernel_pipeline("gemm", path, {R, R, R, R, S, S, S, S}, sizeof(GemmPush),
-                                                      {t.local, t.tm, t.tn4, t.xc, t.unroll, vec_a, vec_bc, vec_bc, in_bounds, gelu},
-                                                      f16));
   // Absent operands are bound to the first bytes of B, never read.
   const BufferRegion unused = k.b.sub(0, std::min<VkDeviceSize>(k.b.size, 16));
   const BufferRegion bias = has_bias ? k.bias : unused;
   const BufferRegion residual = has_residual ? k.residual : unused;
+  const DType residual_type = has_residual ? k.residual_type : k.b_type;
+  const std::vector<ReadOperand> reads = {float_operand(k.a, k.a_type, 4),           float_operand(k.a, k.a_type, 1),
+                                          float_operand(k.b, k.b_type, 4),           float_operand(k.b, k.b_type, 1),
+                                          float_operand(residual, residual_type, 4), float_operand(residual, residual_type, 1)};
+  const ReadPath path = choose_read_path(ctx.context.caps(), reads);
+  const BindingType R = read_binding_type(path), S = BindingType::Storage;
+  const uint32_t f16 = f16_bindings({{0, k.a_type}, {1, k.a_type}, {2, k.b_type}, {3, k.b_type}, {5, k.c_type},
+                                     {6, residual_type}, {7, residual_type}});
+  const Pipeline& pipe = ctx.pipeline(kernel_pipeline("gemm", path, {R, R, R, R, S, S, R, R}, sizeof(GemmPush),
+                                                      {t.local, t.tm, t.tn4, t.xc, t.unroll, vec_a, vec_bc, vec_bc, in_bounds, gelu},
+                                                      f16));
   const BufferRegion c = k.c.padded(16);
   std::vector<Binding> bindings = {
       read_binding(path, reads[0]),
@@ -65,8 +67,8 @@ void record_gemm_kernel(RecordContext& ctx, const GemmKernel& k) {
       read_binding(path, reads[3]),
       {bias, Access::Read, BindingType::Storage},
       {c, Access::Write, BindingType::Storage},
-      {c, Access::Write, BindingType::Storage},
-      {residual, Access::Read, BindingType::Storage},
+      read_binding(path, reads[4]),
+      read_binding(path, reads[5]),
   };
   GemmPush push{int32_t(k.M),      int32_t(k.N),      int32_t(k.K),           int32_t(k.cin),
                 int32_t(k.h),      int32_t(k.w),      int32_t(k.ow),          int32_t(k.kh),
