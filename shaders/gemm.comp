@@ -47,7 +47,7 @@ layout(push_constant) uniform Params {
   int M, N, K;
   int cin;              // channels per tap; K = kh * kw * cin
   int h, w, ow;         // input image height/width, output width (M = oh * ow)
-  int kh, kw, stride, stride_x, pad;  // stride: vertical; stride_x: horizontal
+  int kh, kw, stride_y, stride_x, pad;
   int a_stride;         // elements between consecutive pixels of the image (>= cin)
   int a_offset;         // element offset of channel 0
   int ldb;
@@ -116,7 +116,7 @@ void main() {
 
   [[unroll]] for (int m = 0; m < TM; ++m) {
     int r = min(row0 + m, p.M - 1);  // rows past M compute a copy of the last row, never stored
-    row_y[m] = (r / p.ow) * p.stride - p.pad;
+    row_y[m] = (r / p.ow) * p.stride_y - p.pad;
     row_x[m] = (r % p.ow) * p.stride_x - p.pad;
   }
   [[unroll]] for (int i = 0; i < TM * TN4; ++i) acc[i] = vec4(0.0);

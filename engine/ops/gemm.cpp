@@ -183,13 +183,13 @@ void Conv2d::record(RecordContext& ctx) const {
   GemmKernel k;
   k.M = y.dim(0) * y.dim(1), k.N = w.dim(3), k.K = w.dim(0) * w.dim(1) * w.dim(2);
   k.cin = x.dim(2), k.h = x.dim(0), k.w = x.dim(1), k.ow = y.dim(1);
-  k.kh = w.dim(0), k.kw = w.dim(1), k.stride = params_.stride, k.pad = params_.pad;
+  k.kh = w.dim(0), k.kw = w.dim(1), k.stride_y = k.stride_x = params_.stride, k.pad = params_.pad;
   // A patch convolution (kernel width = stride, no horizontal padding, e.g. a ViT patch embedding)
   // on channels that are not a multiple of 4 would read them one at a time. Its taps along x are
   // then one contiguous run per output, so it is the same convolution over an image kw times
   // narrower with kw * cin channels and a kh x 1 kernel (the weights [kh, kw, cin, cout] are
   // already [kh, 1, kw * cin, cout]): 4 channels per read and the same sum in the same order.
-  if (k.cin % 4 != 0 && k.kw > 1 && k.kw == k.stride && k.pad == 0 && k.w % k.kw == 0 && k.ow == k.w / k.kw &&
+  if (k.cin % 4 != 0 && k.kw > 1 && k.kw == k.stride_x && k.pad == 0 && k.w % k.kw == 0 && k.ow == k.w / k.kw &&
       (k.kw * k.cin) % 4 == 0) {
     k.cin *= k.kw, k.w /= k.kw, k.kw = 1, k.stride_x = 1;
   }

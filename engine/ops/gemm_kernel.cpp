@@ -13,7 +13,7 @@ struct GemmPush {
   int32_t M, N, K;
   int32_t cin;
   int32_t h, w, ow;
-  int32_t kh, kw, stride, stride_x, pad;
+  int32_t kh, kw, stride_y, stride_x, pad;
   int32_t a_stride, a_offset;
   int32_t ldb;
   int32_t ldc, c_offset;
@@ -40,9 +40,8 @@ void record_gemm_kernel(RecordContext& ctx, const GemmKernel& k) {
   const int64_t a_stride = k.a_row_stride ? k.a_row_stride : k.cin;
   const bool vec_a = k.cin % 4 == 0 && k.a_batch_stride % 4 == 0 && a_stride % 4 == 0 && k.a_offset % 4 == 0;
   const bool vec_bc = k.N % 4 == 0 && k.b_batch_stride % 4 == 0 && k.c_batch_stride % 4 == 0;
-  const int64_t oh = div_up(k.M, k.ow), stride_x = k.stride_x ? k.stride_x : k.stride;
-  // every tap of every output pixel inside the image:
-  const bool in_bounds = k.pad == 0 && (oh - 1) * k.stride + k.kh <= k.h && (k.ow - 1) * stride_x + k.kw <= k.w;
+  const int64_t oh = div_up(k.M, k.ow);  // every tap of every output pixel inside the image:
+  const bool in_bounds = k.pad == 0 && (oh - 1) * k.stride_y + k.kh <= k.h && (k.ow - 1) * k.stride_x + k.kw <= k.w;
   const bool gelu = k.epilogue.act == Activation::Gelu;  // a specialization: see shaders/gemm.comp
   // Absent operands are bound to the first bytes of B, never read.
   const BufferRegion unused = k.b.sub(0, std::min<VkDeviceSize>(k.b.size, 16));
@@ -72,7 +71,7 @@ void record_gemm_kernel(RecordContext& ctx, const GemmKernel& k) {
   };
   GemmPush push{int32_t(k.M),      int32_t(k.N),      int32_t(k.K),           int32_t(k.cin),
                 int32_t(k.h),      int32_t(k.w),      int32_t(k.ow),          int32_t(k.kh),
-                int32_t(k.kw),     int32_t(k.stride), int32_t(stride_x),      int32_t(k.pad),
+                int32_t(k.kw),     int32_t(k.stride_y), int32_t(k.stride_x),  int32_t(k.pad),
                 int32_t(a_stride),
                 int32_t(k.a_offset), int32_t(k.N),    int32_t(k.N),           0,
                 int32_t(k.a_batch_stride), int32_t(k.b_batch_stride), int32_t(k.c_batch_stride), k.epilogue.alpha,

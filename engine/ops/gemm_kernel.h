@@ -10,8 +10,8 @@ namespace vkpose {
 
 struct GemmKernel {
   int64_t M = 0, N = 0, K = 0;
-  int64_t cin = 0, h = 0, w = 0, ow = 1, kh = 1, kw = 1, stride = 1, pad = 0;
-  int64_t stride_x = 0;  // horizontal stride when it differs from `stride` (0: the same)
+  int64_t cin = 0, h = 0, w = 0, ow = 1, kh = 1, kw = 1, pad = 0;
+  int64_t stride_y = 1, stride_x = 1;
   int64_t batch = 1, a_batch_stride = 0, b_batch_stride = 0, c_batch_stride = 0;  // in elements
   // A's pixels may be wider than cin: channel c of pixel p is element a_offset + p * a_row_stride + c
   // (0: a_row_stride = cin), so a GEMM can read a column window of a wider tensor.
