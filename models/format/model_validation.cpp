@@ -91,6 +91,18 @@ void validate_model_config(const ModelConfig& c, const std::string& source) {
   int_in(source, "normal_dist_thr", c.normal_dist_thr, 1, 65535);
   int_in(source, "normal_diff_thr", c.normal_diff_thr, 1, 65535);
   int_in(source, "min_valid_points", c.min_valid_points, 1, 1 << 20);
+  if (c.input_camera) {
+    const InputCamera& k = *c.input_camera;
+    real_in(source, "input_camera.fx", k.fx, 1, 1e5, false, " (pixels)");
+    real_in(source, "input_camera.fy", k.fy, 1, 1e5, false, " (pixels)");
+    real_in(source, "input_camera.cx", k.cx, -1e5, 1e5, false, " (pixels)");
+    real_in(source, "input_camera.cy", k.cy, -1e5, 1e5, false, " (pixels)");
+    int_in(source, "input_camera.frame_width", k.frame_width, c.img_w, 16384);
+    int_in(source, "input_camera.frame_height", k.frame_height, c.img_h, 16384);
+    if (!k.window && (k.frame_width != c.img_w || k.frame_height != c.img_h))
+      refuse(source, "input_camera", std::to_string(k.frame_width) + "x" + std::to_string(k.frame_height) + " frames",
+             "the input size " + std::to_string(c.img_w) + "x" + std::to_string(c.img_h) + " for a whole-frame model (window false)");
+  }
 }
 
 void validate_model_objects(const std::vector<ObjectInfo>& objects, const ModelConfig& c, const std::string& source) {

@@ -1,5 +1,6 @@
 #include "models/format/model_weights.h"
 
+#include <set>
 #include <sstream>
 
 #include "engine/error.h"
@@ -53,6 +54,17 @@ ModelConfig parse_model_config(const std::string& text, const std::string& sourc
   c.normal_kernel = i("normal_kernel"), c.normal_dist_thr = i("normal_dist_thr"), c.normal_diff_thr = i("normal_diff_thr");
   c.min_valid_points = i("min_valid_points"), c.meanshift_max_iter = i("meanshift_max_iter");
   c.image_modality = key("image_modality").string();
+  if (j.has("input_camera")) {
+    const Json& k = j.at("input_camera");
+    const std::string what = source + " 'input_camera'";
+    auto num = [&](const char* f) { return k.at(f, what).number(what + " '" + f + "'"); };
+    InputCamera cam;
+    cam.fx = num("fx"), cam.fy = num("fy"), cam.cx = num("cx"), cam.cy = num("cy");
+    cam.frame_width = int32(k.at("frame_width", what), what + " 'frame_width'");
+    cam.frame_height = int32(k.at("frame_height", what), what + " 'frame_height'");
+    cam.window = k.at("window", what).boolean(what + " 'window'");
+    c.input_camera = cam;
+  }
   validate_model_config(c, source);
   return c;
 }
@@ -144,6 +156,36 @@ std::map<std::string, Shape> expected_tensors(const ModelConfig& c) {
   return t;
 }
 
+std::string surface_points_tensor(int class_index) { return "surface." + std::to_string(class_index) + ".points"; }
+std::string surface_normals_tensor(int class_index) { return "surface." + std::to_string(class_index) + ".normals"; }
+
+bool ModelWeights::has_surface(int class_index) const { return file_->has(surface_points_tensor(class_index)); }
+
+namespace {
+
+// The optional surface tensors of each object: both or neither, F32 [M, 3] with M in
+// [64, 65536]. Returns their names.
+std::set<std::string> check_surfaces(const TensorFile& f, const std::vector<ObjectInfo>& objects, const std::string& path) {
+  std::set<std::string> names;
+  for (const ObjectInfo& o : objects) {
+    const std::string p = surface_points_tensor(o.class_index), n = surface_normals_tensor(o.class_index);
+    if (!f.has(p) && !f.has(n)) continue;
+    if (!f.has(p) || !f.has(n))
+      throw Error(path + ": object '" + o.name + "' has only one of " + p + " and " + n);
+    const FileTensor& tp = f.get(p);
+    const FileTensor& tn = f.get(n);
+    for (const FileTensor* t : {&tp, &tn})
+      if (t->dtype != FileDType::F32 || t->shape.size() != 2 || t->shape[1] != 3 || t->shape[0] < 64 || t->shape[0] > 65536)
+        throw Error(path + ": " + t->name + " is " + t->describe() + ", expected F32[M,3] with M in [64, 65536]");
+    if (tp.shape != tn.shape)
+      throw Error(path + ": " + p + " is " + tp.describe() + " but " + n + " is " + tn.describe());
+    names.insert(p), names.insert(n);
+  }
+  return names;
+}
+
+}  // namespace
+
 ModelWeights ModelWeights::load(const std::string& path) {
   ModelWeights w;
   w.file_ = TensorFile::open(path);
@@ -181,8 +223,10 @@ ModelWeights ModelWeights::load(const std::string& path) {
   validate_model_objects(w.objects_, c, path + " vkpose.objects");
   if (f.metadata().count("vkpose.source_sha256")) w.sha256_ = f.metadata("vkpose.source_sha256");
 
-  // Every expected tensor present with its shape and a float dtype; nothing else.
+  // Every expected tensor present with its shape and a float dtype; nothing else but the
+  // objects' surfaces.
   const auto expected = expected_tensors(c);
+  const std::set<std::string> surfaces = check_surfaces(f, w.objects_, path);
   std::string problems;
   int n_problems = 0;
   for (const auto& [name, shape] : expected) {
@@ -198,7 +242,7 @@ ModelWeights ModelWeights::load(const std::string& path) {
     }
   }
   for (const FileTensor& t : f.tensors())
-    if (!expected.count(t.name)) {
+    if (!expected.count(t.name) && !surfaces.count(t.name)) {
       problems += "\n  unexpected " + t.name + " " + t.describe();
       ++n_problems;
     }

@@ -1,6 +1,7 @@
 // A converted SwinDePose checkpoint (.vkpw): its configuration, its objects and its tensors,
 // validated against the tensor list the configuration implies before anything is uploaded.
 #pragma once
+#include <optional>
 #include <array>
 #include <map>
 #include <memory>
@@ -11,9 +12,21 @@
 
 namespace vkpose {
 
+// The camera of the frames a model was trained on (config key "input_camera", pixels). A window
+// model saw img_w x img_h windows cut anywhere out of frame_width x frame_height frames of this
+// camera; a whole-frame model saw whole frames (frame size = input size).
+struct InputCamera {
+  double fx = 0, fy = 0, cx = 0, cy = 0;
+  int frame_width = 0, frame_height = 0;
+  bool window = false;
+};
+
 struct ModelConfig {
   std::string name, dataset;
   int img_h = 480, img_w = 640;
+  // Absent in files converted before the key existed: a whole-frame model whose focal length
+  // is not checked.
+  std::optional<InputCamera> input_camera;
   // Swin-T
   int in_chans = 3, patch_size = 4, embed_dim = 96, window_size = 7;
   std::vector<int> depths, num_heads;
@@ -65,6 +78,9 @@ class ModelWeights {
   // The tensor, checked against its expected shape at load time.
   const FileTensor& tensor(const std::string& name) const { return file_->get(name); }
   std::vector<float> f32(const std::string& name) const { return tensor(name).to_f32(); }
+  // Whether the file carries the object's sampled surface (surface.<class_index>.points and
+  // .normals, F32 [M, 3], object frame, metres; convert.py --mesh), checked at load.
+  bool has_surface(int class_index) const;
   size_t tensor_count() const { return file_->tensors().size(); }
   uint64_t parameter_count() const;
   // Throws unless the file records a data checksum and the data matches it.
@@ -86,6 +102,9 @@ class ModelWeights {
 // weights_converter/NOTES.md: linear/1x1 weights [in, out], kxk conv weights [kh, kw, in, out],
 // BatchNorm folded into conv weight + bias).
 std::map<std::string, Shape> expected_tensors(const ModelConfig& c);
+// The surface tensors' names of a class.
+std::string surface_points_tensor(int class_index);
+std::string surface_normals_tensor(int class_index);
 
 ModelConfig parse_model_config(const std::string& json, const std::string& source);
 

@@ -14,4 +14,10 @@ struct SurfaceModel {
   bool empty() const { return points.empty(); }
 };
 
+class ModelWeights;
+struct ObjectInfo;
+// The object's surface from the model file; empty when the file carries none. Throws naming the
+// tensor when a normal is not of unit length.
+SurfaceModel read_surface(const ModelWeights& weights, const ObjectInfo& object);
+
 }  // namespace vkpose
