@@ -3,7 +3,8 @@
 A config is a plain dict (JSON-serialisable); it is stored verbatim in the
 `vkpose.config` metadata of a .vkpw file.  `lm` and `ycb` are the official
 networks (swindepose-spec.md §1, §4-§6); `tiny` is a miniature with the same
-topology used for the committed golden data.
+topology used for the committed golden data; `small` is the trained bundled example.
+Each registry entry has an `input_camera` (see below).
 """
 import copy
 import json
@@ -88,6 +89,31 @@ CONFIGS["tiny_rgb"]["image_modality"] = "rgb"
 # LineMod camera, a narrow Swin (embed 16), UPerHead 32, RandLA 8-64, heads 32, 1024 points.
 CONFIGS["small"] = _mk("small", img_h=120, img_w=160, embed_dim=16, depths=[2, 2, 2, 2], num_heads=[1, 2, 4, 8],
                        uper_channels=32, randla_d_out=[8, 16, 32, 64], head_hidden=32, n_points=1024)
+
+# The camera each configuration is trained for ("input_camera", checked by convert.py and read by
+# vkpose): the pinhole intrinsics in pixels of the frames the training images come from, their
+# size, and whether the network's img_w x img_h input is a window cut anywhere out of such a frame
+# (window true: cx, cy are the whole frame's) or the whole frame (window false: the frame size is
+# the input size).
+LINEMOD_K = (572.4114, 573.57043, 325.2611, 242.04899)     # the LineMod / LM-O Kinect, 640x480
+YCB_K1 = (1066.778, 1067.487, 312.9869, 241.3109)          # YCB-Video camera 1 (videos 0000-0059 and data_syn), 640x480
+
+
+def _camera(k, width, height, window):
+    fx, fy, cx, cy = k
+    return {"fx": fx, "fy": fy, "cx": cx, "cy": cy, "frame_width": width, "frame_height": height,
+            "window": window}
+
+
+CONFIGS["lm"]["input_camera"] = _camera(LINEMOD_K, 640, 480, False)
+CONFIGS["ycb"]["input_camera"] = _camera(YCB_K1, 640, 480, False)
+# small: trained on 160x120 windows anywhere in the 640x480 LineMod frame (synth.py).
+CONFIGS["small"]["input_camera"] = _camera(LINEMOD_K, 640, 480, True)
+# tiny / tiny_rgb are miniature parity networks, not trained for a camera: nominally a whole 160x120
+# frame with the LineMod focal length and the centre pixel as principal point (the golden frames
+# of make_golden.py move the principal point to centre the target).
+for _n in ("tiny", "tiny_rgb"):
+    CONFIGS[_n]["input_camera"] = _camera(LINEMOD_K[:2] + (79.5, 59.5), 160, 120, False)
 
 
 def get_config(name_or_dict, **overrides):

@@ -51,7 +51,9 @@ class GoldenTest(unittest.TestCase):
             total += os.path.getsize(p)
         self.assertLess(total, 5 * 1024 * 1024)
         self.assertEqual(list(self.g), EXPECTED)
-        self.assertEqual(json.loads(self.meta["vkpose.config"]), C.get_config("tiny"))
+        # the committed golden set (pinned by tests/data/SHA256SUMS) predates the registry's input_camera
+        self.assertEqual(json.loads(self.meta["vkpose.config"]),
+                         {k: v for k, v in C.get_config("tiny").items() if k != "input_camera"})
         ch = np.fromfile(os.path.join(_common.TINY, "choose.bin"), "<i4")
         np.testing.assert_array_equal(ch, self.g["pre.choose"][0, 0])
 
