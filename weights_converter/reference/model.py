@@ -38,10 +38,10 @@ def rel_position_index_closed_form(ws):
     return (r[:, None] - r[None, :] + ws - 1) * (2 * ws - 1) + (c[:, None] - c[None, :] + ws - 1)
 
 
-def shift_attn_mask(hp, wp, ws, shift, value=-100.0):
-    """[nW, ws*ws, ws*ws] mask on the padded, shifted grid (spec §5.2)."""
+def shift_attn_mask(hp, wp, ws, shift, value=-100.0, device=None):
+    """[nW, ws*ws, ws*ws] mask on the padded, shifted grid (spec §5.2), built on `device`."""
     def lab(n):
-        i = torch.arange(n)
+        i = torch.arange(n, device=device)
         return torch.where(i < n - ws, 0, torch.where(i < n - shift, 1, 2))
     region = (3 * lab(hp)[:, None] + lab(wp)[None, :]).float()  # [hp, wp]
     win = region.view(hp // ws, ws, wp // ws, ws).permute(0, 2, 1, 3).reshape(-1, ws * ws)
@@ -94,7 +94,7 @@ class ShiftWindowMSA(nn.Module):
         Hp, Wp = x.shape[1], x.shape[2]
         if self.shift > 0:
             x = torch.roll(x, shifts=(-self.shift, -self.shift), dims=(1, 2))
-            mask = shift_attn_mask(Hp, Wp, ws, self.shift, self.mask_value).to(x.dtype)
+            mask = shift_attn_mask(Hp, Wp, ws, self.shift, self.mask_value, x.device).to(x.dtype)
         else:
             mask = None
         win = x.view(B, Hp // ws, ws, Wp // ws, ws, Cc).permute(0, 1, 3, 2, 4, 5).reshape(-1, ws * ws, Cc)
