@@ -9,8 +9,16 @@ beyond a random far limit.
 
 The camera is a `width`x`height` window of the LineMod camera (its focal length; the principal
 point of a random window of the 640x480 frame), so the network learns every viewing direction of
-the full frame. Everything is a function of (seed, index, stream): `scene(seed, i, stream)`
-draws the same scene every time, and different streams (training, test) never share a draw.
+the full frame; at 640x480 the window is the whole frame (no offset), the target's projected
+centre uniform over the image with a margin that keeps most of it in view. Everything is a
+function of (seed, index, stream): `scene(seed, i, stream)` draws the same scene every time, and
+the three streams (TRAIN, TEST, VALIDATION) never share a draw. `scene(..., negative=True)` is
+another draw of the same generator with the target removed (its distractors, occluder, floor and
+sensor effects kept).
+
+A frame is `sensor_model(clean_render(scene))`: the noiseless z-buffer and label map, then the
+sensor effects from the generator that drew the scene. Training reuses a frame's clean render and
+redraws only its sensor effects, from `sensor_rng(seed, i, stream, epoch)`.
 """
 import numpy as np
 
@@ -18,7 +26,8 @@ from reference import render as R
 
 LINEMOD_K = (572.4114, 573.57043, 325.2611, 242.04899)
 FULL_W, FULL_H = 640, 480
-TRAIN, TEST = 0, 1                      # seed streams
+TRAIN, TEST, VALIDATION = 0, 1, 2       # seed streams
+_NEGATIVE, _RESENSOR = 1, 2             # extra seed words: a scene without its target, a sensor redraw
 
 
 def _rot(axis, a):
@@ -93,8 +102,9 @@ def sample_scene(rng, target_id, width, height, n_distractors=(2, 5)):
     return {"K": K, "objects": objs, "floor": (n, float(n @ (-Rcw @ cam)))}
 
 
-def render(scene, width, height, rng):
-    """Depth (uint16 mm) with sensor effects and the per-pixel LM object id (0 = floor / none)."""
+def clean_render(scene, width, height):
+    """Noiseless depth (float64 mm, 0 = no surface) of the meshes and the floor, and the per-pixel
+    LM object id (int32, 0 = floor / none)."""
     K = scene["K"]
     depth, label, _ = R.render_scene(K, height, width, scene["objects"], floor=False, dropout=0.0)
     z = depth.astype(np.float64)
@@ -108,8 +118,16 @@ def render(scene, width, height, rng):
     floor = zf < z
     label[floor] = 0
     z = np.where(floor, zf, z)
-    ok = np.isfinite(z)
-    z[~ok] = 0
+    z[~np.isfinite(z)] = 0
+    return z, label
+
+
+def sensor_model(clean, rng):
+    """Depth (uint16 mm) as the sensor sees the noiseless depth `clean` (mm, 0 = no surface): noise
+    growing with distance, drop-outs at depth edges and at random, holes, a far limit."""
+    height, width = clean.shape
+    ok = clean > 0
+    z = clean.astype(np.float64)
     zm = z / 1000.0
     z = z + rng.randn(height, width) * (0.6 + 1.2 * zm * zm) * rng.uniform(0.5, 1.5)
     gy, gx = np.abs(np.diff(z, axis=0, prepend=z[:1])), np.abs(np.diff(z, axis=1, prepend=z[:, :1]))
@@ -121,12 +139,26 @@ def render(scene, width, height, rng):
         r0, c0 = rng.randint(0, height - hh), rng.randint(0, width - ww)
         drop[r0:r0 + hh, c0:c0 + ww] = True
     z[drop | ~ok] = 0
-    return np.clip(np.round(z), 0, 65535).astype(np.uint16), label
+    return np.clip(np.round(z), 0, 65535).astype(np.uint16)
 
 
-def scene(seed, index, stream, target_id, width, height):
-    """The (seed, index, stream) scene: (depth uint16 mm, label map, scene dict)."""
-    rng = np.random.RandomState([seed, index, stream])
+def draw(seed, index, stream, target_id, width, height, negative=False):
+    """The (seed, index, stream) scene dict (without its target when `negative`) and the generator
+    that drew it, positioned at the scene's sensor draw."""
+    rng = np.random.RandomState([seed, index, stream, _NEGATIVE] if negative else [seed, index, stream])
     s = sample_scene(rng, target_id, width, height)
-    depth, label = render(s, width, height, rng)
-    return depth, label, s
+    if negative:
+        s["objects"] = s["objects"][1:]
+    return s, rng
+
+
+def sensor_rng(seed, index, stream, epoch):
+    """The generator of the sensor effects of a scene's `epoch`-th training use (no scene shares it)."""
+    return np.random.RandomState([seed, index, stream, _RESENSOR, epoch])
+
+
+def scene(seed, index, stream, target_id, width, height, negative=False):
+    """The (seed, index, stream) frame: (depth uint16 mm, label map, scene dict)."""
+    s, rng = draw(seed, index, stream, target_id, width, height, negative)
+    clean, label = clean_render(s, width, height)
+    return sensor_model(clean, rng), label, s
