@@ -8,9 +8,9 @@ Scenes come from synth.py's test stream (never drawn in training), so their pose
 and sensor effects are disjoint from every training frame. `--stream validation` draws the
 validation stream, the one train.py scores its checkpoints on (so the test stream stays unseen
 by every choice made in training). `--stream train` draws the training stream instead: with the
-training seed those are the scenes the network was trained on (with the sensor effects of their
-first draw; training redraws them every epoch), which tells underfitting (bad there too) from
-overfitting (good there, bad on the test stream); never an accuracy figure.
+training seed those are the scenes the network was trained on (their poses and layouts; the
+sensor effects are another draw, as each training epoch's are), which tells underfitting (bad
+there too) from overfitting (good there, bad on the test stream); never an accuracy figure.
 
 `--frame WxH` is the frame size, a window of the 640x480 LineMod camera (default: the config's
 img_w x img_h, the network's input); `--frame 640x480` renders whole LineMod frames, the target
