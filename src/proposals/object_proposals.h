@@ -6,7 +6,9 @@
 // Method (constants in object_proposals.cpp, d = diameter_m):
 //  1. Back-project every pixel_stride-th pixel of each pixel_stride-th row with a depth.
 //  2. Up to max_planes support planes (fit_support_plane, seed + plane number), each on the
-//     points the previous ones left; a plane is kept only when it is wide (minor in-plane
+//     points the previous ones left but holding min_inlier_share (0.2) of all the sampled
+//     points (so a plane through several objects is not taken for a second table); a plane is
+//     kept only when it is wide (minor in-plane
 //     spread >= d / 2, so a large flat face of an object is not taken for a table). Plane
 //     inliers are removed; of the rest only points on the camera side of every kept plane stay.
 //  3. Voxels of max(d / 8, 1.5 sample spacings at the 90th-percentile depth), 26-connected
