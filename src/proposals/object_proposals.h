@@ -8,9 +8,9 @@
 //  2. Up to max_planes support planes (fit_support_plane, seed + plane number), each on the
 //     points the previous ones left but holding min_inlier_share (0.2) of all the sampled
 //     points (so a plane through several objects is not taken for a second table); a plane is
-//     kept only when it is wide (minor in-plane
-//     spread >= d / 2, so a large flat face of an object is not taken for a table). Plane
-//     inliers are removed; of the rest only points on the camera side of every kept plane stay.
+//     kept only when it is wide (minor in-plane spread >= d / 2, so a large flat face of an
+//     object is not taken for a table). Plane inliers are removed; of the rest only points on
+//     the camera side of every kept plane stay.
 //  3. Voxels of max(d / 8, 1.5 sample spacings at the 90th-percentile depth), 26-connected
 //     components. A component wider than 1.5 d (twice its largest distance from its mean) holds
 //     touching objects: it is cut at the modes of a mean shift with a flat kernel of radius d / 2,
