@@ -151,6 +151,46 @@ TEST(DepthAgreement, HalfOutOfTheImageCountsOnlyInImagePixels) {
   EXPECT_NEAR(a.rendered, expected, 0.2 * expected);
 }
 
+TEST(DepthAgreement, OutlineStepsBackOnTheFloorButNotOnALargerSurface) {
+  const CameraIntrinsics cam = linemod_camera();
+  const Pose p = view(1.0);
+  // On the floor, the floor behind is farther than the object's outline except where it rests.
+  const DepthAgreement on_floor = depth_agreement(ape().model, p.R, p.t, ape_on_floor(cam, p), ape().options);
+  EXPECT_GT(on_floor.outline_edges, 50);
+  EXPECT_GE(on_floor.outline_fraction, 0.6);
+  // The same pose whose surface is part of a larger one: the ape's own rendering dilated by 12
+  // pixels, every added pixel at the depth of the nearest outline pixel (the surface goes on).
+  std::vector<float> z = render_depth_float(cam, {{&ape().mesh, p.R, p.t}});
+  for (int pass = 0; pass < 12; ++pass) {
+    std::vector<float> grown = z;
+    for (int v = 1; v + 1 < cam.height; ++v)
+      for (int u = 1; u + 1 < cam.width; ++u) {
+        float& g = grown[size_t(v) * cam.width + u];
+        if (g > 0) continue;
+        for (const auto& [du, dv] : {std::pair{1, 0}, std::pair{-1, 0}, std::pair{0, 1}, std::pair{0, -1}})
+          if (const float n = z[size_t(v + dv) * cam.width + u + du]; n > 0) g = n;
+      }
+    z = std::move(grown);
+  }
+  const DepthAgreement embedded = depth_agreement(ape().model, p.R, p.t, frame(cam, z), ape().options);
+  expect_consistent(embedded);
+  EXPECT_GE(embedded.score, 0.9);  // the inside agrees as well as before
+  EXPECT_GT(embedded.outline_continued, 50);
+  EXPECT_LE(embedded.outline_fraction, 0.2);
+}
+
+TEST(DepthAgreement, InImageFractionIsTheShareOfTheFacingSurfaceInsideTheImage) {
+  const CameraIntrinsics cam = linemod_camera();
+  const Pose inside = view(1.0);
+  EXPECT_EQ(depth_agreement(ape().model, inside.R, inside.t, ape_on_floor(cam, inside), ape().options).in_image_fraction, 1.0);
+  const Pose edge{inside.R, {-cam.cx * inside.t.z() / cam.fx, inside.t.y(), inside.t.z()}};  // centred on u = 0
+  const double f = depth_agreement(ape().model, edge.R, edge.t, ape_on_floor(cam, edge), ape().options).in_image_fraction;
+  EXPECT_GT(f, 0.3);
+  EXPECT_LT(f, 0.7);
+  const Pose outside{inside.R, {-3 * cam.cx * inside.t.z() / cam.fx, inside.t.y(), inside.t.z()}};
+  EXPECT_EQ(depth_agreement(ape().model, outside.R, outside.t, ape_on_floor(cam, inside), ape().options).in_image_fraction, 0.0);
+}
+
 TEST(DepthAgreement, TinyImagesDoNotCrash) {
   for (const auto& [w, h] : {std::pair{1, 1}, std::pair{161, 119}}) {
     CameraIntrinsics cam = linemod_camera();

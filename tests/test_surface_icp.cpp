@@ -229,6 +229,23 @@ TEST(SurfaceIcp, HalfTurnOffStaysFiniteAndScoresWorse) {
   EXPECT_LT(bad.inlier_fraction, good.inlier_fraction);
 }
 
+TEST(SurfaceIcp, FrontFacingPairsPullAPoseInFrontOfTheSurfaceBack) {
+  // Started 4 cm nearer the camera than the truth, the model's back lies on the measured front:
+  // pairing with any surface point fits it there, pairing only with the camera-facing side does not.
+  const ApeScene& s = ape_scene();
+  const SurfaceIndex index(s.model.points);
+  const Eigen::Vector3d nearer = s.t * (1 - 0.04 / s.t.norm());
+  IcpOptions o;
+  o.max_distance_m = 0.06;
+  o.front_facing_only = true;
+  const IcpResult front = refine_pose(s.model, index, s.points, s.R, nearer, o);
+  EXPECT_LT((front.t - s.t).norm(), 0.002);
+  EXPECT_LT(angle_between(front.R, s.R), 1 * kDegree);
+  o.front_facing_only = false;
+  const IcpResult any = refine_pose(s.model, index, s.points, s.R, nearer, o);
+  EXPECT_GT((any.t - s.t).norm(), 0.01);
+}
+
 TEST(SurfaceIcp, HuberAndTrimmingLimitThePullOfOffsetPoints) {
   // A box measured exactly, but for part of one face seen 15 mm too far out (within max_distance_m).
   const Mesh box = box_mesh({-0.04, -0.03, -0.02}, {0.04, 0.03, 0.02});

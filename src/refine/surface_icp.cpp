@@ -37,6 +37,7 @@ void match(const SurfaceModel& model, const SurfaceIndex& index, const std::vect
            Matches& out) {
   const double max_d2 = o.max_distance_m * o.max_distance_m, inlier_d2 = o.inlier_m * o.inlier_m;
   const Eigen::Matrix3d Rt = R.transpose();
+  const Eigen::Vector3d camera = -(Rt * t);  // the camera's centre in the object frame
   out.kept.clear();
   out.inliers = 0;
   for (size_t i = 0; i < scene.size(); ++i) {
@@ -45,10 +46,11 @@ void match(const SurfaceModel& model, const SurfaceIndex& index, const std::vect
     const SurfaceNearest near = index.nearest(q.cast<float>(), std::max(max_d2, inlier_d2), hints[i]);
     if (near.index < 0) continue;
     hints[i] = near.index;
-    out.inliers += near.squared_distance <= inlier_d2;
-    if (near.squared_distance > max_d2) continue;
     const Eigen::Vector3d m = model.points[size_t(near.index)].cast<double>();
     const Eigen::Vector3d n = model.normals[size_t(near.index)].cast<double>();
+    if (o.front_facing_only && n.dot(camera - m) <= 0) continue;
+    out.inliers += near.squared_distance <= inlier_d2;
+    if (near.squared_distance > max_d2) continue;
     out.kept.push_back({near.squared_distance, n.dot(q - m), q.cross(n), n});
   }
   const size_t keep = size_t(std::ceil(o.keep_fraction * double(out.kept.size())));

@@ -16,6 +16,10 @@ struct IcpOptions {
   double huber_m = 0.005;
   double inlier_m = 0.005;  // for inlier_fraction
   double min_step_m = 1e-5, min_step_rad = 1e-5;  // convergence
+  // Pair measured points only with surface points that face the camera at the current pose: the
+  // depth sees only the front of an object, and a pose floating in front of the measured surface
+  // would otherwise fit it with the object's back.
+  bool front_facing_only = false;
 };
 
 struct IcpResult {

@@ -49,6 +49,7 @@ DepthAgreement depth_agreement(const SurfaceModel& model, const Eigen::Matrix3d&
   // Front-facing points in front of the camera, each with the pixel square that bounds its disc.
   std::vector<Surfel> surfels;
   surfels.reserve(model.points.size());
+  int front_facing = 0;
   int box_u0 = W, box_u1 = -1, box_v0 = H, box_v1 = -1;
   for (size_t i = 0; i < model.points.size(); ++i) {
     const Eigen::Vector3d c = R * model.points[i].cast<double>() + t;
@@ -56,6 +57,7 @@ DepthAgreement depth_agreement(const SurfaceModel& model, const Eigen::Matrix3d&
     const Eigen::Vector3d n = R * model.normals[i].cast<double>();
     const double nc = n.dot(c);
     if (!(nc < 0)) continue;  // back-facing (its rays would meet the disc from behind, see below)
+    ++front_facing;
     const Eigen::Vector2d uv = depth.project(c);
     // The disc lies in the sphere of `radius` about c; its image, stretched by off-axis perspective
     // (|c| / z), fits in this half-width.
@@ -68,6 +70,7 @@ DepthAgreement depth_agreement(const SurfaceModel& model, const Eigen::Matrix3d&
     box_v0 = std::min(box_v0, s.v0), box_v1 = std::max(box_v1, s.v1);
     surfels.push_back(s);
   }
+  out.in_image_fraction = front_facing > 0 ? double(surfels.size()) / front_facing : 0.0;
   if (surfels.empty()) return out;
 
   // The nearest disc per pixel: each pixel's ray meets the disc's plane at depth (n·c) / (n·ray)
@@ -103,6 +106,31 @@ DepthAgreement depth_agreement(const SurfaceModel& model, const Eigen::Matrix3d&
       else if (measured < rendered - tol) ++out.occluded;
       else ++out.agree;
     }
+  // The silhouette's edges: beside each rendered pixel whose 4-neighbour is not rendered, the
+  // measured depth kEdgeStep pixels further out either jumps back (an object's outline against
+  // what is behind it) or continues at the object's depth (the pose sits on a larger surface).
+  constexpr int kEdgeStep = 2;
+  auto rendered_at = [&](int u, int v) {
+    if (u < box_u0 || u > box_u1 || v < box_v0 || v > box_v1) return kEmpty;
+    return zbuf[size_t(v - box_v0) * size_t(bw) + size_t(u - box_u0)];
+  };
+  const int du[4] = {1, -1, 0, 0}, dv[4] = {0, 0, 1, -1};
+  for (int v = box_v0; v <= box_v1; ++v)
+    for (int u = box_u0; u <= box_u1; ++u) {
+      const float rendered = rendered_at(u, v);
+      if (rendered == kEmpty) continue;
+      for (int k = 0; k < 4; ++k) {
+        if (rendered_at(u + du[k], v + dv[k]) != kEmpty) continue;
+        const int uo = u + kEdgeStep * du[k], vo = v + kEdgeStep * dv[k];
+        if (uo < 0 || uo >= W || vo < 0 || vo >= H || rendered_at(uo, vo) != kEmpty) continue;
+        const float measured = depth.at(uo, vo);
+        if (!(measured > 0)) continue;
+        if (measured > rendered + tol) ++out.outline_edges;
+        else if (measured >= rendered - tol) ++out.outline_continued;
+      }
+    }
+  const int outline = out.outline_edges + out.outline_continued;
+  out.outline_fraction = outline > 0 ? double(out.outline_edges) / outline : 1.0;
   const int visible = out.agree + out.free_space;
   out.score = visible > 0 ? double(out.agree) / visible : 0.0;
   out.visible_fraction = out.rendered > 0 ? double(visible) / out.rendered : 0.0;

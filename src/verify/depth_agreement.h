@@ -24,6 +24,12 @@ struct DepthAgreement {
   int unmeasured = 0;  // no measurement (0)
   double score = 0;    // agree / (agree + free_space), 0 when that is 0: the share of the object's visible pixels whose depth agrees
   double visible_fraction = 0;  // (agree + free_space) / rendered
+  double in_image_fraction = 0;  // share of the front-facing surface points that project into the image
+  // Just outside the rendered outline (2 pixels out from each outline pixel): the measured depth
+  // jumps back beyond the tolerance (an edge) or continues at the object's depth; measurements in
+  // front (occluders) and missing ones do not count.
+  int outline_edges = 0, outline_continued = 0;
+  double outline_fraction = 1;  // outline_edges / (outline_edges + outline_continued), 1 when neither
 };
 
 // For points sampled uniformly at random by area the mean nearest-neighbour distance is

@@ -26,7 +26,8 @@ add_link_options(${VKPOSE_SAN})
 
 # Everything in src/ that runs on the CPU (no engine graph, no Vulkan device).
 file(GLOB VKPOSE_CPU_SOURCES CONFIGURE_DEPENDS
-     ${VKPOSE_ROOT}/models/format/*.cpp ${VKPOSE_ROOT}/src/io/*.cpp ${VKPOSE_ROOT}/src/pose/*.cpp ${VKPOSE_ROOT}/src/metrics/*.cpp)
+     ${VKPOSE_ROOT}/models/format/*.cpp ${VKPOSE_ROOT}/src/io/*.cpp ${VKPOSE_ROOT}/src/pose/*.cpp ${VKPOSE_ROOT}/src/metrics/*.cpp
+     ${VKPOSE_ROOT}/src/scene/*.cpp ${VKPOSE_ROOT}/src/proposals/*.cpp ${VKPOSE_ROOT}/src/refine/*.cpp ${VKPOSE_ROOT}/src/verify/*.cpp)
 list(APPEND VKPOSE_CPU_SOURCES ${VKPOSE_ROOT}/src/preprocess/depth_fill.cpp ${VKPOSE_ROOT}/src/preprocess/point_selection.cpp
      ${VKPOSE_ROOT}/src/cli/options.cpp ${VKPOSE_ROOT}/src/cli/score.cpp ${VKPOSE_ROOT}/engine/error.cpp ${VKPOSE_ROOT}/engine/half.cpp ${VKPOSE_ROOT}/engine/tensor.cpp
      ${VKPOSE_ROOT}/src/api/bop_score.cpp ${VKPOSE_ROOT}/src/api/numbers.cpp)  # what the two commands use of the API
@@ -40,8 +41,8 @@ target_link_libraries(vkpose_cpu PUBLIC Eigen3::Eigen ${OpenCV_LIBS})
 
 # The unit tests of those parts.
 set(VKPOSE_CPU_TESTS test_container_rules test_metrics_bop test_model_validation test_output_writes test_pose_guards test_pose_mean_shift
-    test_pose_recovery test_render_scene test_strict_input test_weights_file)
-set(cpu_test_sources ${VKPOSE_ROOT}/tests/reference_pose.cpp)
+    test_pose_recovery test_render_scene test_strict_input test_weights_file test_object_proposals test_surface_icp test_depth_agreement)
+set(cpu_test_sources ${VKPOSE_ROOT}/tests/reference_pose.cpp ${VKPOSE_ROOT}/tests/surface_sampling.cpp)
 foreach(t ${VKPOSE_CPU_TESTS})
   list(APPEND cpu_test_sources ${VKPOSE_ROOT}/tests/${t}.cpp)
 endforeach()
