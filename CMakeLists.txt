@@ -104,6 +104,13 @@ set_tests_properties(cli.bench_compare_pytorch PROPERTIES TIMEOUT 300
   "start-up: estimator created in [0-9]+ ms.*before vkpose's frames, PyTorch .*OPENBLAS_CORETYPE, OPENBLAS_L2_SIZE unset.*forward pass: [0-9.]+ ms.*image branch.*point branch.*heads.*after them, PyTorch .*OPENBLAS_CORETYPE, OPENBLAS_L2_SIZE unset.*forward pass: [0-9.]+ ms.*mean of [0-9.]+ before and [0-9.]+ after.*ratio \\(vkpose / PyTorch\\): [0-9]+[.][0-9]+")
 add_test(NAME cli.example_accuracy COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/tests/cli/example_accuracy.sh
          $<TARGET_FILE:vkpose> ${VKPOSE_EXAMPLE} ${CMAKE_CURRENT_SOURCE_DIR}/tests/data)
+# Whole frames the model has not seen (and frames without its object), and the real sensor frames
+# (none shows the ape): proposals, refinement and verification, not a window placed by hand.
+add_test(NAME cli.whole_frames COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/tests/cli/whole_frames.sh
+         $<TARGET_FILE:vkpose> ${CMAKE_CURRENT_SOURCE_DIR})
+add_test(NAME cli.real_frames_absent COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/tests/cli/real_frames_absent.sh
+         $<TARGET_FILE:vkpose> ${CMAKE_CURRENT_SOURCE_DIR})
+set_tests_properties(cli.whole_frames cli.real_frames_absent PROPERTIES TIMEOUT 600 ENVIRONMENT "VKPOSE_VALIDATION=1")
 foreach(case missing_depth missing_model eight_bit_png colour_png malformed_camera camera_size_mismatch
              all_zero_depth bad_camera_values unknown_option truncated_model)
   add_test(NAME cli.error.${case} COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/tests/cli/expect_error.sh

@@ -21,17 +21,26 @@ struct Command {
 const Command kCommands[] = {
     {"estimate", vkpose::cmd_estimate,
      "--model M.vkpw --depth D.png|DIR [--depth ...] --camera K.json|fx,fy,cx,cy [--depth-scale MM_PER_UNIT]\n"
-     "           [--color C.png|DIR [--color ...]] [--seed S] [--device D] [--precision auto|fp32|fp16] [--fit resize|crop [--crop X,Y]]\n"
+     "           [--color C.png|DIR [--color ...]] [--seed S] [--device D] [--precision auto|fp32|fp16]\n"
+     "           [--fit auto|resize|crop [--crop X,Y]] [--refine icp|none] [--windows N] [--hypotheses N]\n"
      "           [--overlay out.png [--mesh M.ply] [--gt scene_gt.json]] [--timings]\n"
      "                  poses of the model's objects in one depth frame, as JSON on stdout; several frames\n"
      "                  (--depth repeated, or a directory's *.png in name order): one JSON line per frame;\n"
      "                  colour models: one --color image per depth frame, in the same order.\n"
-     "                  Another image size than the model's is resized to cover it and centre-cropped\n"
-     "                  (--fit crop: a window, centred or at --crop X,Y, without resizing)\n"},
+     "                  --fit auto: a model trained on windows of a larger camera frame searches the frame\n"
+     "                  (at its trained focal length; object proposals choose up to --windows windows);\n"
+     "                  other models: the frame resized to cover the input and centre-cropped (--fit resize);\n"
+     "                  --fit crop: one window, centred or at --crop X,Y, without resizing.\n"
+     "                  --refine icp (default, where the model carries surfaces): each network pose and\n"
+     "                  --hypotheses turns of it about the object's up axis refined by ICP, the best verified\n"
+     "                  against the depth; found only when the verification passes (score = its agreement)\n"},
     {"eval", vkpose::cmd_eval,
      "--model M.vkpw --bop DIR [--split test] [--targets F.json] [--models models_eval] [--out R.csv] [--seed S]\n"
-     "           [--device D] [--precision auto|fp32|fp16] [--fit resize|crop [--crop X,Y]]\n"
-     "                  a BOP dataset: results CSV + ADD(S) accuracy and AUC per object (colour models: rgb/)\n"},
+     "           [--device D] [--precision auto|fp32|fp16] [--fit auto|resize|crop [--crop X,Y]] [--refine icp|none]\n"
+     "           [--windows N] [--hypotheses N] [--negatives F.json]\n"
+     "                  a BOP dataset: results CSV + ADD(S) accuracy and AUC per object (colour models: rgb/)\n"
+     "                  for the network alone, after refinement and after verification; with negatives.json\n"
+     "                  (make_testset.py --negatives): the false-positive rate on frames without the object\n"},
     {"score", vkpose::cmd_score,
      "--bop DIR --results R.csv [--split test] [--targets F.json] [--models models_eval] [--errors mssd,mspd,add,adi,ad]\n"
      "                  BOP'19 (MSSD, MSPD, ADD, ADD-S, AR) and PVN3D-style scores of a results CSV\n"},

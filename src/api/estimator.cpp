@@ -80,14 +80,40 @@ ModelSummary summary_of(const ModelWeights& w) {
   return s;
 }
 
-Pose to_public(const ObjectPose& p) {
+namespace {
+
+StagePose rigid(const PoseStage& p) {
+  StagePose out;
+  for (int i = 0; i < 3; ++i) {
+    for (int j = 0; j < 3; ++j) out.R[i][j] = p.R(i, j);
+    out.t[i] = p.t(i);
+  }
+  out.found = p.found;
+  return out;
+}
+
+}  // namespace
+
+Pose to_public(const VerifiedPose& v, const FramePlan& plan, int frame_width, int frame_height) {
+  const ObjectPose& p = v.pose;
   Pose out;
   out.id = p.object_id, out.name = p.name, out.found = p.found, out.reason = p.reason;
   for (int i = 0; i < 3; ++i) {
     for (int j = 0; j < 3; ++j) out.R[i][j] = p.R(i, j);
     out.t[i] = p.t(i);
   }
-  out.score = p.score, out.points = p.n_points;
+  out.score = p.score, out.points = p.n_points, out.verified = v.verified;
+  // The window in the caller's pixels (the search frame may be the frame rescaled).
+  const double sx = double(frame_width) / std::max(1, plan.scene.width), sy = double(frame_height) / std::max(1, plan.scene.height);
+  const auto& r = v.window_rect;
+  out.window = {int(std::lround(r[0] * sx)), int(std::lround(r[1] * sy)), int(std::lround(r[2] * sx)), int(std::lround(r[3] * sy))};
+  out.refinement = v.refinement;
+  out.network = rigid(v.network), out.refined = rigid(v.refined), out.initial = rigid(v.initial);
+  out.residual_m = v.residual_m, out.inlier_fraction = v.inlier_fraction;
+  out.visible_fraction = v.agreement.visible_fraction;
+  out.in_image_fraction = v.agreement.in_image_fraction;
+  out.outline_fraction = v.agreement.outline_fraction;
+  out.hypotheses = v.hypotheses;
   return out;
 }
 
@@ -102,9 +128,11 @@ ObjectPose to_internal(const Pose& p) {
   return out;
 }
 
+FrameFit frame_fit(CameraFit f) {
+  return f == CameraFit::Crop ? FrameFit::Crop : f == CameraFit::Resize ? FrameFit::Resize : FrameFit::Auto;
+}
+
 Estimator::Impl::Impl(const std::string& model_path, const EstimatorSettings& s) : profile(s.profile) {
-  mapping.mode = s.fit == CameraFit::Crop ? MappingMode::Crop : MappingMode::Resize;
-  mapping.crop_x = s.crop_x, mapping.crop_y = s.crop_y;
   weights = std::make_shared<const ModelWeights>(ModelWeights::load(model_path));
   context = std::make_unique<Context>(context_options(s));
   const ModelConfig& c = weights->config();
@@ -112,44 +140,57 @@ Estimator::Impl::Impl(const std::string& model_path, const EstimatorSettings& s)
   eo.seed = s.seed;
   eo.profile = s.profile;
   eo.precision = network_precision(s.precision);
+  SearchSettings ss;
+  ss.fit = frame_fit(s.fit);
+  ss.crop_x = s.crop_x, ss.crop_y = s.crop_y;
+  ss.refine = s.refine;
+  ss.max_windows = s.max_windows;
+  ss.yaw_hypotheses = s.yaw_hypotheses;
+  search = std::make_unique<PoseSearch>(*weights, ss);  // reads the surfaces before the network's build releases the file's pages
   estimator = std::make_unique<PoseEstimator>(*context, weights, c.img_h, c.img_w, eo);
   summary = summary_of(*weights);
 }
 
-DepthImage Estimator::Impl::model_input(std::vector<uint16_t> depth, int width, int height, CameraIntrinsics& k,
-                                        const ColorRgb8* rgb, ColorImage* color) const {
-  const ModelConfig& c = weights->config();
-  const CameraMapping m = plan_camera_mapping(width, height, c.img_w, c.img_h, mapping);
-  if (rgb) {
-    check_color_view(*rgb);
-    if (rgb->width != width || rgb->height != height)
-      throw Error("the colour image is " + std::to_string(rgb->width) + "x" + std::to_string(rgb->height) +
-                  ", the depth image " + std::to_string(width) + "x" + std::to_string(height) +
-                  ": give the colour image registered to the depth, of its size");
-    color->width = c.img_w, color->height = c.img_h;
-    if (m.identity()) color->rgb.assign(rgb->data, rgb->data + size_t(width) * height * 3);
-    else map_color(m, rgb->data, color->rgb);
-  }
-  if (m.identity()) return {width, height, std::move(depth)};
-  DepthImage out{c.img_w, c.img_h, {}};
-  map_depth(m, depth.data(), out.data);
-  k = map_intrinsics(m, k);
-  return out;
+ColorImage Estimator::Impl::color_image(const ColorRgb8& rgb, int width, int height) {
+  check_color_view(rgb);
+  if (rgb.width != width || rgb.height != height)
+    throw Error("the colour image is " + std::to_string(rgb.width) + "x" + std::to_string(rgb.height) +
+                ", the depth image " + std::to_string(width) + "x" + std::to_string(height) +
+                ": give the colour image registered to the depth, of its size");
+  return {width, height, std::vector<uint8_t>(rgb.data, rgb.data + size_t(width) * height * 3)};
 }
 
 std::vector<Pose> Estimator::Impl::run(const DepthImage& depth, const CameraIntrinsics& camera, double depth_scale_mm,
                                        const ColorImage* color, double convert_ms) {
-  FrameInputs in;
-  in.color = color;
-  const FrameResult r = estimator->estimate(depth, camera, depth_scale_mm, in);
-  last_times = r.times;
-  last.valid_pixels = r.valid_pixels;
-  last.cpu_before_ms = convert_ms + r.times.fill_and_select;
-  last.gpu_ms = r.times.upload_run_readback;
-  last.cpu_after_ms = r.times.voting + r.times.fit;
-  last.total_ms = convert_ms + r.times.total;
+  const ModelConfig& c = weights->config();
+  if (c.uses_color() && !color)
+    throw Error("the model " + weights->path() + " was trained on colour images (image_modality rgb): give the colour image");
+  if (!c.uses_color() && color)
+    throw Error("the model " + weights->path() + " sees the normal-angle image made from depth; it takes no colour image");
+  const auto start = Clock::now();
+  search->plan(*estimator, depth, camera, depth_scale_mm, color, plan);
+  const double plan_ms = ms_since(start);
+  double gpu_ms = 0;
+  search->run(*estimator, plan, heads, &gpu_ms);
+  SearchTimes st;
+  const std::vector<VerifiedPose> poses = search->finish(plan, heads, &st);
+  last_times = {};
+  last_times.fill_and_select = plan_ms;
+  last_times.upload_run_readback = gpu_ms;
+  estimator->add_gpu_stage_times(last_times);
+  last_times.voting = st.voting;
+  last_times.refine_verify = st.refine_verify;
+  last_times.windows = int(plan.windows.size());
+  last_times.total = ms_since(start);
+  last = {};
+  last.valid_pixels = plan.windows.empty() ? 0 : plan.windows[0].prepared.valid_pixels;
+  last.cpu_before_ms = convert_ms + plan_ms;
+  last.gpu_ms = gpu_ms;
+  last.cpu_after_ms = st.voting + st.refine_verify;
+  last.total_ms = convert_ms + last_times.total;
+  last.windows = int(plan.windows.size());
   std::vector<Pose> out;
-  for (const ObjectPose& p : r.poses) out.push_back(to_public(p));
+  for (const VerifiedPose& p : poses) out.push_back(to_public(p, plan, depth.width, depth.height));
   return out;
 }
 
@@ -161,9 +202,9 @@ Estimator& Estimator::operator=(Estimator&&) noexcept = default;
 
 std::vector<Pose> Estimator::estimate(const DepthU16& depth, const Intrinsics& k, const ColorRgb8* color) {
   const auto start = Clock::now();
-  CameraIntrinsics camera{k.fx, k.fy, k.cx, k.cy};
-  const DepthImage input = impl_->model_input(packed_depth(depth), depth.width, depth.height, camera, color, &impl_->color);
-  return impl_->run(input, camera, depth.scale_mm, color ? &impl_->color : nullptr, ms_since(start));
+  const DepthImage input{depth.width, depth.height, packed_depth(depth)};
+  const ColorImage rgb = color ? Impl::color_image(*color, depth.width, depth.height) : ColorImage{};
+  return impl_->run(input, {k.fx, k.fy, k.cx, k.cy}, depth.scale_mm, color ? &rgb : nullptr, ms_since(start));
 }
 
 std::vector<Pose> Estimator::estimate(const DepthMetres& depth, const Intrinsics& k, const ColorRgb8* color) {
@@ -180,16 +221,20 @@ std::vector<Pose> Estimator::estimate(const DepthMetres& depth, const Intrinsics
       dst[c] = std::isfinite(u) && u > 0 && u <= 65535 ? uint16_t(u) : 0;
     }
   }
-  CameraIntrinsics camera{k.fx, k.fy, k.cx, k.cy};
-  const DepthImage input = impl_->model_input(std::move(units), depth.width, depth.height, camera, color, &impl_->color);
-  return impl_->run(input, camera, unit_m * 1000.0, color ? &impl_->color : nullptr, ms_since(start));
+  const DepthImage input{depth.width, depth.height, std::move(units)};
+  const ColorImage rgb = color ? Impl::color_image(*color, depth.width, depth.height) : ColorImage{};
+  return impl_->run(input, {k.fx, k.fy, k.cx, k.cy}, unit_m * 1000.0, color ? &rgb : nullptr, ms_since(start));
 }
 
 ModelInput Estimator::model_input(const DepthU16& depth, const Intrinsics& k, const ColorRgb8* color) const {
-  CameraIntrinsics camera{k.fx, k.fy, k.cx, k.cy};
-  ColorImage rgb;
-  DepthImage d = impl_->model_input(packed_depth(depth), depth.width, depth.height, camera, color, &rgb);
-  return {std::move(d.data), d.width, d.height, {camera.fx, camera.fy, camera.cx, camera.cy}, std::move(rgb.rgb)};
+  const DepthImage input{depth.width, depth.height, packed_depth(depth)};
+  const ColorImage rgb = color ? Impl::color_image(*color, depth.width, depth.height) : ColorImage{};
+  FramePlan plan;
+  impl_->search->plan(*impl_->estimator, input, {k.fx, k.fy, k.cx, k.cy}, depth.scale_mm, color ? &rgb : nullptr, plan);
+  if (plan.windows.empty()) throw Error("no window of the frame holds enough depth for the network");
+  NetworkWindow& w = plan.windows[0];
+  return {std::move(w.depth.data), w.depth.width, w.depth.height, {w.camera.fx, w.camera.fy, w.camera.cx, w.camera.cy},
+          std::move(w.color.rgb)};
 }
 
 const ModelSummary& Estimator::model() const { return impl_->summary; }

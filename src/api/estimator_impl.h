@@ -8,7 +8,7 @@
 #include "engine/device.h"
 #include "models/format/model_weights.h"
 #include "src/pipeline/pose_estimator.h"
-#include "src/preprocess/camera_mapping.h"
+#include "src/pipeline/pose_search.h"
 
 namespace vkpose {
 
@@ -22,14 +22,14 @@ struct Estimator::Impl {
   FrameStats last;
   StageTimes last_times;
   bool profile = false;
-  MappingOptions mapping;
-  ColorImage color;
+  std::unique_ptr<PoseSearch> search;
+  FramePlan plan;  // the last frame's, reused
+  std::vector<HeadOutputs> heads;
 
-  // A packed depth image of any size -> the model's input size; `camera` is adjusted to it. The
-  // colour image of a colour model (`rgb`, the depth's size) goes the same way into `color`.
-  DepthImage model_input(std::vector<uint16_t> packed, int width, int height, CameraIntrinsics& camera,
-                         const ColorRgb8* rgb, ColorImage* color) const;
-  // Estimates on a model-sized depth (and colour); `convert_ms`: the caller's conversion into it.
+  // The caller's colour view (colour models: registered to the depth, of its size) as an image.
+  static ColorImage color_image(const ColorRgb8& rgb, int width, int height);
+  // Estimates on a packed depth of any size (and colour of its size); `convert_ms`: the
+  // caller's conversion into it.
   std::vector<Pose> run(const DepthImage& depth, const CameraIntrinsics& camera, double depth_scale_mm,
                         const ColorImage* color, double convert_ms);
 };
@@ -43,8 +43,8 @@ ContextOptions context_options(const EstimatorSettings& settings);
 // The pose estimator's precision for the public one.
 NetworkPrecision network_precision(Precision p);
 ModelSummary summary_of(const ModelWeights& weights);
-// Internal pose -> public pose.
-Pose to_public(const ObjectPose& p);
+// Internal pose -> public pose; `plan` maps its window back to the caller's pixels.
+Pose to_public(const VerifiedPose& p, const FramePlan& plan, int frame_width, int frame_height);
 // Public pose -> internal (for the overlay).
 ObjectPose to_internal(const Pose& p);
 

@@ -1,5 +1,5 @@
 // Estimator::estimate_stream: three frames in flight, one per stage (CPU before, GPU, CPU after).
-// Frame k lives in slot k % 3, whose buffers (PreparedFrame, HeadOutputs) are reused three frames
+// Frame k lives in slot k % 3, whose buffers (FramePlan, HeadOutputs) are reused three frames
 // later; no stage waits for another except at the hand-over after every step.
 #include <array>
 #include <chrono>
@@ -17,10 +17,9 @@ double ms_since(Clock::time_point t) { return std::chrono::duration<double, std:
 
 struct InFlight {
   size_t index = 0;
-  PreparedFrame prepared;
-  ColorImage color;  // colour models: the frame's colour image at the model's input size
-  bool has_color = false;
-  HeadOutputs heads;
+  int width = 0, height = 0;
+  FramePlan plan;
+  std::vector<HeadOutputs> heads;  // one per window
   FrameStats stats;
 };
 
@@ -39,29 +38,28 @@ void Estimator::estimate_stream(size_t count, const FrameLoader& load, const Fra
       throw Error("frame " + std::to_string(i) + ": a colour image of " + std::to_string(f.rgb.size()) +
                   " bytes for a " + std::to_string(f.width) + "x" + std::to_string(f.height) + " depth image (RGB: " +
                   std::to_string(size_t(f.width) * size_t(f.height) * 3) + ")");
-    CameraIntrinsics camera{f.camera.fx, f.camera.fy, f.camera.cx, f.camera.cy};
+    const CameraIntrinsics camera{f.camera.fx, f.camera.fy, f.camera.cx, f.camera.cy};
     InFlight& out = slots[i % 3];
-    const ColorRgb8 rgb{f.rgb.data(), f.width, f.height};
-    out.has_color = !f.rgb.empty();
-    const DepthImage input =
-        m.model_input(std::move(f.depth), f.width, f.height, camera, out.has_color ? &rgb : nullptr, &out.color);
+    const ColorImage color{f.width, f.height, std::move(f.rgb)};
+    const bool has_color = !color.rgb.empty();
+    if (has_color != m.weights->config().uses_color())
+      throw Error("frame " + std::to_string(i) + (has_color ? ": a colour image for a model that takes none"
+                                                             : ": the model was trained on colour images: give the colour image"));
+    const DepthImage depth{f.width, f.height, std::move(f.depth)};
     out.index = i;
+    out.width = f.width, out.height = f.height;
     out.stats = {};
-    m.estimator->prepare(input, camera, f.scale_mm, nullptr, out.prepared);
-    out.stats.valid_pixels = out.prepared.valid_pixels;
+    m.search->plan(*m.estimator, depth, camera, f.scale_mm, has_color ? &color : nullptr, out.plan);
+    out.stats.valid_pixels = out.plan.windows.empty() ? 0 : out.plan.windows[0].prepared.valid_pixels;
+    out.stats.windows = int(out.plan.windows.size());
     out.stats.cpu_before_ms = ms_since(start);
   };
-  auto gpu = [&](InFlight& f) {
-    const auto start = Clock::now();
-    FrameInputs in;
-    in.color = f.has_color ? &f.color : nullptr;
-    f.heads = m.estimator->run_network(f.prepared, in);
-    f.stats.gpu_ms = ms_since(start);
-  };
-  auto after = [&](InFlight& f) {  // voting, fit, the caller's callback
+  auto gpu = [&](InFlight& f) { m.search->run(*m.estimator, f.plan, f.heads, &f.stats.gpu_ms); };
+  auto after = [&](InFlight& f) {  // voting, fit, refinement, verification, the caller's callback
     const auto start = Clock::now();
     std::vector<Pose> poses;
-    for (const ObjectPose& p : m.estimator->recover(f.heads)) poses.push_back(to_public(p));
+    for (const VerifiedPose& p : m.search->finish(f.plan, f.heads))
+      poses.push_back(to_public(p, f.plan, f.width, f.height));
     f.stats.cpu_after_ms = ms_since(start);
     f.stats.total_ms = f.stats.cpu_before_ms + f.stats.gpu_ms + f.stats.cpu_after_ms;
     m.last = f.stats;

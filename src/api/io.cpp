@@ -52,6 +52,19 @@ void check_camera_size(const Camera& c, int width, int height) {
                 " images, the depth image is " + std::to_string(width) + "x" + std::to_string(height));
 }
 
+namespace {
+
+std::string rigid_json(const StagePose& p) {
+  std::ostringstream s;
+  s.precision(9);
+  s << "{\"found\": " << (p.found ? "true" : "false") << ", \"R\": [";
+  for (int a = 0; a < 3; ++a) s << (a ? ", " : "") << "[" << p.R[a][0] << ", " << p.R[a][1] << ", " << p.R[a][2] << "]";
+  s << "], \"t\": [" << p.t[0] << ", " << p.t[1] << ", " << p.t[2] << "]}";
+  return s.str();
+}
+
+}  // namespace
+
 std::string poses_json(const std::vector<Pose>& poses, const std::string& model_path, int valid_pixels,
                        const std::string& file, bool one_line) {
   const char* nl = one_line ? "" : "\n";
@@ -73,7 +86,20 @@ std::string poses_json(const std::vector<Pose>& poses, const std::string& model_
     s << "," << in3 << "\"R\": [";
     for (int a = 0; a < 3; ++a) s << (a ? ", " : "") << "[" << p.R[a][0] << ", " << p.R[a][1] << ", " << p.R[a][2] << "]";
     s << "]," << in3 << "\"t\": [" << p.t[0] << ", " << p.t[1] << ", " << p.t[2] << "], \"n_points\": " << p.points
-      << ", \"score\": " << p.score << "}";
+      << ", \"score\": " << p.score << ", \"verified\": " << (p.verified ? "true" : "false");
+    s << "," << in3 << "\"window\": [" << p.window[0] << ", " << p.window[1] << ", " << p.window[2] << ", " << p.window[3]
+      << "], \"hypotheses\": " << p.hypotheses;
+    s << "," << in3 << "\"network\": " << rigid_json(p.network);
+    if (p.verified)
+      s << "," << in3 << "\"verification\": {\"score\": " << p.score << ", \"visible_fraction\": " << p.visible_fraction
+        << ", \"in_image_fraction\": " << p.in_image_fraction << ", \"outline_fraction\": " << p.outline_fraction << "}";
+    if (p.refinement == "icp") {
+      s << "," << in3 << "\"refinement\": {\"method\": \"icp\", \"before\": " << rigid_json(p.initial)
+        << ", \"residual_mm\": " << p.residual_m * 1000 << ", \"inlier_fraction\": " << p.inlier_fraction << "}";
+    } else {
+      s << "," << in3 << "\"refinement\": {\"method\": \"none\", \"why\": " << json_quote(p.refinement) << "}";
+    }
+    s << "}";
   }
   s << (one_line ? "" : "\n  ") << "]" << nl << "}\n";
   return s.str();
@@ -90,13 +116,15 @@ void write_overlay(const std::string& path, const Estimator& estimator, const De
   const std::vector<ObjectPose> gt = scene_gt.empty() ? std::vector<ObjectPose>{} : ground_truth(scene_gt);
   const ModelWeights& w = *estimator.impl_->weights;
   std::vector<ObjectPose> internal;
+  std::vector<std::array<int, 4>> windows;
   for (const Pose& p : poses) {
+    windows.push_back(p.window);
     internal.push_back(to_internal(p));
     for (const ObjectInfo& o : w.objects())
       if (o.id == p.id) internal.back().class_index = o.class_index;
   }
   write_overlay(path, DepthImage{depth.width, depth.height, depth.data}, CameraIntrinsics{k.fx, k.fy, k.cx, k.cy},
-                w.objects(), internal, mesh_points, gt);
+                w.objects(), internal, mesh_points, gt, windows);
 }
 
 }  // namespace vkpose::io

@@ -51,7 +51,7 @@ PytorchRun pytorch_forward(const Options& o, const ModelSummary& model, const io
 int cmd_bench(const std::vector<std::string>& args) {
   const auto process_start = Clock::now();
   Options o(args, {"--model", "--depth", "--camera", "--depth-scale", "--color", "--frames", "--device", "--precision",
-                   "--fit", "--crop", "--compare-pytorch", "--python", "--pytorch-script"});
+                   "--fit", "--crop", "--refine", "--windows", "--hypotheses", "--compare-pytorch", "--python", "--pytorch-script"});
   const int frames = int(o.integer("--frames", 5, 1, 1000000));
   const io::Camera camera = io::read_camera(o.required("--camera"));
   const io::DepthFile depth = io::read_depth_png(o.required("--depth"));

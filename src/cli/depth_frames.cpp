@@ -43,9 +43,15 @@ EstimatorSettings estimator_settings(const Options& o, bool profile) {
   s.device = o.get("--device");
   s.precision = parse_precision(o.get("--precision", "auto"), "--precision");
   s.profile = profile;
-  const std::string fit = o.get("--fit", "resize");
-  if (fit != "resize" && fit != "crop") throw std::runtime_error("--fit '" + fit + "': expected resize or crop");
-  s.fit = fit == "crop" ? CameraFit::Crop : CameraFit::Resize;
+  const std::string fit = o.get("--fit", "auto");
+  if (fit != "auto" && fit != "resize" && fit != "crop")
+    throw std::runtime_error("--fit '" + fit + "': expected auto, resize or crop");
+  s.fit = fit == "crop" ? CameraFit::Crop : fit == "resize" ? CameraFit::Resize : CameraFit::Auto;
+  const std::string refine = o.get("--refine", "icp");
+  if (refine != "icp" && refine != "none") throw std::runtime_error("--refine '" + refine + "': expected icp or none");
+  s.refine = refine == "icp";
+  s.max_windows = int(o.integer("--windows", 4, 1, 64));
+  s.yaw_hypotheses = int(o.integer("--hypotheses", 12, 1, 360));
   if (o.has("--crop")) {  // X,Y: the crop window's top-left pixel
     if (s.fit != CameraFit::Crop) throw std::runtime_error("--crop X,Y needs --fit crop");
     const std::string v = o.get("--crop");

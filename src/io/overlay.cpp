@@ -21,7 +21,7 @@ bool project(const CameraIntrinsics& k, int scale, const Eigen::Vector3d& p, cv:
 
 // The 12 edges of the object-frame box around the keypoints, at pose (R, t).
 void draw_box(cv::Mat& image, const CameraIntrinsics& k, int scale, const ObjectInfo& obj, const ObjectPose& p,
-              const cv::Scalar& colour) {
+              const cv::Scalar& colour, int thickness, int line_type) {
   Eigen::Vector3d lo = Eigen::Vector3d::Constant(1e9), hi = -lo;
   for (const auto& q : obj.keypoints)
     for (int a = 0; a < 3; ++a) lo[a] = std::min(lo[a], q[a]), hi[a] = std::max(hi[a], q[a]);
@@ -32,7 +32,7 @@ void draw_box(cv::Mat& image, const CameraIntrinsics& k, int scale, const Object
   }
   for (int i = 0; i < 8; ++i)
     for (int bit = 1; bit < 8; bit <<= 1)
-      if (!(i & bit)) cv::line(image, c[i], c[i | bit], colour, 2, cv::LINE_AA);
+      if (!(i & bit)) cv::line(image, c[i], c[i | bit], colour, thickness, line_type);
 }
 
 const ObjectInfo* find_object(const std::vector<ObjectInfo>& objects, int class_index, int object_id) {
@@ -46,7 +46,7 @@ const ObjectInfo* find_object(const std::vector<ObjectInfo>& objects, int class_
 void write_overlay(const std::string& path, const DepthImage& depth, const CameraIntrinsics& camera,
                    const std::vector<ObjectInfo>& objects, const std::vector<ObjectPose>& poses,
                    const std::vector<std::vector<Eigen::Vector3d>>& model_points,
-                   const std::vector<ObjectPose>& ground_truth) {
+                   const std::vector<ObjectPose>& ground_truth, const std::vector<std::array<int, 4>>& windows) {
   // Colour map over the valid depth range; missing depth stays black.
   uint16_t lo = 65535, hi = 0;
   for (uint16_t d : depth.data)
@@ -63,13 +63,11 @@ void write_overlay(const std::string& path, const DepthImage& depth, const Camer
   cv::Mat image;
   cv::resize(small, image, cv::Size(), scale, scale, cv::INTER_NEAREST);
 
-  for (const ObjectPose& g : ground_truth)
-    if (const ObjectInfo* obj = find_object(objects, -1, g.object_id))
-      draw_box(image, camera, scale, *obj, g, cv::Scalar(0, 255, 255));
-  if (!ground_truth.empty())
-    cv::putText(image, "ground truth: yellow box, estimate: magenta", cv::Point(8, image.rows - 10),
-                cv::FONT_HERSHEY_SIMPLEX, 0.6, cv::Scalar(255, 255, 255), 2);
 
+  for (size_t i = 0; i < poses.size() && i < windows.size(); ++i)
+    if (windows[i][2] > 0 && windows[i][3] > 0)
+      cv::rectangle(image, cv::Rect(windows[i][0] * scale, windows[i][1] * scale, windows[i][2] * scale, windows[i][3] * scale),
+                    cv::Scalar(255, 255, 255), 1);
   for (size_t i = 0; i < poses.size(); ++i) {
     const ObjectPose& p = poses[i];
     if (!p.found) continue;
@@ -81,7 +79,7 @@ void write_overlay(const std::string& path, const DepthImage& depth, const Camer
         cv::Point q;
         if (project(camera, scale, cam(v), &q)) cv::circle(image, q, 1, cv::Scalar(255, 255, 255), cv::FILLED);
       }
-    draw_box(image, camera, scale, *obj, p, cv::Scalar(255, 0, 255));
+    draw_box(image, camera, scale, *obj, p, cv::Scalar(255, 0, 255), 2, cv::LINE_AA);
     const Eigen::Vector3d centre(obj->center[0], obj->center[1], obj->center[2]);
     cv::Point o, q;
     if (!project(camera, scale, cam(centre), &o)) continue;
@@ -94,6 +92,13 @@ void write_overlay(const std::string& path, const DepthImage& depth, const Camer
         cv::drawMarker(image, q, cv::Scalar(255, 255, 255), cv::MARKER_CROSS, 10, 2);
     cv::putText(image, obj->name, o + cv::Point(8, -8), cv::FONT_HERSHEY_SIMPLEX, 0.6, cv::Scalar(255, 255, 255), 2);
   }
+  // The ground truth last and thin, so that it shows on top of an estimate that covers it.
+  for (const ObjectPose& g : ground_truth)
+    if (const ObjectInfo* obj = find_object(objects, -1, g.object_id))
+      draw_box(image, camera, scale, *obj, g, cv::Scalar(0, 255, 255), 1, cv::LINE_8);
+  if (!ground_truth.empty())
+    cv::putText(image, "ground truth: yellow box, estimate: magenta", cv::Point(8, image.rows - 10),
+                cv::FONT_HERSHEY_SIMPLEX, 0.6, cv::Scalar(255, 255, 255), 2);
   const std::string tmp = path + ".partial.png";
   bool ok = false;
   try {

@@ -55,13 +55,13 @@ struct DumpEntry {
 }  // namespace
 
 std::string StageTimes::table() const {
-  std::string out;
+  std::string out = windows == 1 ? "" : "network windows: " + std::to_string(windows) + " (GPU stages summed)\n";
   char line[128];
   auto row = [&](const char* name, double ms, const char* where) {
     std::snprintf(line, sizeof line, "%-34s %10.2f ms  %s\n", name, ms, where);
     out += line;
   };
-  row("preprocessing: fill + sampling", fill_and_select, "CPU");
+  row("preprocessing: proposals, fill, sampling", fill_and_select, "CPU");
   row("preprocessing: normals, angles, KNN", preprocess, "GPU");
   row("image branch (Swin-T + UPerHead)", image_branch, "GPU");
   row("point branch (RandLA-Net)", point_branch, "GPU");
@@ -69,6 +69,7 @@ std::string StageTimes::table() const {
   row("GPU submission, wall clock", upload_run_readback, "CPU+GPU");
   row("voting (MeanShift)", voting, "CPU");
   row("keypoint fit", fit, "CPU");
+  row("hypotheses, ICP, verification", refine_verify, "CPU");
   row("total, wall clock", total, "");
   return out;
 }
@@ -84,7 +85,7 @@ struct PoseEstimator::Impl {
     // graph checks the budget before it allocates or compiles): Winograd's 4x larger UPerHead
     // weights where there is room, fp16 (direct convolutions: Winograd's weights stay f32) where
     // asked or needed.
-    const std::vector<Build> builds = candidate_builds(ctx.caps(), o.precision, w.path());
+    const std::vector<NetworkBuild> builds = candidate_builds(ctx.caps(), o.precision, w.path());
     for (size_t i = 0; i < builds.size(); ++i) {
       try {
         build(ctx, c, builds[i]);
@@ -98,22 +99,7 @@ struct PoseEstimator::Impl {
     }
   }
 
-  struct Build {
-    DType storage;
-    bool winograd;
-  };
-  static std::vector<Build> candidate_builds(const DeviceCaps& caps, NetworkPrecision p, const std::string& path) {
-    if (p == NetworkPrecision::F16 && !caps.storage_buffer_16bit)
-      throw Error("the model " + path + " cannot run in fp16 on '" + caps.name +
-                  "': the device has no 16-bit storage (storageBuffer16BitAccess); use precision fp32 or auto");
-    const Build f32_winograd{DType::F32, true}, f32_direct{DType::F32, false}, f16{DType::F16, false};
-    if (p == NetworkPrecision::F16) return {f16};
-    if (p == NetworkPrecision::F32 || !caps.storage_buffer_16bit) return {f32_winograd, f32_direct};
-    if (caps.type == VK_PHYSICAL_DEVICE_TYPE_CPU) return {f32_winograd, f32_direct, f16};  // fp16 slower there
-    return {f16, f32_winograd, f32_direct};
-  }
-
-  void build(Context& ctx, const ModelConfig& c, Build b) {
+  void build(Context& ctx, const ModelConfig& c, NetworkBuild b) {
     graph = std::make_unique<Graph>(ctx, "swindepose");
     dump.clear();
     chosen = b;
@@ -209,7 +195,7 @@ struct PoseEstimator::Impl {
 
   const ModelWeights& weights;
   std::unique_ptr<Graph> graph;
-  Build chosen{DType::F32, false};
+  NetworkBuild chosen;
   SwinDePoseGraph net;
   std::unique_ptr<Program> program;
   EstimatorOptions options;
@@ -310,13 +296,17 @@ HeadOutputs PoseEstimator::run_network(const PreparedFrame& f, const FrameInputs
   return h;
 }
 
-std::vector<ObjectPose> PoseEstimator::recover(const HeadOutputs& h, PoseTimings* timings) const {
-  const ModelConfig& c = weights_->config();
+PoseOptions recovery_options(const ModelConfig& c) {
   PoseOptions po;
-  po.timings = timings;
   po.bandwidth = float(c.meanshift_bw);
   po.max_iter = c.meanshift_max_iter;
   po.multi_object = c.dataset == "ycb";
+  return po;
+}
+
+std::vector<ObjectPose> PoseEstimator::recover(const HeadOutputs& h, PoseTimings* timings) const {
+  PoseOptions po = recovery_options(weights_->config());
+  po.timings = timings;
   return recover_poses(h, weights_->objects(), po);
 }
 
@@ -333,13 +323,7 @@ FrameResult PoseEstimator::estimate(const DepthImage& depth, const CameraIntrins
   const auto gpu = Clock::now();
   const HeadOutputs h = run_network(f, in);
   r.times.upload_run_readback = ms_since(gpu);
-  for (const DispatchTiming& d : m.program->profile().dispatches) {
-    const std::string& s = d.scope;
-    if (starts_with(s, "preprocess")) r.times.preprocess += d.ms;
-    else if (starts_with(s, "swin") || starts_with(s, "uper") || starts_with(s, "image")) r.times.image_branch += d.ms;
-    else if (starts_with(s, "randla")) r.times.point_branch += d.ms;
-    else r.times.heads += d.ms;
-  }
+  add_gpu_stage_times(r.times);
 
   PoseTimings pt;
   r.poses = recover(h, &pt);
@@ -399,20 +383,22 @@ std::vector<TensorBlob> PoseEstimator::intermediates() const {
 }
 
 Profile PoseEstimator::profile() const { return impl_->program->profile(); }
+uint32_t PoseEstimator::seed() const { return impl_->options.seed; }
+
+void PoseEstimator::add_gpu_stage_times(StageTimes& times) const {
+  for (const DispatchTiming& d : impl_->program->profile().dispatches) {
+    const std::string& s = d.scope;
+    if (starts_with(s, "preprocess")) times.preprocess += d.ms;
+    else if (starts_with(s, "swin") || starts_with(s, "uper") || starts_with(s, "image")) times.image_branch += d.ms;
+    else if (starts_with(s, "randla")) times.point_branch += d.ms;
+    else times.heads += d.ms;
+  }
+}
 const MemoryPlanStats& PoseEstimator::memory() const { return impl_->program->memory(); }
 bool PoseEstimator::uses_winograd() const { return impl_->chosen.winograd; }
 
 NetworkPrecision PoseEstimator::precision() const {
   return impl_->chosen.storage == DType::F16 ? NetworkPrecision::F16 : NetworkPrecision::F32;
-}
-
-const char* precision_name(NetworkPrecision p) {
-  switch (p) {
-    case NetworkPrecision::Auto: return "auto";
-    case NetworkPrecision::F32: return "fp32";
-    case NetworkPrecision::F16: return "fp16";
-  }
-  return "?";
 }
 
 }  // namespace vkpose

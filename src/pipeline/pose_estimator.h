@@ -16,14 +16,9 @@
 #include "src/pose/pose_recovery.h"
 #include "src/preprocess/point_indices.h"
 #include "models/format/tensor_file.h"
+#include "src/pipeline/build_policy.h"
 
 namespace vkpose {
-
-// How the network stores its activations and conv/linear weights (arithmetic is fp32 either way).
-// Auto: fp16 on GPUs with 16-bit storage, fp32 on CPU devices (lavapipe, where fp16 measured
-// slower); then whichever of fp32 with Winograd, fp32 without, fp16 fits the device's memory budget.
-enum class NetworkPrecision { Auto, F32, F16 };
-const char* precision_name(NetworkPrecision p);  // "auto", "fp32", "fp16"
 
 struct EstimatorOptions {
   uint32_t seed = 0;        // point selection
@@ -46,6 +41,8 @@ struct StageTimes {
   double upload_run_readback = 0;  // wall clock around the GPU submission
   double preprocess = 0, image_branch = 0, point_branch = 0, heads = 0;  // GPU
   double voting = 0, fit = 0;  // CPU
+  double refine_verify = 0;    // CPU: hypotheses, ICP, verification
+  int windows = 1;             // network runs (the GPU stages are their sums)
   double total = 0;
   std::string table() const;
 };
@@ -67,6 +64,10 @@ struct PreparedFrame {
   int valid_pixels = 0;
   double ms = 0;
 };
+
+// How the model's configuration sets up voting (bandwidth, iterations, one pose per object or
+// per detected class).
+PoseOptions recovery_options(const ModelConfig& config);
 
 class PoseEstimator {
  public:
@@ -92,6 +93,9 @@ class PoseEstimator {
   // (weights_converter/NOTES.md); needs keep_intermediates.
   std::vector<TensorBlob> intermediates() const;
   Profile profile() const;
+  // Adds the last run's GPU stage times (profiling: per-dispatch timestamps) to `times`.
+  void add_gpu_stage_times(StageTimes& times) const;
+  uint32_t seed() const;
   const ModelWeights& weights() const { return *weights_; }
   const MemoryPlanStats& memory() const;
   // Whether UPerHead's 3x3 convolutions run as Winograd (dropped when the memory budget is tight).

@@ -5,6 +5,18 @@
 #include "engine/error.h"
 
 namespace vkpose {
+namespace {
+
+// Model pixel -> the input pixel under the centre of its resized pixel (the header's formula).
+void fill_sources(CameraMapping& m) {
+  m.src_col.resize(size_t(m.out_width)), m.src_row.resize(size_t(m.out_height));
+  for (int u = 0; u < m.out_width; ++u)
+    m.src_col[size_t(u)] = int32_t((2 * int64_t(u + m.x0) + 1) * m.in_width / (2 * int64_t(m.resized_width)));
+  for (int v = 0; v < m.out_height; ++v)
+    m.src_row[size_t(v)] = int32_t((2 * int64_t(v + m.y0) + 1) * m.in_height / (2 * int64_t(m.resized_height)));
+}
+
+}  // namespace
 
 CameraMapping plan_camera_mapping(int w, int h, int W, int H, const MappingOptions& o) {
   if (w <= 0 || h <= 0) throw Error("the depth image is " + std::to_string(w) + "x" + std::to_string(h) + ": empty");
@@ -36,9 +48,17 @@ CameraMapping plan_camera_mapping(int w, int h, int W, int H, const MappingOptio
     }
     m.x0 = (m.resized_width - W) / 2, m.y0 = (m.resized_height - H) / 2;
   }
-  m.src_col.resize(size_t(W)), m.src_row.resize(size_t(H));
-  for (int u = 0; u < W; ++u) m.src_col[size_t(u)] = int32_t((2 * int64_t(u + m.x0) + 1) * lw / (2 * int64_t(m.resized_width)));
-  for (int v = 0; v < H; ++v) m.src_row[size_t(v)] = int32_t((2 * int64_t(v + m.y0) + 1) * lh / (2 * int64_t(m.resized_height)));
+  fill_sources(m);
+  return m;
+}
+
+CameraMapping plan_rescale(int w, int h, int rw, int rh) {
+  if (w <= 0 || h <= 0 || rw <= 0 || rh <= 0)
+    throw Error("rescaling a " + std::to_string(w) + "x" + std::to_string(h) + " image to " + std::to_string(rw) + "x" +
+                std::to_string(rh) + ": empty");
+  CameraMapping m;
+  m.in_width = w, m.in_height = h, m.out_width = rw, m.out_height = rh, m.resized_width = rw, m.resized_height = rh;
+  fill_sources(m);
   return m;
 }
 

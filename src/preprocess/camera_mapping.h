@@ -47,6 +47,9 @@ struct MappingOptions {
 // max_upscale; a crop window outside the image).
 CameraMapping plan_camera_mapping(int in_width, int in_height, int out_width, int out_height,
                                   const MappingOptions& options = {});
+// The whole image resized (nearest neighbour, the same formulas with x0 = y0 = 0) to rw x rh:
+// how a frame is brought to the focal length a window model was trained at.
+CameraMapping plan_rescale(int in_width, int in_height, int rw, int rh);
 // `out` is resized to the model's input; values are copied, never interpolated. A colour image
 // (packed R, G, B of the depth's size) takes the same source pixels, so the two stay aligned.
 void map_depth(const CameraMapping& m, const uint16_t* in, std::vector<uint16_t>& out);

@@ -124,6 +124,9 @@ PYBIND11_MODULE(vkpose, m) {
       .def_readonly("reason", &vkpose::Pose::reason)
       .def_readonly("score", &vkpose::Pose::score)
       .def_readonly("points", &vkpose::Pose::points)
+      .def_readonly("verified", &vkpose::Pose::verified)
+      .def_readonly("window", &vkpose::Pose::window)
+      .def_readonly("refinement", &vkpose::Pose::refinement)
       .def_property_readonly("R", &matrix, "3x3 rotation, object to camera")
       .def_property_readonly("t", &vector3, "translation in metres, camera frame")
       .def("__repr__", [](const vkpose::Pose& p) {
@@ -133,12 +136,16 @@ PYBIND11_MODULE(vkpose, m) {
 
   py::class_<PyEstimator>(m, "Estimator")
       .def(py::init([](const std::string& model, const std::string& device, const std::string& precision, uint32_t seed,
-                       const std::string& fit, std::optional<std::pair<int, int>> crop, uint64_t device_memory_mib) {
+                       const std::string& fit, std::optional<std::pair<int, int>> crop, uint64_t device_memory_mib,
+                       const std::string& refine) {
              vkpose::EstimatorSettings s;
              s.device = device, s.precision = vkpose::parse_precision(precision), s.seed = seed;
              s.device_memory_mib = device_memory_mib;
-             if (fit != "resize" && fit != "crop") throw std::runtime_error("fit '" + fit + "': expected resize or crop");
-             s.fit = fit == "crop" ? vkpose::CameraFit::Crop : vkpose::CameraFit::Resize;
+             if (fit != "auto" && fit != "resize" && fit != "crop")
+               throw std::runtime_error("fit '" + fit + "': expected auto, resize or crop");
+             s.fit = fit == "crop" ? vkpose::CameraFit::Crop : fit == "resize" ? vkpose::CameraFit::Resize : vkpose::CameraFit::Auto;
+             if (refine != "icp" && refine != "none") throw std::runtime_error("refine '" + refine + "': expected icp or none");
+             s.refine = refine == "icp";
              if (crop) {
                if (s.fit != vkpose::CameraFit::Crop) throw std::runtime_error("crop=(x, y) needs fit=\"crop\"");
                s.crop_x = crop->first, s.crop_y = crop->second;
@@ -147,9 +154,11 @@ PYBIND11_MODULE(vkpose, m) {
              return new PyEstimator{vkpose::Estimator(model, s), {}};
            }),
            py::arg("model"), py::kw_only(), py::arg("device") = "", py::arg("precision") = "auto", py::arg("seed") = 0,
-           py::arg("fit") = "resize", py::arg("crop") = py::none(), py::arg("device_memory_mib") = 0,
-           "fit: how another image size is mapped onto the model's input, \"resize\" (cover, centre crop) or "
-           "\"crop\" (a window, centred or at crop=(x, y)); device_memory_mib: a device-memory budget (0: the device's)")
+           py::arg("fit") = "auto", py::arg("crop") = py::none(), py::arg("device_memory_mib") = 0, py::arg("refine") = "icp",
+           "fit: how another image size is mapped onto the model's input, \"auto\" (from the model's geometry: a "
+           "window model searches a larger frame for the object), \"resize\" (cover, centre crop) or \"crop\" (one "
+           "window, centred or at crop=(x, y)); device_memory_mib: a device-memory budget (0: the device's); refine: "
+           "\"icp\" (refine and verify against the model's surfaces, where it has them) or \"none\"")
       .def("estimate", &estimate, py::arg("depth"), py::arg("intrinsics"), py::kw_only(),
            py::arg("depth_scale_mm") = py::none(), py::arg("color") = py::none(),
            "poses of the model's objects: depth uint16 (depth_scale_mm per unit) or float32 metres; "

@@ -19,6 +19,10 @@ struct Dataset {
   std::string split = "test";
   std::string targets = "test_targets_bop19.json";
   std::string models = "models_eval";
+  // Optional (evaluate): a JSON file {"scene_id", "im_ids": [...], "obj_id"} naming frames of the
+  // split where that object is absent (weights_converter/make_testset.py --negatives); relative
+  // paths are taken under `dir`.
+  std::string negatives;
 };
 
 // The SwinDePose/PVN3D papers' metrics of one object: ADD, ADD-S (symmetric objects) and ADD(S)
@@ -60,14 +64,26 @@ struct Scores {
 Scores score(const Dataset& data, const std::string& results_csv,
              const std::vector<std::string>& errors = {"mssd", "mspd", "add", "adi", "ad"});
 
+// The accuracy of one step of the estimator on the targets: "network" (the network's pose on the
+// first window alone), "refined" (that pose after ICP alone), "verified" (the estimator's result:
+// hypotheses, refinement, verification; only found poses count).
+struct StageAccuracy {
+  std::string stage;
+  Accuracy accuracy;
+  double median_rotation_deg = 0, median_translation_mm = 0;  // over the targets; a missing pose counts as infinite
+};
 struct Run {
   size_t images = 0, estimates = 0;
-  Accuracy accuracy;
+  Accuracy accuracy;                 // the estimator's result (= stages.back().accuracy)
+  std::vector<StageAccuracy> stages;  // network, refined, verified
+  size_t negative_images = 0, false_positives = 0;  // frames without the object in which it was found
+  double mean_ms = 0, max_ms = 0;    // estimate() per image, wall clock
 };
 // Runs `estimator` on every target image of the model's objects (the dataset's depth scale and
 // intrinsics per image), writes the found poses to `results_csv` and scores them. `progress`
 // (images done, images in all) is called after each image. Throws naming the image at fault; a
-// dataset with no target of the model's objects is an error.
+// dataset with no target of the model's objects is an error. With `data.negatives`, its frames
+// are run too and every found pose of the named object there is a false positive.
 Run evaluate(Estimator& estimator, const Dataset& data, const std::string& results_csv,
              const std::function<void(size_t done, size_t total)>& progress = {});
 

@@ -60,6 +60,13 @@ struct ModelInput {
   std::vector<uint8_t> rgb;  // the colour image, when given, mapped the same way (packed R, G, B)
 };
 
+// A pose of an intermediate step (Pose::network, refined, initial). p_camera = R p_object + t.
+struct StagePose {
+  std::array<std::array<double, 3>, 3> R{{{1, 0, 0}, {0, 1, 0}, {0, 0, 1}}};
+  std::array<double, 3> t{};
+  bool found = false;  // the step produced a pose
+};
+
 // One object of the model in one frame. p_camera = R p_object + t.
 struct Pose {
   int id = 0;            // the dataset's object id (LineMod ape: 1)
@@ -68,8 +75,23 @@ struct Pose {
   std::string reason;
   std::array<std::array<double, 3>, 3> R{{{1, 0, 0}, {0, 1, 0}, {0, 0, 1}}};  // R[row][col]
   std::array<double, 3> t{};  // metres, in the frame of the camera the depth came from
-  double score = 0;           // share of the object's points whose centre vote agreed (0..1)
-  int points = 0;             // points labelled with the object
+  // verified: the share of the object's visible pixels at this pose whose measured depth agrees
+  // with the rendered surface (0..1; found needs EstimatorSettings' thresholds); unverified (no
+  // surface in the model, or refinement off): the share of the object's points whose centre vote agreed.
+  double score = 0;
+  bool verified = false;
+  int points = 0;             // points labelled with the object (on the pose's window)
+  std::array<int, 4> window{};  // x, y, width, height of the frame region the network saw for this pose
+  std::string refinement;     // "icp", or "none: <why>"
+  StagePose network;          // the network's pose on the first window, before hypotheses, ICP and verification
+  StagePose refined;          // that pose after ICP alone
+  StagePose initial;          // the chosen hypothesis before its ICP
+  double residual_m = 0;      // RMS point-to-plane residual of the final ICP
+  double inlier_fraction = 0; // share of the object's measured points within the ICP's inlier distance
+  double visible_fraction = 0;  // share of the rendered object whose depth was measured and not occluded
+  double in_image_fraction = 0; // share of the object's camera-facing surface inside the image
+  double outline_fraction = 0;  // share of its outline where the measured depth jumps back (an object's edge)
+  int hypotheses = 0;         // poses refined and compared
 };
 
 // How the network stores activations and conv/linear weights; arithmetic is fp32 either way.
@@ -85,8 +107,11 @@ Precision parse_precision(const std::string& text, const std::string& what = "pr
 
 // How a depth image of another size than the model's input is mapped onto it.
 enum class CameraFit {
+  Auto,    // from the model's input geometry: a window model on a larger frame searches it (the
+           // frame at the trained focal length, object proposals choose the windows); a
+           // whole-frame model (or a file that does not record its geometry): Resize
   Resize,  // nearest-neighbour resize that covers the input (aspect kept), centre crop; at most 2x up
-  Crop,    // a window of the input's size, no resize (models trained on a window of a camera)
+  Crop,    // one window of the input's size, no resize, at crop_x, crop_y (or centred)
 };
 
 struct EstimatorSettings {
@@ -101,8 +126,13 @@ struct EstimatorSettings {
   // $VKPOSE_DEVICE_MEMORY_MIB): a tight budget drops Winograd's larger weights first, and a model
   // that does not fit even then is refused naming the need and the budget.
   uint64_t device_memory_mib = 0;
-  CameraFit fit = CameraFit::Resize;
+  CameraFit fit = CameraFit::Auto;
   int crop_x = -1, crop_y = -1;  // CameraFit::Crop: the window's top-left pixel; -1: centred
+  // Where the model carries the objects' surfaces (convert.py --mesh): refine every network pose
+  // by ICP, try it turned about the object's up axis, and verify the result against the depth.
+  bool refine = true;
+  int max_windows = 4;      // network runs per frame when proposals choose the windows
+  int yaw_hypotheses = 12;  // poses per window and object refined and compared (1: the network's alone)
 };
 
 // What the model expects and recognises.
@@ -118,9 +148,10 @@ struct ModelSummary {
 // Milliseconds of the last estimate() (wall clock).
 struct FrameStats {
   int valid_pixels = 0;      // non-zero depth pixels after the hole filling
-  double cpu_before_ms = 0;  // conversion, hole filling, point selection, back-projection
-  double gpu_ms = 0;         // input upload, the recorded network, read-back
-  double cpu_after_ms = 0;   // voting and the keypoint fit
+  double cpu_before_ms = 0;  // conversion, object proposals, hole filling, point selection, back-projection
+  double gpu_ms = 0;         // input upload, the recorded network, read-back (every window)
+  double cpu_after_ms = 0;   // voting, the keypoint fit, refinement and verification
+  int windows = 0;           // network runs
   double total_ms = 0;
 };
 
@@ -169,7 +200,8 @@ class Estimator {
   using FrameDone = std::function<void(size_t index, const std::vector<Pose>& poses, const FrameStats& stats)>;
   void estimate_stream(size_t count, const FrameLoader& load, const FrameDone& done, bool overlap = true);
 
-  // The depth, intrinsics (and colour) estimate() would feed the network for this frame.
+  // The depth, intrinsics (and colour) estimate() would feed the network for this frame (its
+  // first window when proposals choose several).
   ModelInput model_input(const DepthU16& depth, const Intrinsics& camera, const ColorRgb8* color = nullptr) const;
 
   const ModelSummary& model() const;

@@ -1,0 +1,27 @@
+// Which network builds an estimator tries, in order, for a device and a requested precision:
+// the first that fits the device's memory budget is kept (the graph checks the budget before it
+// allocates or compiles). The one place that maps a device's capabilities to that choice.
+#pragma once
+#include <string>
+#include <vector>
+
+#include "engine/device.h"
+#include "engine/tensor.h"
+
+namespace vkpose {
+
+// How the network stores its activations and conv/linear weights (arithmetic is fp32 either way).
+// Auto: fp16 on GPUs with 16-bit storage, fp32 on CPU devices (lavapipe, where fp16 measured
+// slower); then whichever of fp32 with Winograd, fp32 without, fp16 fits the device's memory budget.
+enum class NetworkPrecision { Auto, F32, F16 };
+const char* precision_name(NetworkPrecision p);  // "auto", "fp32", "fp16"
+
+struct NetworkBuild {
+  DType storage = DType::F32;
+  bool winograd = false;  // UPerHead's 3x3 convolutions as Winograd (4x the weights; fp32 only)
+};
+
+// Throws naming the model and the device when fp16 is asked of a device without 16-bit storage.
+std::vector<NetworkBuild> candidate_builds(const DeviceCaps& caps, NetworkPrecision precision, const std::string& model);
+
+}  // namespace vkpose
