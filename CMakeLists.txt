@@ -306,3 +306,4 @@ target_compile_options(bench PRIVATE -march=native -Wno-maybe-uninitialized)  # 
 endif()  # VKPOSE_BUILD_BENCHMARKS
 
 include(cmake/install.cmake)
+include(cmake/packaging.cmake)  # Debian packages (cpack -G DEB), the arm64 cross build's tests

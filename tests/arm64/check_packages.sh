@@ -41,7 +41,7 @@ if [ "$arch" = amd64 ]; then
 fi
 # lintian: every tag it prints is either fixed or overridden (cmake/debian/vkpose.lintian-overrides,
 # each override explained there); errors and warnings fail.
-lintian --no-tag-display-limit "$deb" > "$build/lintian.txt" 2>&1 || true
+lintian --tag-display-limit 0 "$deb" > "$build/lintian.txt" 2>&1 || true
 cat "$build/lintian.txt"
 ! grep -qE '^[EW]: ' "$build/lintian.txt" || fail "lintian reports errors or warnings"
 
