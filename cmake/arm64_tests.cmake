@@ -14,15 +14,15 @@ set_tests_properties(arm64.build PROPERTIES FIXTURES_SETUP arm64_build TIMEOUT 1
 add_test(NAME arm64.info COMMAND ${arm64_run} info)
 # CPU-only checks: portability (char signedness, alignment, widths), the weights file, JSON, numbers.
 add_test(NAME arm64.gtest.cpu COMMAND ${arm64_run} gtest
-         "Portability.*:StrictInput.*:ContainerRules.*:DeviceProfiles.TableHas*:DeviceProfiles.Unknown*:DeviceProfiles.Clamps*")
+         "Portability.*:StrictNumbers.*:OptionParser.*:Json.*:Sha256.*:HalfConversion.*:ContainerRules.*:DeviceProfiles.TableHas*:DeviceProfiles.Unknown*:DeviceProfiles.Clamps*")
 # Engine and op kernels on lavapipe, small shapes, under the validation layer.
 add_test(NAME arm64.gtest.ops COMMAND ${arm64_run} gtest
-         "VkTest.AddMatchesReference:VkTest.ActivationsMatchReference:VkTest.LayerNormMatchesReference:VkTest.SoftmaxMatchesReference:VkTest.SoftmaxPoolMatchesReference:VkTest.ExclusiveScanMatchesStd:VkTest.GatherRowsKeepsTheIndexShape:VkTest.GatherMaxMatchesReference:VkTest.KnnMatchesReferenceOnRandomPoints:VkTest.GemmAnyTileMatchesReference:VkTest.RecordedOnceReplayedWithNewInputs:VkTest.BarriersOnlyWhereDataFlows:VkTest.InputAndOutputSizesAreChecked:VkTest.ValidationLayerReportsMisuse")
+         "VkTest.AddMatchesReference:VkTest.ActivationsMatchReference:VkTest.LayerNormMatchesReference:VkTest.SoftmaxMatchesReference:VkTest.SoftmaxPoolMatchesReference:VkTest.ExclusiveScanMatchesStd:VkTest.GatherRowsKeepsTheIndexShape:VkTest.GatherMaxMatchesReference:VkTest.KnnMatchesReferenceOnRandomPoints:VkTest.GemmAnyTileMatchesReference:VkTest.RecordedOnceReplayedWithNewInputs:VkTest.BarriersOnlyWhereDataFlows:VkTest.InputAndOutputSizesAreChecked:VkTest.ValidationLayerReportsMisuse:Shapes/MatMulTest.*")
 # The committed tiny golden set (no Python): preprocessing, RandLA-Net and the heads against it.
-add_test(NAME arm64.gtest.golden_tiny COMMAND ${arm64_run} gtest "*/PreprocessGolden*.*/tiny:*/RandLa*.*/tiny:*/Heads*.*/tiny")
+add_test(NAME arm64.gtest.golden_tiny COMMAND ${arm64_run} gtest "Golden/*.*/tiny")
 # One device profile (engine/device_profiles.cpp) with op tests: its limits and work budget.
 add_test(NAME arm64.profile.rpi5 COMMAND ${arm64_run} profile rpi5
-         "VkTest.ProfileContextSeesTheProfilesLimits:VkTest.RecorderRejectsWhatTheProfilesDeviceWould:VkTest.AddMatchesReference:VkTest.SoftmaxPoolMatchesReference:VkTest.GemmAnyTileMatchesReference")
+         "VkTest.ProfileContextSeesTheProfilesLimits:VkTest.RecorderRejectsWhatTheProfilesDeviceWould:VkTest.AddMatchesReference:VkTest.SoftmaxPoolMatchesReference:VkTest.GemmAnyTileMatchesReference:VkTest.KnnMatchesReferenceOnRandomPoints")
 # Hostile input that exercises the parsers: one-line errors from the arm64 vkpose, no crash.
 foreach(case config_meanshift_bw_inf config_depths_huge config_dataset_unknown object_diameter_zero
              container_misaligned verify_no_checksum model_fifo camera_hex camera_trailing_comma camera_json_hex

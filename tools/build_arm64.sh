@@ -121,6 +121,7 @@ if [ ! -f "$admin/.done" ] || [ "$admin/.done" -ot "$sysroot/.vkpose-sysroot" ];
   rm -rf "$admin"
   mkdir -p "$admin/info" "$admin/updates"
   printf 'amd64\narm64\n' > "$admin/arch"
+  echo 1 > "$admin/info/format"  # multiarch file names (pkg:arm64.list for Multi-Arch: same)
   : > "$admin/status"
   ctl=$(mktemp -d)
   for deb in $(cd "$out/debs" && ls *.deb); do

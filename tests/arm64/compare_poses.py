@@ -14,9 +14,9 @@ def load(path):
         return [json.loads(line) for line in text.splitlines() if line.strip()]
 
 
-def angle_deg(ra, rb):  # angle of ra^T rb
-    tr = sum(ra[k][i] * rb[k][i] for i in range(3) for k in range(3))
-    return math.degrees(math.acos(max(-1.0, min(1.0, (tr - 1) / 2))))
+def angle_deg(ra, rb):  # angle of ra^T rb: |ra - rb|_F = 2 sqrt(2) sin(angle / 2), exact near 0
+    f = math.sqrt(sum((ra[k][i] - rb[k][i]) ** 2 for i in range(3) for k in range(3)))
+    return math.degrees(2 * math.asin(min(1.0, f / (2 * math.sqrt(2)))))
 
 
 def main():

@@ -38,7 +38,8 @@ case $step in
     native=$1 dir=$2 tmp=$(mktemp -d)
     trap 'rm -rf "$tmp"' EXIT
     args=(estimate --model "$dir/model.vkpw" --depth "$dir/depth.png" --camera "$dir/camera.json")
-    VKPOSE_VALIDATION=1 "$native" "${args[@]}" > "$tmp/amd64.json" || { echo "FAIL: native vkpose exit $?"; finish 1; }
+    # The native vkpose with the host's Vulkan driver and layer (not qemu_env.sh's arm64 ones).
+    env -u VK_ICD_FILENAMES -u VK_DRIVER_FILES -u VK_LAYER_PATH -u XDG_CACHE_HOME VKPOSE_VALIDATION=1 "$native" "${args[@]}" > "$tmp/amd64.json" || { echo "FAIL: native vkpose exit $?"; finish 1; }
     VKPOSE_VALIDATION=1 arm64 "$ARM64_DIR/vkpose" "${args[@]}" > "$tmp/arm64.json" || { echo "FAIL: arm64 vkpose exit $?"; finish 1; }
     echo "--- amd64:"; cat "$tmp/amd64.json"; echo "--- arm64:"; cat "$tmp/arm64.json"
     /usr/bin/python3 "$here/compare_poses.py" "$tmp/amd64.json" "$tmp/arm64.json"
