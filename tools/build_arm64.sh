@@ -1,6 +1,6 @@
 #!/usr/bin/env bash
 # Cross-builds vkpose for arm64 (aarch64-linux-gnu) into build-arm64/ (idempotent; CI runs it).
-#   1. installs crossbuild-essential-arm64 and qemu-user-static if missing;
+#   1. installs crossbuild-essential-arm64, qemu-user-static (and lintian, for the package checks) if missing;
 #   2. prepares an arm64 sysroot, build-arm64/sysroot, from Debian's arm64 packages: a private apt
 #      configuration (build-arm64/apt: arch arm64, empty dpkg status) resolves the dependency
 #      closure of the -dev packages below, the .deb files are cached in build-arm64/debs (a rerun
@@ -22,7 +22,7 @@ t0=$(date +%s)
 
 # ---- 1. host tools ---------------------------------------------------------------------------
 missing=()
-for p in crossbuild-essential-arm64 qemu-user-static; do
+for p in crossbuild-essential-arm64 qemu-user-static lintian; do  # lintian: tests/arm64/check_packages.sh
   dpkg-query -W -f='${Status}' "$p" 2>/dev/null | grep -q "install ok installed" || missing+=("$p")
 done
 if [ ${#missing[@]} -gt 0 ]; then
