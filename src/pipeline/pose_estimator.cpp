@@ -29,6 +29,16 @@ std::vector<float> channels_first(const std::vector<float>& v, int64_t c) {
 
 bool starts_with(const std::string& s, const char* p) { return s.rfind(p, 0) == 0; }
 
+// How a graph output becomes a golden tensor (PyTorch layout).
+enum class Layout { Same, ChannelsFirst, AngleCodes, Keypoints };
+struct DumpEntry {
+  std::string golden, output;
+  Layout layout;
+  Shape golden_shape;
+};
+
+}  // namespace
+
 // Before the hole filling, which would grow a few measurements into many: at least
 // min_valid_points raw pixels must hold a depth in (0, fill_max_depth]. (The official loader
 // counts the filled depth, spec §3.2; select_points repeats that check after filling.)
@@ -43,16 +53,6 @@ void check_depth_range(const DepthImage& depth, double depth_scale_mm, const Mod
     << depth_scale_mm << " mm per unit); the model needs at least " << c.min_valid_points;
   throw Error(s.str());
 }
-
-// How a graph output becomes a golden tensor (PyTorch layout).
-enum class Layout { Same, ChannelsFirst, AngleCodes, Keypoints };
-struct DumpEntry {
-  std::string golden, output;
-  Layout layout;
-  Shape golden_shape;
-};
-
-}  // namespace
 
 std::string StageTimes::table() const {
   std::string out = windows == 1 ? "" : "network windows: " + std::to_string(windows) + " (GPU stages summed)\n";

@@ -65,6 +65,10 @@ struct PreparedFrame {
   double ms = 0;
 };
 
+// At least min_valid_points raw pixels with a depth in (0, fill_max_depth], else an Error naming
+// the counts: a frame (or window) with less cannot be estimated.
+void check_depth_range(const DepthImage& depth, double depth_scale_mm, const ModelConfig& config);
+
 // How the model's configuration sets up voting (bandwidth, iterations, one pose per object or
 // per detected class).
 PoseOptions recovery_options(const ModelConfig& config);

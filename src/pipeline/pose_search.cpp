@@ -112,6 +112,7 @@ void PoseSearch::plan(const PoseEstimator& network, const DepthImage& depth, con
   if (!(depth_scale_mm > 0) || !std::isfinite(depth_scale_mm)) throw Error("the depth scale must be a positive number");
   if (int64_t(depth.data.size()) != int64_t(depth.width) * depth.height) throw Error("depth image data has the wrong size");
   validate_intrinsics(camera, "camera");
+  check_depth_range(depth, depth_scale_mm, c);  // a frame with (almost) no depth is a sensor fault, not an empty scene
   const InputPlan ip = plan_input(c, depth.width, depth.height, camera, settings_.fit, settings_.crop_x, settings_.crop_y);
   DepthImage scaled;
   ColorImage scaled_color;

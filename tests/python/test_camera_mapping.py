@@ -1,7 +1,9 @@
 """Any camera: vkpose's mapping of a depth image of another size onto the model's input equals the
 numpy reference (weights_converter/reference/camera_mapping.py) bit for bit, on a real Kinect frame,
 a cropped-and-resized version of it and synthetic 848x480, 1280x720 and 320x240 frames; the poses
-of mapped frames are those of the frames the network sees, in the original camera's frame."""
+of mapped frames are those of the frames the network sees, in the original camera's frame. The
+resize tests use the tiny parity model (its file records no input geometry, so it is resized
+unchecked); the bundled window model searches whole frames at its trained focal length."""
 import json
 import os
 import pathlib
@@ -18,6 +20,7 @@ sys.path.insert(0, str(REPO / "weights_converter"))
 from reference import camera_mapping  # noqa: E402
 
 EXAMPLE = REPO / "examples" / "ape"
+TINY = REPO / "tests" / "data" / "tiny" / "model.vkpw"
 KINECT = REPO / "tests" / "data" / "real" / "pcl_kinect_milk_scene" / "depth_mm.png"
 KINECT_K = (525.0, 525.0, 319.5, 239.5)
 
@@ -25,6 +28,11 @@ KINECT_K = (525.0, 525.0, 319.5, 239.5)
 @pytest.fixture(scope="module")
 def est():
     return vkpose.Estimator(str(EXAMPLE / "model.vkpw"))
+
+
+@pytest.fixture(scope="module")
+def resizing():
+    return vkpose.Estimator(str(TINY))
 
 
 def example():
@@ -48,21 +56,21 @@ def frames():
 
 
 @pytest.mark.parametrize("name,depth,K", frames(), ids=lambda v: v if isinstance(v, str) else "")
-def test_mapped_input_equals_the_reference(est, name, depth, K):
-    W, H = est.input_size
-    got_depth, got_k = est.model_input(depth, K)
+def test_mapped_input_equals_the_reference(resizing, name, depth, K):
+    W, H = resizing.input_size
+    got_depth, got_k = resizing.model_input(depth, K)
     want_depth, want_k = camera_mapping.map_frame(depth, K, W, H)
     assert got_depth.shape == (H, W)
     np.testing.assert_array_equal(got_depth, want_depth)
     assert got_k == want_k  # float64, the same operations
 
 
-def test_real_frame_pose_is_the_pose_of_the_reference_mapped_frame(est):
-    W, H = est.input_size
+def test_real_frame_pose_is_the_pose_of_the_reference_mapped_frame(resizing):
+    W, H = resizing.input_size
     kinect = cv2.imread(str(KINECT), cv2.IMREAD_UNCHANGED)
     mapped, K = camera_mapping.map_frame(kinect, KINECT_K, W, H)
-    want = est.estimate(np.ascontiguousarray(mapped), K)
-    got = est.estimate(kinect, KINECT_K)
+    want = resizing.estimate(np.ascontiguousarray(mapped), K)
+    got = resizing.estimate(kinect, KINECT_K)
     for g, w in zip(got, want):
         assert g.found == w.found
         np.testing.assert_array_equal(g.R, w.R)
@@ -86,10 +94,11 @@ def test_upscaled_camera_gives_the_original_pose(est):
 def test_wider_camera_gives_the_original_pose(est):
     depth, (fx, fy, cx, cy) = example()
     want = est.estimate(depth, (fx, fy, cx, cy))
-    # The frame inside a wider 16:9 image (213x120), the extra columns without measurement.
-    wide = np.zeros((120, 213), np.uint16)
-    wide[:, 26:186] = depth
-    pose_close(est.estimate(wide, (fx, fy, cx + 26, cy)), want)
+    # The frame inside a wider 16:9 image (853x480), the extra columns without measurement: the
+    # proposals and windows move with it.
+    wide = np.zeros((480, 853), np.uint16)
+    wide[:, 106:746] = depth
+    pose_close(est.estimate(wide, (fx, fy, cx + 106, cy)), want)
 
 
 @pytest.fixture(scope="module")
@@ -109,17 +118,7 @@ def test_crop_window_equals_the_reference(origin):
     np.testing.assert_array_equal(got_depth, kinect[y0:y0 + 120, x0:x0 + 160])
 
 
-def test_window_of_a_bigger_camera_gives_the_original_pose(est):
-    depth, (fx, fy, cx, cy) = example()
-    want = est.estimate(depth, (fx, fy, cx, cy))
-    window = vkpose.Estimator(str(EXAMPLE / "model.vkpw"), fit="crop", crop=(300, 41))
-    # The example is a 160x120 window of a 640x480 camera: put it back at (300, 41).
-    full = np.zeros((480, 640), np.uint16)
-    full[41:161, 300:460] = depth
-    pose_close(window.estimate(full, (fx, fy, cx + 300, cy + 41)), want)
-
-
-def test_unmappable_camera_is_a_clear_error(est, cropping):
+def test_unmappable_camera_is_a_clear_error(est, resizing, cropping):
     with pytest.raises(RuntimeError, match=r"the depth image is 100x200, the model takes 160x120: the 160x120 crop "
                                            r"window at \(-30, 40\) does not fit in the image"):
         cropping.estimate(np.full((200, 100), 800, np.uint16), (500, 500, 50, 100))
@@ -127,7 +126,13 @@ def test_unmappable_camera_is_a_clear_error(est, cropping):
         vkpose.Estimator(str(EXAMPLE / "model.vkpw"), crop=(1, 2))
     with pytest.raises(RuntimeError, match="the depth image is 60x40, the model takes 160x120: covering it needs an "
                                            "upscale by 3, at most 2 is allowed"):
+        resizing.estimate(np.full((40, 60), 800, np.uint16), (500, 500, 30, 20))
+    with pytest.raises(RuntimeError, match=r"the frame is 60x40 \(69x46 at the trained focal length\), smaller than "
+                                           r"the model's 160x120 window"):
         est.estimate(np.full((40, 60), 800, np.uint16), (500, 500, 30, 20))
+    with pytest.raises(RuntimeError, match=r"a focal length of fx 1000, fy 1000 px; it was trained at fx 572.41"):
+        vkpose.Estimator(str(EXAMPLE / "model.vkpw"), fit="crop").estimate(np.full((480, 640), 800, np.uint16),
+                                                                          (1000, 1000, 320, 240))
     with pytest.raises(ValueError, match="the depth image is 60x40, the model takes 160x120"):
         camera_mapping.map_frame(np.zeros((40, 60), np.uint16), (500, 500, 30, 20), 160, 120)
 
@@ -153,7 +158,8 @@ def test_colour_is_mapped_with_the_depth_like_the_reference(colour, w, h):
     rng = np.random.default_rng(w * h)
     depth = rng.integers(300, 1500, size=(h, w), dtype=np.uint16)
     rgb = rng.integers(0, 256, size=(h, w, 3), dtype=np.uint8)
-    K = (0.9 * w, 0.9 * w, w / 2 - 0.3, h / 2 + 0.7)
+    f = 572.4114 / max(W / w, H / h)  # the focal length the model records, once resized
+    K = (f, f, w / 2 - 0.3, h / 2 + 0.7)
     got_depth, got_k, got_rgb = est.model_input(depth, K, color=rgb)
     want_depth, want_k = camera_mapping.map_frame(depth, K, W, H)
     want_rgb, _ = camera_mapping.map_frame(rgb, K, W, H)

@@ -88,7 +88,7 @@ def test_errors_are_exceptions_with_the_message(estimator, depth):
         estimator.estimate(depth.astype(np.int32), camera())
     with pytest.raises(RuntimeError, match="depth_scale_mm: a float32 depth is in metres"):
         estimator.estimate(depth.astype(np.float32), camera(), depth_scale_mm=1.0)
-    with pytest.raises(RuntimeError, match="the depth image is 40x30, the model takes 160x120: covering it needs"):
+    with pytest.raises(RuntimeError, match="the frame is 40x30, smaller than the model.s 160x120 window"):
         estimator.estimate(depth[:30, :40], camera())
     with pytest.raises(RuntimeError, match="focal"):
         estimator.estimate(depth, (0, 500, 80, 60))
@@ -97,8 +97,9 @@ def test_errors_are_exceptions_with_the_message(estimator, depth):
 
 
 def test_fp16_storage_gives_the_fp32_pose(estimator, depth):
-    half = vkpose.Estimator(str(EXAMPLE / "model.vkpw"), precision="fp16")
-    full = vkpose.Estimator(str(EXAMPLE / "model.vkpw"), precision="fp32")
+    # The network's own poses (refinement would take both to the same converged pose).
+    half = vkpose.Estimator(str(EXAMPLE / "model.vkpw"), precision="fp16", refine="none")
+    full = vkpose.Estimator(str(EXAMPLE / "model.vkpw"), precision="fp32", refine="none")
     a, b = full.estimate(depth, camera())[0], half.estimate(depth, camera())[0]
     assert a.found and b.found
     assert np.linalg.norm(a.t - b.t) < 2e-3  # metres
