@@ -12,15 +12,10 @@
 #include "src/io/ply_mesh.h"
 #include "src/verify/depth_agreement.h"
 #include "tests/surface_sampling.h"
+#include "tests/linemod_camera.h"
 
 namespace vkpose {
 namespace {
-
-CameraIntrinsics linemod_camera() {
-  CameraIntrinsics c;
-  c.fx = 572.4114, c.fy = 573.57043, c.cx = 325.2611, c.cy = 242.04899, c.width = 640, c.height = 480;
-  return c;
-}
 
 struct Ape {
   Mesh mesh;  // metres, z up, standing on z = min_z

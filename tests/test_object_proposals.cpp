@@ -17,6 +17,7 @@
 #include "src/proposals/object_proposals.h"
 #include "src/proposals/support_plane.h"
 #include "src/scene/metric_depth.h"
+#include "tests/linemod_camera.h"
 
 namespace vkpose {
 namespace {
@@ -132,12 +133,6 @@ const Mesh& mesh(int id) {
 
 constexpr int kApe = 1;
 const double kApeDiameterM = info(kApe).diameter / 1000;
-
-CameraIntrinsics linemod_camera(int width = 640, int height = 480) {
-  CameraIntrinsics c;
-  c.fx = 572.4114, c.fy = 573.57043, c.cx = 325.2611, c.cy = 242.04899, c.width = width, c.height = height;
-  return c;
-}
 
 // A camera `height_mm` above a floor, looking down at `pitch` below the horizon. The floor's
 // points satisfy up·X = -height_mm (camera frame): the renderer's Plane{up, -height_mm}, and the

@@ -16,17 +16,12 @@
 #include "src/pipeline/pose_hypotheses.h"
 #include "src/pipeline/pose_search.h"
 #include "tests/surface_sampling.h"
+#include "tests/linemod_camera.h"
 
 namespace vkpose {
 namespace {
 
 constexpr double kPi = std::numbers::pi;
-
-CameraIntrinsics linemod_camera() {
-  CameraIntrinsics c;
-  c.fx = 572.4114, c.fy = 573.57043, c.cx = 325.2611, c.cy = 242.04899, c.width = 640, c.height = 480;
-  return c;
-}
 
 struct Object {
   Mesh mesh;  // metres

@@ -15,6 +15,7 @@
 #include "src/refine/surface_icp.h"
 #include "src/refine/surface_index.h"
 #include "tests/surface_sampling.h"
+#include "tests/linemod_camera.h"
 
 namespace vkpose {
 namespace {
@@ -104,12 +105,6 @@ TEST(SurfaceIndex, EmptyFindsNothing) {
 }
 
 // ---- refinement ---------------------------------------------------------------------------
-
-CameraIntrinsics linemod_camera() {
-  CameraIntrinsics c;
-  c.fx = 572.4114, c.fy = 573.57043, c.cx = 325.2611, c.cy = 242.04899, c.width = 640, c.height = 480;
-  return c;
-}
 
 Mesh box_mesh(const Eigen::Vector3d& lo, const Eigen::Vector3d& hi) {
   Mesh m;

@@ -21,16 +21,7 @@ mkdir -p "$out"
 t0=$(date +%s)
 
 # ---- 1. host tools ---------------------------------------------------------------------------
-missing=()
-for p in crossbuild-essential-arm64 qemu-user-static lintian; do  # lintian: tests/arm64/check_packages.sh
-  dpkg-query -W -f='${Status}' "$p" 2>/dev/null | grep -q "install ok installed" || missing+=("$p")
-done
-if [ ${#missing[@]} -gt 0 ]; then
-  sudo=""
-  [ "$(id -u)" -ne 0 ] && sudo="sudo"
-  $sudo apt-get update -qq
-  DEBIAN_FRONTEND=noninteractive $sudo apt-get install -y -qq --no-install-recommends "${missing[@]}"
-fi
+tools/install_packages.sh crossbuild-essential-arm64 qemu-user-static lintian  # lintian: tests/arm64/check_packages.sh
 
 # ---- 2. the arm64 sysroot ----------------------------------------------------------------------
 # What is linked against or run under qemu: its whole dependency closure.
