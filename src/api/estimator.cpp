@@ -7,14 +7,13 @@
 
 #include <sys/resource.h>
 
+#include "src/pipeline/stopwatch.h"
 #include "engine/error.h"
 #include "src/api/estimator_impl.h"
 
 namespace vkpose {
 namespace {
 
-using Clock = std::chrono::steady_clock;
-double ms_since(Clock::time_point t) { return std::chrono::duration<double, std::milli>(Clock::now() - t).count(); }
 
 // Row `r` of a caller's image with `stride` bytes between rows (0: packed).
 template <class T>
@@ -128,9 +127,13 @@ ObjectPose to_internal(const Pose& p) {
   return out;
 }
 
+namespace {
+
 FrameFit frame_fit(CameraFit f) {
   return f == CameraFit::Crop ? FrameFit::Crop : f == CameraFit::Resize ? FrameFit::Resize : FrameFit::Auto;
 }
+
+}  // namespace
 
 Estimator::Impl::Impl(const std::string& model_path, const EstimatorSettings& s) : profile(s.profile) {
   weights = std::make_shared<const ModelWeights>(ModelWeights::load(model_path));
@@ -151,6 +154,14 @@ Estimator::Impl::Impl(const std::string& model_path, const EstimatorSettings& s)
   summary = summary_of(*weights);
 }
 
+void Estimator::Impl::check_color_given(bool given) const {
+  const bool needed = weights->config().uses_color();
+  if (needed && !given)
+    throw Error("the model " + weights->path() + " was trained on colour images (image_modality rgb): give the colour image");
+  if (!needed && given)
+    throw Error("the model " + weights->path() + " sees the normal-angle image made from depth; it takes no colour image");
+}
+
 ColorImage Estimator::Impl::color_image(const ColorRgb8& rgb, int width, int height) {
   check_color_view(rgb);
   if (rgb.width != width || rgb.height != height)
@@ -162,11 +173,7 @@ ColorImage Estimator::Impl::color_image(const ColorRgb8& rgb, int width, int hei
 
 std::vector<Pose> Estimator::Impl::run(const DepthImage& depth, const CameraIntrinsics& camera, double depth_scale_mm,
                                        const ColorImage* color, double convert_ms) {
-  const ModelConfig& c = weights->config();
-  if (c.uses_color() && !color)
-    throw Error("the model " + weights->path() + " was trained on colour images (image_modality rgb): give the colour image");
-  if (!c.uses_color() && color)
-    throw Error("the model " + weights->path() + " sees the normal-angle image made from depth; it takes no colour image");
+  check_color_given(color != nullptr);
   const auto start = Clock::now();
   search->plan(*estimator, depth, camera, depth_scale_mm, color, plan);
   const double plan_ms = ms_since(start);

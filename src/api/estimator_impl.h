@@ -26,6 +26,8 @@ struct Estimator::Impl {
   FramePlan plan;  // the last frame's, reused
   std::vector<HeadOutputs> heads;
 
+  // Throws unless a colour image is given exactly when the model sees colour (image_modality rgb).
+  void check_color_given(bool given) const;
   // The caller's colour view (colour models: registered to the depth, of its size) as an image.
   static ColorImage color_image(const ColorRgb8& rgb, int width, int height);
   // Estimates on a packed depth of any size (and colour of its size); `convert_ms`: the

@@ -6,14 +6,13 @@
 #include <functional>
 #include <future>
 
+#include "src/pipeline/stopwatch.h"
 #include "engine/error.h"
 #include "src/api/estimator_impl.h"
 
 namespace vkpose {
 namespace {
 
-using Clock = std::chrono::steady_clock;
-double ms_since(Clock::time_point t) { return std::chrono::duration<double, std::milli>(Clock::now() - t).count(); }
 
 struct InFlight {
   size_t index = 0;
@@ -42,9 +41,11 @@ void Estimator::estimate_stream(size_t count, const FrameLoader& load, const Fra
     InFlight& out = slots[i % 3];
     const ColorImage color{f.width, f.height, std::move(f.rgb)};
     const bool has_color = !color.rgb.empty();
-    if (has_color != m.weights->config().uses_color())
-      throw Error("frame " + std::to_string(i) + (has_color ? ": a colour image for a model that takes none"
-                                                             : ": the model was trained on colour images: give the colour image"));
+    try {
+      m.check_color_given(has_color);
+    } catch (const Error& e) {
+      throw Error("frame " + std::to_string(i) + ": " + e.what());
+    }
     const DepthImage depth{f.width, f.height, std::move(f.depth)};
     out.index = i;
     out.width = f.width, out.height = f.height;

@@ -1,3 +1,4 @@
+#include "src/pipeline/stopwatch.h"
 #include "src/pipeline/pose_estimator.h"
 
 #include <chrono>
@@ -15,8 +16,6 @@
 namespace vkpose {
 namespace {
 
-using Clock = std::chrono::steady_clock;
-double ms_since(Clock::time_point t) { return std::chrono::duration<double, std::milli>(Clock::now() - t).count(); }
 
 // [rows, C] -> [C, rows]
 std::vector<float> channels_first(const std::vector<float>& v, int64_t c) {

@@ -1,3 +1,4 @@
+#include "src/pipeline/stopwatch.h"
 #include "src/pipeline/pose_search.h"
 
 #include <algorithm>
@@ -13,8 +14,6 @@
 namespace vkpose {
 namespace {
 
-using Clock = std::chrono::steady_clock;
-double ms_since(Clock::time_point t) { return std::chrono::duration<double, std::milli>(Clock::now() - t).count(); }
 
 // ICP in two depths: every hypothesis briefly, the most promising ones to convergence.
 constexpr int kCoarseIterations = 5, kFullIterations = 30, kFullyRefined = 3;
@@ -80,21 +79,21 @@ bool PoseSearch::has_surfaces() const {
   return std::any_of(objects_.begin(), objects_.end(), [](const ObjectModel& m) { return !m.surface.empty(); });
 }
 
-void PoseSearch::add_window(const PoseEstimator& network, const DepthImage& frame, const CameraIntrinsics& camera, double depth_scale_mm,
-                            const ColorImage* color, const MappingOptions& mapping, FramePlan& out) const {
+void PoseSearch::prepare_window(const PoseEstimator& network, const DepthImage& frame, const CameraIntrinsics& camera,
+                                double depth_scale_mm, const ColorImage* color, const MappingOptions& mapping,
+                                NetworkWindow& w) const {
   const ModelConfig& c = config_;
   const CameraMapping m = plan_camera_mapping(frame.width, frame.height, c.img_w, c.img_h, mapping);
-  NetworkWindow w;
   if (m.identity()) {
     w.depth = frame;
     w.camera = camera;
     if (color) w.color = *color;
   } else {
-    w.depth = {c.img_w, c.img_h, {}};
+    w.depth.width = c.img_w, w.depth.height = c.img_h;
     map_depth(m, frame.data.data(), w.depth.data);
     w.camera = map_intrinsics(m, camera);
     if (color) {
-      w.color = {c.img_w, c.img_h, {}};
+      w.color.width = c.img_w, w.color.height = c.img_h;
       map_color(m, color->rgb.data(), w.color.rgb);
     }
   }
@@ -102,41 +101,43 @@ void PoseSearch::add_window(const PoseEstimator& network, const DepthImage& fram
   const bool resized = m.resized_width != m.in_width || m.resized_height != m.in_height;
   w.rect = resized ? std::array<int, 4>{0, 0, frame.width, frame.height} : std::array<int, 4>{m.x0, m.y0, c.img_w, c.img_h};
   network.prepare(w.depth, w.camera, depth_scale_mm, nullptr, w.prepared);
-  out.windows.push_back(std::move(w));
 }
 
 void PoseSearch::plan(const PoseEstimator& network, const DepthImage& depth, const CameraIntrinsics& camera, double depth_scale_mm, const ColorImage* color,
                       FramePlan& out) const {
-  const auto start = Clock::now();
   const ModelConfig& c = config_;
   if (!(depth_scale_mm > 0) || !std::isfinite(depth_scale_mm)) throw Error("the depth scale must be a positive number");
   if (int64_t(depth.data.size()) != int64_t(depth.width) * depth.height) throw Error("depth image data has the wrong size");
   validate_intrinsics(camera, "camera");
   check_depth_range(depth, depth_scale_mm, c);  // a frame with (almost) no depth is a sensor fault, not an empty scene
   const InputPlan ip = plan_input(c, depth.width, depth.height, camera, settings_.fit, settings_.crop_x, settings_.crop_y);
-  DepthImage scaled;
-  ColorImage scaled_color;
   CameraIntrinsics cam = camera;
   const DepthImage* frame = &depth;
   if (ip.rescale) {
-    scaled = {ip.to_focal.out_width, ip.to_focal.out_height, {}};
-    map_depth(ip.to_focal, depth.data.data(), scaled.data);
+    out.rescaled.width = ip.to_focal.out_width, out.rescaled.height = ip.to_focal.out_height;
+    map_depth(ip.to_focal, depth.data.data(), out.rescaled.data);
     cam = map_intrinsics(ip.to_focal, camera);
-    frame = &scaled;
+    frame = &out.rescaled;
     if (color) {
-      scaled_color = {scaled.width, scaled.height, {}};
-      map_color(ip.to_focal, color->rgb.data(), scaled_color.rgb);
-      color = &scaled_color;
+      out.rescaled_color.width = out.rescaled.width, out.rescaled_color.height = out.rescaled.height;
+      map_color(ip.to_focal, color->rgb.data(), out.rescaled_color.rgb);
+      color = &out.rescaled_color;
     }
   }
-  out.rescaled = ip.rescale, out.searched = ip.search;
-  out.scene = metric_depth(frame->data, frame->width, frame->height, depth_scale_mm / 1000.0, cam);
-  out.planes.clear(), out.proposals.clear(), out.windows.clear();
+  out.searched = ip.search;
+  to_metric_depth(frame->data, frame->width, frame->height, depth_scale_mm / 1000.0, cam, out.scene);
+  out.planes.clear(), out.proposals.clear();
   if (!ip.search) {
-    add_window(network, *frame, cam, depth_scale_mm, color, ip.mapping, out);
-    out.plan_ms = ms_since(start);
+    out.windows.resize(1);
+    prepare_window(network, *frame, cam, depth_scale_mm, color, ip.mapping, out.windows[0]);
     return;
   }
+  size_t windows = 0;  // out.windows[0, windows) hold this frame's; the rest keep their buffers for it
+  auto add_window = [&](const MappingOptions& m) {
+    if (out.windows.size() == windows) out.windows.emplace_back();
+    prepare_window(network, *frame, cam, depth_scale_mm, color, m, out.windows[windows]);
+    ++windows;
+  };
   ProposalOptions po;
   std::vector<double> diameters;
   for (const ObjectInfo& o : objects_info_) diameters.push_back(o.diameter);
@@ -153,12 +154,12 @@ void PoseSearch::plan(const PoseEstimator& network, const DepthImage& depth, con
     m.crop_x = std::clamp(int(std::lround(pr.pixel.x() - c.img_w / 2.0)), 0, frame->width - c.img_w);
     m.crop_y = std::clamp(int(std::lround(pr.pixel.y() - c.img_h / 2.0)), 0, frame->height - c.img_h);
     try {
-      add_window(network, *frame, cam, depth_scale_mm, color, m, out);
+      add_window(m);
     } catch (const Error&) {
       // a window with too little depth for the network: the next proposal's
     }
   }
-  out.plan_ms = ms_since(start);
+  out.windows.resize(windows);
 }
 
 void PoseSearch::run(PoseEstimator& network, const FramePlan& plan, std::vector<HeadOutputs>& heads, double* ms) const {

@@ -55,14 +55,15 @@ struct NetworkWindow {
   PreparedFrame prepared;
 };
 
+// One frame's CPU results, reused frame after frame (its buffers keep their capacity).
 struct FramePlan {
   MetricDepth scene;  // what proposals, refinement and verification see: the frame in metres
-  bool rescaled = false;  // scene is the frame brought to the trained focal length
   bool searched = false;  // proposals chose the windows
   std::vector<SupportPlane> planes;
   std::vector<ObjectProposal> proposals;
   std::vector<NetworkWindow> windows;
-  double plan_ms = 0;
+  DepthImage rescaled;        // scratch: the frame at the trained focal length, when it differs
+  ColorImage rescaled_color;
 };
 
 struct PoseStage {  // a pose of an intermediate step, for evaluation and the JSON
@@ -85,10 +86,8 @@ struct VerifiedPose {
   int hypotheses = 0;                          // poses refined and compared for this object
 };
 
-struct SearchTimes {
-  double proposals = 0, prepare = 0;  // plan()
-  double network = 0;                 // run(), wall clock
-  double voting = 0, refine_verify = 0;  // finish()
+struct SearchTimes {  // finish()
+  double voting = 0, refine_verify = 0;
 };
 
 class PoseSearch {
@@ -117,8 +116,10 @@ class PoseSearch {
     std::unique_ptr<SurfaceIndex> index;
     double spacing_m = 0;  // surface_point_spacing(surface)
   };
-  void add_window(const PoseEstimator& network, const DepthImage& frame, const CameraIntrinsics& camera, double depth_scale_mm, const ColorImage* color,
-                  const MappingOptions& mapping, FramePlan& out) const;
+  // `window` is overwritten (its buffers reused).
+  void prepare_window(const PoseEstimator& network, const DepthImage& frame, const CameraIntrinsics& camera,
+                      double depth_scale_mm, const ColorImage* color, const MappingOptions& mapping,
+                      NetworkWindow& window) const;
   std::string verification_failure(const DepthAgreement& agreement) const;
   VerifiedPose verify_object(const FramePlan& plan, const std::vector<ObjectPose>& network, size_t object) const;
 

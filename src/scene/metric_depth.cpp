@@ -4,14 +4,12 @@
 
 namespace vkpose {
 
-MetricDepth metric_depth(const std::vector<uint16_t>& depth, int width, int height, double metres_per_unit,
-                         const CameraIntrinsics& camera) {
+void to_metric_depth(const std::vector<uint16_t>& depth, int width, int height, double metres_per_unit,
+                     const CameraIntrinsics& camera, MetricDepth& m) {
   if (int64_t(depth.size()) != int64_t(width) * height) throw Error("metric_depth: the depth image has the wrong size");
-  MetricDepth m;
   m.width = width, m.height = height, m.camera = camera;
   m.z.resize(depth.size());
   for (size_t i = 0; i < depth.size(); ++i) m.z[i] = float(depth[i] * metres_per_unit);
-  return m;
 }
 
 }  // namespace vkpose

@@ -26,8 +26,14 @@ struct MetricDepth {
   }
 };
 
-// uint16 depth with `metres_per_unit` -> metres (0 stays 0).
-MetricDepth metric_depth(const std::vector<uint16_t>& depth, int width, int height, double metres_per_unit,
-                         const CameraIntrinsics& camera);
+// uint16 depth with `metres_per_unit` -> metres (0 stays 0), into `out` (its buffer reused).
+void to_metric_depth(const std::vector<uint16_t>& depth, int width, int height, double metres_per_unit,
+                     const CameraIntrinsics& camera, MetricDepth& out);
+inline MetricDepth metric_depth(const std::vector<uint16_t>& depth, int width, int height, double metres_per_unit,
+                                const CameraIntrinsics& camera) {
+  MetricDepth m;
+  to_metric_depth(depth, width, height, metres_per_unit, camera, m);
+  return m;
+}
 
 }  // namespace vkpose
