@@ -54,7 +54,7 @@ def table(rows, host):
     lines = ["| " + " | ".join(head) + " |", "|" + " --- |" * len(head)]
     for label, r in rows:
         cells = [label, f"{r['size']}, {r['points']:,}", seconds(r["create_ms"]), seconds(r["first_ms"]),
-                 f"{seconds(r['serial_ms'])} ({r['serial_fps']:.2f}/s)", f"{seconds(r['overlap_ms'])} ({r['overlap_fps']:.2f}/s)"]
+                 f"{seconds(r['serial_ms'])} ({r['serial_fps']:.2g}/s)", f"{seconds(r['overlap_ms'])} ({r['overlap_fps']:.2g}/s)"]
         if compare:
             cells += [seconds(r["pytorch_ms"]) if r["pytorch_ms"] else "-", f"{r['ratio']:.2f}" if r["ratio"] else "-"]
         lines.append("| " + " | ".join(cells) + " |")
