@@ -84,6 +84,10 @@ set_tests_properties(cli.no_vulkan_device PROPERTIES ENVIRONMENT "VK_ICD_FILENAM
 set(VKPOSE_EXAMPLE ${CMAKE_CURRENT_SOURCE_DIR}/examples/ape)
 add_test(NAME repo.self_contained COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/tests/cli/self_contained.sh
          ${CMAKE_CURRENT_SOURCE_DIR})
+# The documents' generated parts: the architecture picture from its text source, and the
+# README's tables from the recorded eval and bench runs in tools/readme_tables/runs/.
+add_test(NAME docs.architecture_svg COMMAND ${VKPOSE_PYTHON} ${CMAKE_CURRENT_SOURCE_DIR}/tools/docs/test_architecture_svg.py)
+add_test(NAME docs.readme_tables COMMAND ${VKPOSE_PYTHON} ${CMAKE_CURRENT_SOURCE_DIR}/tools/readme_tables/test_readme_tables.py)
 add_test(NAME cli.estimate_example COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/tests/cli/estimate_example.sh
          $<TARGET_FILE:vkpose> ${VKPOSE_EXAMPLE} ${CMAKE_BINARY_DIR})
 foreach(mode depth tty)  # one JSON line per frame; the progress bar only on a terminal
