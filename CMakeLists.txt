@@ -71,7 +71,7 @@ gtest_discover_tests(vkpose_tests
 
 # The command line: device report, and the message when no Vulkan driver is installed.
 add_test(NAME cli.info COMMAND vkpose info)
-set_tests_properties(cli.info PROPERTIES PASS_REGULAR_EXPRESSION "selected device")
+set_tests_properties(cli.info PROPERTIES PASS_REGULAR_EXPRESSION "selected device.*  driver: [^,]+, (Mesa )?[0-9]+[.][0-9]+[.][0-9]+")
 add_test(NAME cli.info_model COMMAND vkpose info --model ${CMAKE_CURRENT_SOURCE_DIR}/tests/data/tiny/model.vkpw)
 set_tests_properties(cli.info_model PROPERTIES PASS_REGULAR_EXPRESSION "config 'tiny'.*parameters")
 add_test(NAME cli.info_bad_model COMMAND vkpose info --model ${CMAKE_CURRENT_SOURCE_DIR}/README.md)
@@ -92,7 +92,7 @@ foreach(mode depth tty)  # one JSON line per frame; the progress bar only on a t
 endforeach()
 add_test(NAME cli.bench_overlap COMMAND $<TARGET_FILE:vkpose> bench --model ${CMAKE_CURRENT_SOURCE_DIR}/tests/data/tiny/model.vkpw
          --depth ${CMAKE_CURRENT_SOURCE_DIR}/tests/data/tiny/depth.png --camera ${CMAKE_CURRENT_SOURCE_DIR}/tests/data/tiny/camera.json --frames 2)
-set_tests_properties(cli.bench_overlap PROPERTIES PASS_REGULAR_EXPRESSION "one frame after another: [0-9.]+ frames/s.*overlapped.*: [0-9.]+ frames/s")
+set_tests_properties(cli.bench_overlap PROPERTIES PASS_REGULAR_EXPRESSION "driver: [^,]+, (Mesa )?[0-9]+[.][0-9]+[.][0-9]+.*one frame after another: [0-9.]+ frames/s.*overlapped.*: [0-9.]+ frames/s")
 # The ratio against the PyTorch reference on the same frame, timed before and after vkpose's frames
 # (tiny model, its checkpoint; ~60 s).
 add_test(NAME cli.bench_compare_pytorch COMMAND $<TARGET_FILE:vkpose> bench --model ${CMAKE_CURRENT_SOURCE_DIR}/tests/data/tiny/model.vkpw
@@ -101,7 +101,7 @@ add_test(NAME cli.bench_compare_pytorch COMMAND $<TARGET_FILE:vkpose> bench --mo
 # The two OpenBLAS variables set here must not reach the reference's process.
 set_tests_properties(cli.bench_compare_pytorch PROPERTIES TIMEOUT 300
   ENVIRONMENT "OPENBLAS_CORETYPE=Prescott;OPENBLAS_L2_SIZE=262144" PASS_REGULAR_EXPRESSION
-  "start-up: estimator created in [0-9]+ ms.*before vkpose's frames, PyTorch .*OPENBLAS_CORETYPE, OPENBLAS_L2_SIZE unset.*forward pass: [0-9.]+ ms.*image branch.*point branch.*heads.*after them, PyTorch .*OPENBLAS_CORETYPE, OPENBLAS_L2_SIZE unset.*forward pass: [0-9.]+ ms.*mean of [0-9.]+ before and [0-9.]+ after.*ratio \\(vkpose / PyTorch\\): [0-9]+[.][0-9]+")
+  "start-up: estimator created in [0-9]+ ms.*before vkpose's frames, PyTorch .*OPENBLAS_CORETYPE, OPENBLAS_L2_SIZE unset.*forward pass: [0-9.]+ ms.*image branch.*point branch.*heads.*after them, PyTorch .*OPENBLAS_CORETYPE, OPENBLAS_L2_SIZE unset.*forward pass: [0-9.]+ ms.*mean of [0-9.]+ before and [0-9.]+ after.*ratio \\(vkpose / PyTorch\\): [0-9]+[.][0-9]+ on .+, driver [^,]+, (Mesa )?[0-9]+[.][0-9]+[.][0-9]+")
 add_test(NAME cli.example_accuracy COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/tests/cli/example_accuracy.sh
          $<TARGET_FILE:vkpose> ${VKPOSE_EXAMPLE} ${CMAKE_CURRENT_SOURCE_DIR}/tests/data)
 # Whole frames the model has not seen (and frames without its object), and the real sensor frames
@@ -239,6 +239,8 @@ foreach(mode list unknown)
   add_test(NAME cli.profile.${mode} COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/tests/cli/device_profiles.sh
            $<TARGET_FILE:vkpose> ${mode})
 endforeach()
+
+include(cmake/device_tests.cmake)  # lavapipe at 256 and 512 bits
 
 # The command-line tests run under the validation layer too: vkpose fails (exit 3) when the
 # layer reported anything.

@@ -9,9 +9,11 @@
 #include <utility>
 
 #include "engine/device_profiles.h"
+#include "engine/driver_report.h"
 #include "engine/error.h"
 #include "engine/memory.h"
 #include "engine/pipeline.h"
+#include "engine/vector_width.h"
 
 namespace vkpose {
 namespace {
@@ -56,6 +58,7 @@ VkDebugUtilsMessengerCreateInfoEXT messenger_info(void* user) {
 }
 
 VkInstance create_instance(bool validation, void* user) {
+  choose_lavapipe_vector_width();  // before the loader loads lavapipe, which reads it once
   if (validation && !layer_available(kValidationLayer))
     throw Error("VKPOSE_VALIDATION=1 but the Khronos validation layer is not installed "
                 "(apt-get install vulkan-validationlayers)");
@@ -283,6 +286,7 @@ std::string DeviceCaps::summary() const {
     s << "  emulating device profile '" << profile << "': limits, features and budgets below are its\n";
   s << "  Vulkan " << api_version_string() << ", driver " << driver_name << " " << driver_info
     << " (id " << int(driver_id) << ")\n"
+    << "  driver: " << driver_description(*this) << "\n"
     << "  device-local memory: " << (device_local_bytes >> 20) << " MiB\n"
     << "  max storage buffer range: " << (max_storage_buffer_range >> 20) << " MiB, max texel buffer elements: "
     << max_texel_buffer_elements << "\n"

@@ -8,6 +8,7 @@
 #include <sys/resource.h>
 
 #include "src/pipeline/stopwatch.h"
+#include "engine/driver_report.h"
 #include "engine/error.h"
 #include "src/api/estimator_impl.h"
 
@@ -246,6 +247,7 @@ ModelInput Estimator::model_input(const DepthU16& depth, const Intrinsics& k, co
 
 const ModelSummary& Estimator::model() const { return impl_->summary; }
 std::string Estimator::device_name() const { return impl_->context->caps().name; }
+std::string Estimator::driver_description() const { return vkpose::driver_description(impl_->context->caps()); }
 const FrameStats& Estimator::last_frame() const { return impl_->last; }
 
 std::string Estimator::timings_report() const {

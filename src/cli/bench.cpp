@@ -95,8 +95,8 @@ int cmd_bench(const std::vector<std::string>& args) {
     std::snprintf(run, sizeof run, "%s%.3f", runs[overlap].empty() ? "" : ", ", 1000.0 * frames / ms);
     runs[overlap] += run;
   }
-  std::printf("%s, %dx%d, %d points, %d frames per run:\n", est.device_name().c_str(), depth.width, depth.height,
-              est.model().points, frames);
+  std::printf("%s, %dx%d, %d points, %d frames per run:\n  driver: %s\n", est.device_name().c_str(), depth.width,
+              depth.height, est.model().points, frames, est.driver_description().c_str());
   std::printf("  start-up: estimator created in %.0f ms (device, pipelines, weights), first frame %.0f ms, "
               "first pose %.0f ms after the command started\n", create_ms, first_frame_ms, to_first_pose_ms);
   std::printf("  one frame after another: %.3f frames/s (%.1f ms per frame; runs: %s frames/s)\n",
@@ -114,7 +114,8 @@ int cmd_bench(const std::vector<std::string>& args) {
     std::printf("vkpose whole frame (depth to poses, one frame after another): %.1f ms; PyTorch forward pass: %.1f ms "
                 "(mean of %.1f before and %.1f after)\n",
                 vkpose_ms, pytorch_ms, pytorch[0].forward_ms, pytorch[1].forward_ms);
-    std::printf("ratio (vkpose / PyTorch): %.3f\n", vkpose_ms / pytorch_ms);
+    std::printf("ratio (vkpose / PyTorch): %.3f on %s, driver %s\n", vkpose_ms / pytorch_ms, est.device_name().c_str(),
+                est.driver_description().c_str());
   }
   return 0;
 }

@@ -206,6 +206,9 @@ class Estimator {
 
   const ModelSummary& model() const;
   std::string device_name() const;
+  // The device's driver and its version (lavapipe: and its vector width), e.g. "llvmpipe, Mesa
+  // 22.3.6, 512-bit vectors (LP_NATIVE_VECTOR_WIDTH=512 set by vkpose (AVX-512 host))".
+  std::string driver_description() const;
   const FrameStats& last_frame() const;
   // Per-stage and (with settings.profile) per-op GPU times of the last frame, and memory_report().
   std::string timings_report() const;
