@@ -1,4 +1,5 @@
 #include "tests/golden.h"
+#include "tests/test_data.h"
 
 #include <gtest/gtest.h>
 
@@ -6,8 +7,8 @@
 
 namespace vkpose::test {
 
-std::string tiny_dir() { return std::string(VKPOSE_TEST_DATA_DIR) + "/tiny"; }
-std::string lm_dir() { return VKPOSE_GOLDEN_LM_DIR; }
+std::string tiny_dir() { return test_data_dir() + "/tiny"; }
+std::string lm_dir() { return golden_lm_dir(); }
 
 std::vector<float> channels_last(const FileTensor& t) {
   if (t.shape.size() < 3 || t.shape[0] != 1) throw std::runtime_error(t.name + ": expected [1, C, ...]");

@@ -13,11 +13,12 @@
 #include "engine/device.h"
 #include "src/io/camera.h"
 #include "src/io/depth_image.h"
+#include "tests/test_data.h"
 
 namespace vkpose {
 namespace {
 
-const std::string kTiny = std::string(VKPOSE_TEST_DATA_DIR) + "/tiny/";
+const std::string kTiny = test_data_dir() + "/tiny/";
 
 class Api : public ::testing::Test {
  protected:

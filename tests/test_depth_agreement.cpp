@@ -13,6 +13,7 @@
 #include "src/verify/depth_agreement.h"
 #include "tests/surface_sampling.h"
 #include "tests/linemod_camera.h"
+#include "tests/test_data.h"
 
 namespace vkpose {
 namespace {
@@ -27,7 +28,7 @@ struct Ape {
 const Ape& ape() {
   static const Ape a = [] {
     Ape a;
-    a.mesh = scaled_mesh(read_ply(VKPOSE_TEST_DATA_DIR "/lmo/models/obj_000001.ply"), 1e-3);
+    a.mesh = scaled_mesh(read_ply(test_data_dir() + "/lmo/models/obj_000001.ply"), 1e-3);
     a.model = sample_surface(a.mesh, 3000, 2);
     a.min_z = 1e9;
     for (const auto& v : a.mesh.vertices) a.min_z = std::min(a.min_z, v.z());

@@ -10,6 +10,7 @@
 #include "models/format/tensor_file.h"
 #include "tests/reference_points.h"
 #include "tests/device_variants.h"
+#include "tests/test_data.h"
 #include "tests/vk_test.h"
 
 namespace vkpose::test {
@@ -131,17 +132,17 @@ TEST_P(HeadsParity, PointPathEndToEndMatchesTheReference) { expect_point_path();
 // The same on a device without texel-buffer reads or subgroup operations (tests/device_variants.h;
 // on the tiny set only, to keep it cheap).
 TEST_P(HeadsParity, PointPathOnStorageBufferReadsWithoutSubgroups) {
-  if (GetParam() != std::string(VKPOSE_TEST_DATA_DIR) + "/tiny") GTEST_SKIP() << "run on the tiny set";
+  if (GetParam() != test_data_dir() + "/tiny") GTEST_SKIP() << "run on the tiny set";
   ScopedCaps caps(ctx(), storage_reads_without_subgroups().narrow);
   expect_point_path();
 }
 
 INSTANTIATE_TEST_SUITE_P(Golden, HeadsParity,
-                         ::testing::Values(std::string(VKPOSE_TEST_DATA_DIR) + "/tiny", std::string(VKPOSE_GOLDEN_LM_DIR)),
+                         ::testing::Values(test_data_dir() + "/tiny", golden_lm_dir()),
                          [](const auto& info) { return info.index == 0 ? std::string("tiny") : std::string("lm"); });
 
 TEST_F(VkTest, HeadsRejectFeaturesOfTheWrongWidth) {
-  const ModelWeights w = ModelWeights::load(std::string(VKPOSE_TEST_DATA_DIR) + "/tiny/model.vkpw");
+  const ModelWeights w = ModelWeights::load(test_data_dir() + "/tiny/model.vkpw");
   Graph g(ctx(), "bad heads");
   const int64_t fused_dim = w.config().fused_dim();
   try {

@@ -11,6 +11,7 @@
 #include "models/format/tensor_file.h"
 #include "tests/knn_runner.h"
 #include "tests/reference_preprocess.h"
+#include "tests/test_data.h"
 #include "tests/vk_test.h"
 
 namespace vkpose::test {
@@ -123,7 +124,7 @@ TEST_F(VkTest, KnnSelfQueryPutsEachPointFirst) {
 }
 
 TEST_F(VkTest, KnnEqualsExactKnnOnGoldenLevels) {
-  for (const std::string dir : {std::string(VKPOSE_TEST_DATA_DIR) + "/tiny", std::string(VKPOSE_GOLDEN_LM_DIR)}) {
+  for (const std::string& dir : {test_data_dir() + "/tiny", golden_lm_dir()}) {
     auto f = TensorFile::open(dir + "/golden.safetensors");
     for (int i = 0; i < 4; ++i) {
       const std::string s = std::to_string(i);

@@ -14,11 +14,12 @@
 #include "models/format/json.h"
 #include "src/metrics/bop_evaluation.h"
 #include "src/metrics/pvn3d_metrics.h"
+#include "tests/test_data.h"
 
 namespace vkpose {
 namespace {
 
-const std::string kLmo = VKPOSE_TEST_DATA_DIR "/lmo";
+const std::string kLmo = test_data_dir() + "/lmo";
 const std::string kMegaPose = kLmo + "/results/cnos-fastsammegapose_lmo-test_16ab01bd-f020-4194-9750-d42fc7f875d2.csv";
 const std::string kGtResults = kLmo + "/results/gt-pbrreal-rgb-mmodel_lmo-test_lmo.csv";
 

@@ -8,11 +8,12 @@
 #include "engine/error.h"
 #include "models/format/model_validation.h"
 #include "models/format/model_weights.h"
+#include "tests/test_data.h"
 
 namespace vkpose {
 namespace {
 
-const std::string kTinyModel = std::string(VKPOSE_TEST_DATA_DIR) + "/tiny/model.vkpw";
+const std::string kTinyModel = test_data_dir() + "/tiny/model.vkpw";
 
 std::string config_error(const std::function<void(ModelConfig&)>& edit) {
   ModelConfig c = ModelWeights::load(kTinyModel).config();

@@ -18,6 +18,7 @@
 #include "src/proposals/support_plane.h"
 #include "src/scene/metric_depth.h"
 #include "tests/linemod_camera.h"
+#include "tests/test_data.h"
 
 namespace vkpose {
 namespace {
@@ -126,7 +127,7 @@ const Mesh& mesh(int id) {
   if (it == meshes.end()) {
     char name[64];
     std::snprintf(name, sizeof name, "/lmo/models/obj_%06d.ply", id);
-    it = meshes.emplace(id, read_ply(std::string(VKPOSE_TEST_DATA_DIR) + name)).first;
+    it = meshes.emplace(id, read_ply(test_data_dir() + name)).first;
   }
   return it->second;
 }

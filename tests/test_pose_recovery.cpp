@@ -12,6 +12,7 @@
 #include "src/pose/kabsch.h"
 #include "src/pose/pose_recovery.h"
 #include "models/format/tensor_file.h"
+#include "tests/test_data.h"
 
 namespace vkpose {
 namespace {
@@ -67,13 +68,13 @@ void expect_parity(const std::string& dir) {
   }
 }
 
-TEST(PoseRecovery, MatchesReferenceOnTinyGolden) { expect_parity(VKPOSE_TEST_DATA_DIR "/tiny"); }
-TEST(PoseRecovery, MatchesReferenceOnLineModGolden) { expect_parity(VKPOSE_GOLDEN_LM_DIR); }
+TEST(PoseRecovery, MatchesReferenceOnTinyGolden) { expect_parity(test_data_dir() + "/tiny"); }
+TEST(PoseRecovery, MatchesReferenceOnLineModGolden) { expect_parity(golden_lm_dir()); }
 
 // Heads replaced by the exact offsets of the rendered ground truth (point − keypoint): the
 // recovered pose must be the ground truth within 0.5 mm and 0.05°.
 TEST(PoseRecovery, GroundTruthOffsetsGiveGroundTruthPose) {
-  const std::string dir = VKPOSE_TEST_DATA_DIR "/tiny";
+  const std::string dir = test_data_dir() + "/tiny";
   const ModelWeights w = ModelWeights::load(dir + "/model.vkpw");
   const auto g = TensorFile::open(dir + "/golden.safetensors");
   const ObjectInfo& obj = w.objects().at(0);

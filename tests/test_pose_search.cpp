@@ -17,6 +17,7 @@
 #include "src/pipeline/pose_search.h"
 #include "tests/surface_sampling.h"
 #include "tests/linemod_camera.h"
+#include "tests/test_data.h"
 
 namespace vkpose {
 namespace {
@@ -34,9 +35,9 @@ struct Object {
 // centre = the box's centre (a stand-in for the FPS keypoints; any 8 points fix a pose).
 Object lmo_object(int id, int class_index, const std::string& name) {
   Object o;
-  char path[128];
-  std::snprintf(path, sizeof path, VKPOSE_TEST_DATA_DIR "/lmo/models/obj_%06d.ply", id);
-  o.mesh = scaled_mesh(read_ply(path), 1e-3);
+  char file[32];
+  std::snprintf(file, sizeof file, "/lmo/models/obj_%06d.ply", id);
+  o.mesh = scaled_mesh(read_ply(test_data_dir() + file), 1e-3);
   Eigen::Vector3d lo = Eigen::Vector3d::Constant(1e9), hi = -lo;
   for (const auto& v : o.mesh.vertices) lo = lo.cwiseMin(v), hi = hi.cwiseMax(v);
   o.min_z = lo.z();

@@ -13,6 +13,7 @@
 #include "models/format/tensor_file.h"
 #include "tests/golden.h"
 #include "tests/reference_preprocess.h"
+#include "tests/test_data.h"
 #include "tests/vk_test.h"
 
 namespace vkpose::test {
@@ -143,7 +144,7 @@ TEST_P(PreprocessGolden, GpuStagesMatchTheReference) {
 }
 
 INSTANTIATE_TEST_SUITE_P(Golden, PreprocessGolden,
-                         ::testing::Values(std::string(VKPOSE_TEST_DATA_DIR) + "/tiny", std::string(VKPOSE_GOLDEN_LM_DIR)),
+                         ::testing::Values(test_data_dir() + "/tiny", golden_lm_dir()),
                          [](const auto& info) { return info.index == 0 ? std::string("tiny") : std::string("lm"); });
 
 }  // namespace

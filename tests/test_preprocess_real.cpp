@@ -12,6 +12,7 @@
 #include "models/preprocess/preprocess_graph.h"
 #include "models/preprocess/preprocess_ops.h"
 #include "tests/normals_graph.h"
+#include "tests/test_data.h"
 #include "tests/vk_test.h"
 
 namespace vkpose::test {
@@ -53,9 +54,9 @@ class PreprocessReal : public VkTest, public ::testing::WithParamInterface<Frame
 
 TEST_P(PreprocessReal, MatchesTheReference) {
   const Frame& fr = GetParam();
-  const std::string png = std::string(VKPOSE_TEST_DATA_DIR) + "/" + fr.png;
+  const std::string png = test_data_dir() + "/" + fr.png;
   const std::string out = ::testing::TempDir() + "vkpose_pre_" + fr.name;
-  const std::string cmd = "/usr/bin/python3 " + std::string(VKPOSE_TEST_DATA_DIR) + "/../reference_preprocess.py --depth " +
+  const std::string cmd = "/usr/bin/python3 " + test_data_dir() + "/../reference_preprocess.py --depth " +
                           png + " --unit " + fr.unit + " --fx " + num(fr.fx) + " --fy " + num(fr.fy) + " --cx " +
                           num(fr.cx) + " --cy " + num(fr.cy) + " --out " + out;
   ASSERT_EQ(std::system(cmd.c_str()), 0) << cmd;

@@ -7,6 +7,7 @@
 #include "models/randla_net.h"
 #include "models/format/tensor_file.h"
 #include "tests/reference_points.h"
+#include "tests/test_data.h"
 #include "tests/vk_test.h"
 
 namespace vkpose::test {
@@ -88,12 +89,12 @@ TEST_P(RandlaParity, EveryLevelMatchesTheReference) {
 }
 
 INSTANTIATE_TEST_SUITE_P(Golden, RandlaParity,
-                         ::testing::Values(std::string(VKPOSE_TEST_DATA_DIR) + "/tiny", std::string(VKPOSE_GOLDEN_LM_DIR)),
+                         ::testing::Values(test_data_dir() + "/tiny", golden_lm_dir()),
                          [](const auto& info) { return info.index == 0 ? std::string("tiny") : std::string("lm"); });
 
 TEST_F(VkTest, RandlaRejectsLevelsThatDoNotFit) {
-  const ModelWeights w = ModelWeights::load(std::string(VKPOSE_TEST_DATA_DIR) + "/tiny/model.vkpw");
-  auto gold = TensorFile::open(std::string(VKPOSE_TEST_DATA_DIR) + "/tiny/golden.safetensors");
+  const ModelWeights w = ModelWeights::load(test_data_dir() + "/tiny/model.vkpw");
+  auto gold = TensorFile::open(test_data_dir() + "/tiny/golden.safetensors");
   const int64_t n = gold->get("pre.cld_angle_nrm").shape.at(2);
   Graph g(ctx(), "bad randla");
   Tensor cld = g.input("cld", {DType::F32, {n, 9}});

@@ -12,6 +12,7 @@
 #include "src/io/depth_image.h"
 #include "src/io/depth_render.h"
 #include "src/io/ply_mesh.h"
+#include "tests/test_data.h"
 
 namespace vkpose {
 namespace {
@@ -89,7 +90,7 @@ double ray_cast(const Mesh& m, const Eigen::Matrix3d& R, const Eigen::Vector3d& 
 }
 
 TEST(RenderScene, MeshDepthMatchesRayCasting) {
-  const Mesh m = read_ply(VKPOSE_TEST_DATA_DIR "/lmo/models/obj_000001.ply");  // ape, mm
+  const Mesh m = read_ply(test_data_dir() + "/lmo/models/obj_000001.ply");  // ape, mm
   const CameraIntrinsics c = camera();
   const Eigen::Matrix3d R = Eigen::AngleAxisd(2.0, Eigen::Vector3d(0.3, -1, 0.5).normalized()).toRotationMatrix();
   const Eigen::Vector3d t(0, 0, 600);
@@ -132,7 +133,7 @@ TEST(RenderScene, FloorNoiseAndHolesAndPngRoundTrip) {
   EXPECT_EQ(back.width, noisy.width);
   EXPECT_EQ(back.data, noisy.data);
   std::filesystem::remove(path);
-  EXPECT_THROW(read_depth_png(VKPOSE_TEST_DATA_DIR "/SOURCES.md"), Error);
+  EXPECT_THROW(read_depth_png(test_data_dir() + "/SOURCES.md"), Error);
 }
 
 }  // namespace

@@ -16,6 +16,7 @@
 #include "src/refine/surface_index.h"
 #include "tests/surface_sampling.h"
 #include "tests/linemod_camera.h"
+#include "tests/test_data.h"
 
 namespace vkpose {
 namespace {
@@ -126,7 +127,7 @@ struct ApeScene {
 const ApeScene& ape_scene() {
   static const ApeScene scene = [] {
     ApeScene s;
-    s.ape = scaled_mesh(read_ply(VKPOSE_TEST_DATA_DIR "/lmo/models/obj_000001.ply"), 1e-3);
+    s.ape = scaled_mesh(read_ply(test_data_dir() + "/lmo/models/obj_000001.ply"), 1e-3);
     s.model = sample_surface(s.ape, 3000, 1);
     const double elevation = std::numbers::pi / 6, azimuth = 0.7;
     const Eigen::Vector3d eye = 0.75 * Eigen::Vector3d(std::cos(elevation) * std::cos(azimuth),

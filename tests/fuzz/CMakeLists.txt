@@ -42,7 +42,7 @@ target_link_libraries(vkpose_cpu PUBLIC Eigen3::Eigen ${OpenCV_LIBS})
 # The unit tests of those parts.
 set(VKPOSE_CPU_TESTS test_container_rules test_metrics_bop test_model_validation test_output_writes test_pose_guards test_pose_mean_shift
     test_pose_recovery test_render_scene test_strict_input test_weights_file test_object_proposals test_surface_icp test_depth_agreement)
-set(cpu_test_sources ${VKPOSE_ROOT}/tests/reference_pose.cpp ${VKPOSE_ROOT}/tests/surface_sampling.cpp)
+set(cpu_test_sources ${VKPOSE_ROOT}/tests/reference_pose.cpp ${VKPOSE_ROOT}/tests/surface_sampling.cpp ${VKPOSE_ROOT}/tests/test_data.cpp)
 foreach(t ${VKPOSE_CPU_TESTS})
   list(APPEND cpu_test_sources ${VKPOSE_ROOT}/tests/${t}.cpp)
 endforeach()
