@@ -25,12 +25,12 @@ constexpr VkShaderStageFlags kComputeFragment = VK_SHADER_STAGE_COMPUTE_BIT | VK
 const std::vector<DeviceProfile> kProfiles = {
     {
         .name = "rpi4",
-        .device = "Raspberry Pi 4, Broadcom V3D 4.2, Mesa V3DV",
+        .device = "Raspberry Pi 4, Broadcom V3D 4.2, Mesa 22.3 V3DV (Debian 12)",
         .note = "16 KiB shared memory, 256 invocations, basic subgroup ops only, no fp16 arithmetic",
         .api_version = VK_API_VERSION_1_2,  // V3DV_API_VERSION: 1.2 in Mesa 22-23.2 (Raspberry Pi OS bookworm), 1.3 later
         .max_storage_buffer_range = 1ull << 30,  // mesa:src/broadcom/vulkan/v3dv_device.c maxStorageBufferRange = V3D_MAX_BUFFER_RANGE (v3d_limits.h, 1 << 30)
         .max_texel_buffer_elements = 1ull << 28,  // v3dv_device.c maxTexelBufferElements
-        .max_push_constants_size = 256,           // v3dv_limits.h MAX_PUSH_CONSTANTS_SIZE
+        .max_push_constants_size = 128,           // v3dv_device.c maxPushConstantsSize = MAX_PUSH_CONSTANTS_SIZE: 128 bytes up to Mesa 24.3 (issue 25; the 22.x v3dv_device.c read; 256 later)
         .max_shared_memory = 16 * 1024,           // v3dv_device.c maxComputeSharedMemorySize = V3D_MAX_COMPUTE_SHARED_MEMORY_SIZE (16 KiB; also ncnn benchmark/README on RPi 5)
         .max_workgroup_invocations = 256,         // v3dv_device.c maxComputeWorkGroupInvocations = V3D_MAX_CSD_WG_SIZE (mesa:src/broadcom/common/v3d_limits.h: 256)
         .max_workgroup_count = {65535, 65535, 65535},  // v3dv_device.c maxComputeWorkGroupCount = V3D_MAX_CSD_WG_COUNT (16-bit CSD fields; from memory, not re-read)
@@ -39,10 +39,16 @@ const std::vector<DeviceProfile> kProfiles = {
         .max_per_stage_sampled_images = 16,            // v3dv_limits.h MAX_SAMPLED_IMAGES
         .max_bound_descriptor_sets = 16,               // v3dv_limits.h MAX_SETS
         .subgroup_size = 16,                           // v3dv_device.c subgroupSize = V3D_CHANNELS
-        .subgroup_ops = kBasic,                        // only basic (ncnn benchmark/README, V3D 7.1 log; same driver code)
-        .subgroup_stages = kComputeFragment,           // v3dv_device.c subgroupSupportedStages
-        .storage_buffer_16bit = true,                  // V3DV exposes storageBuffer16BitAccess
-        .shader_float16 = false,                       // no fp16 arithmetic (ncnn benchmark/README)
+        .subgroup_ops = kBasic,                        // v3dv_device.c (22.x) subgroupSupportedOperations = VK_SUBGROUP_FEATURE_BASIC_BIT
+        .subgroup_stages = VK_SHADER_STAGE_COMPUTE_BIT,  // v3dv_device.c (22.x) subgroupSupportedStages = VK_SHADER_STAGE_COMPUTE_BIT
+        .storage_buffer_16bit = true,                  // v3dv_device.c (22.x) vk11 storageBuffer16BitAccess = true
+        .shader_float16 = false,                       // v3dv_device.c (22.x): no shaderFloat16 in vk12 (also ncnn benchmark/README)
+        .shader_int8 = false,                          // v3dv_device.c (22.x): no shaderInt8 in vk12 (8-bit storage only)
+        .shader_int16 = false,                         // v3dv_device.c (22.x) shaderInt16 = false
+        .shader_int64 = false,                         // v3dv_device.c (22.x) shaderInt64 = false
+        .shader_float64 = false,                       // v3dv_device.c (22.x) shaderFloat64 = false
+        .timestamps = true,                            // v3dv_device.c (22.x) timestampComputeAndGraphics = true (CPU-side, period = CLOCK_MONOTONIC resolution)
+        .verified = true,
         .memory_budget_bytes = 1 * kGiB,               // a quarter of the 4 GB board's RAM (GPU memory is system RAM)
         .submission_budget_ms = 250,                   // linux drivers/gpu/drm/v3d/v3d_sched.c: 500 ms job timeout; half of it
         .work_gflops = 3,                              // about 32 GFLOP/s peak (8 QPUs x 4 lanes x 2 x 500 MHz)
@@ -50,12 +56,12 @@ const std::vector<DeviceProfile> kProfiles = {
     },
     {
         .name = "rpi5",
-        .device = "Raspberry Pi 5, Broadcom V3D 7.1, Mesa V3DV",
-        .note = "as rpi4 (same driver limits) with a faster GPU and 8 GB",
+        .device = "Raspberry Pi 5, Broadcom V3D 7.1, Mesa 24.1-24.3 V3DV",
+        .note = "as rpi4 (same driver limits) with vote/ballot/shuffle subgroups, a faster GPU and 8 GB",
         .api_version = VK_API_VERSION_1_2,  // Vulkan 1.2.x in the distributed-llama #259 log (docs anchors 3.4)
         .max_storage_buffer_range = 1ull << 30,  // v3dv_device.c, as rpi4
         .max_texel_buffer_elements = 1ull << 28,
-        .max_push_constants_size = 256,
+        .max_push_constants_size = 128,  // 128 bytes up to Mesa 24.3 (issue 25), as rpi4
         .max_shared_memory = 16 * 1024,  // 16 KiB (ncnn benchmark/README, V3D 7.1.7)
         .max_workgroup_invocations = 256,
         .max_workgroup_count = {65535, 65535, 65535},
@@ -64,10 +70,18 @@ const std::vector<DeviceProfile> kProfiles = {
         .max_per_stage_sampled_images = 16,
         .max_bound_descriptor_sets = 16,
         .subgroup_size = 16,    // ncnn benchmark/README: subgroup 16
-        .subgroup_ops = kBasic,  // ncnn benchmark/README: basic only (no vote/ballot/shuffle)
-        .subgroup_stages = kComputeFragment,
+        // Mesa 24.1 adds vote, ballot and shuffle on V3D 7.1, 25.3 arithmetic (issue 25; not read in
+        // the driver's source): 24.1-24.3 has the first three and not the last.
+        .subgroup_ops = kBasic | VK_SUBGROUP_FEATURE_VOTE_BIT | VK_SUBGROUP_FEATURE_BALLOT_BIT | VK_SUBGROUP_FEATURE_SHUFFLE_BIT,
+        .subgroup_stages = VK_SHADER_STAGE_COMPUTE_BIT,  // as rpi4 (v3dv_device.c 22.x; later versions not read)
         .storage_buffer_16bit = true,  // fp16 storage yes (ncnn benchmark/README)
         .shader_float16 = false,       // fp16 arithmetic no (ncnn benchmark/README)
+        .shader_int8 = false,          // as rpi4 (v3dv_device.c 22.x; later versions not read)
+        .shader_int16 = false,
+        .shader_int64 = false,
+        .shader_float64 = false,
+        .timestamps = true,
+        .verified = true,
         .memory_budget_bytes = 2 * kGiB,  // a quarter of the 8 GB board's RAM
         .submission_budget_ms = 250,      // v3d_sched.c 500 ms job timeout; half of it
         .work_gflops = 7,                 // about 77 GFLOP/s peak (12 QPUs at 800 MHz)
@@ -75,12 +89,12 @@ const std::vector<DeviceProfile> kProfiles = {
     },
     {
         .name = "mali-g610",
-        .device = "Arm Mali-G610 MC4 (RK3588), Mesa PanVK (Valhall, v10)",
-        .note = "32 KiB shared memory, 500 ms kernel-driver job timeout",
+        .device = "Arm Mali-G610 MC4 (RK3588), Mesa 25.0 PanVK (Valhall, v10) on the panthor kernel driver",
+        .note = "65,536 texels per texel buffer (storage-buffer reads), 32 KiB shared memory, no timestamps",
         .api_version = VK_API_VERSION_1_1,  // conservative: PanVK advertised 1.0/1.1 before Mesa 25 (newer: 1.4)
         .max_storage_buffer_range = 0xFFFFFFFFull,  // mesa:src/panfrost/vulkan/panvk_vX_physical_device.c maxStorageBufferRange = UINT32_MAX
-        .max_texel_buffer_elements = 1ull << 27,    // same file: maxTexelBufferElements = PAN_ARCH >= 9 ? 1 << 27 : 1 << 16
-        .max_push_constants_size = 256,             // same file: maxPushConstantsSize
+        .max_texel_buffer_elements = 65536,         // 1 << 16 in PanVK of Mesa 24.3-25.x (issue 25); the Mesa 26 file read has PAN_ARCH >= 9 ? 1 << 27 : 1 << 16
+        .max_push_constants_size = 128,             // panvk_cmd_push_constant.h (2024) MAX_PUSH_CONSTANTS_SIZE 128; the Mesa 26 physical-device file has 256
         .max_shared_memory = 32 * 1024,             // same file: maxComputeSharedMemorySize (capped to 32K)
         .max_workgroup_invocations = 512,           // same file: kmod max_threads_per_wg; 512 is a lower bound for Valhall (not read from a G610)
         .max_workgroup_count = {65535, 65535, 65535},  // same file: maxComputeWorkGroupCount
@@ -91,10 +105,19 @@ const std::vector<DeviceProfile> kProfiles = {
         .subgroup_size = 16,                           // same file: pan_subgroup_size(v10)
         .subgroup_ops = kMostOps,                      // same file: subgroupSupportedOperations (plus rotate)
         .subgroup_stages = kComputeFragment,           // same file: subgroupSupportedStages
-        .storage_buffer_16bit = true,
-        .shader_float16 = true,
+        .storage_buffer_16bit = true,    // same file: storageBuffer16BitAccess = true
+        .shader_float16 = true,          // same file: shaderFloat16 = PAN_ARCH >= 10 (off here: API 1.1)
+        .shader_int8 = true,             // same file: shaderInt8 = true (off here: API 1.1)
+        .shader_int16 = true,            // same file: shaderInt16 = true
+        .shader_int64 = true,            // same file: shaderInt64 = true
+        .shader_float64 = false,         // same file: shaderFloat64 = false
+        .timestamps = false,             // same file (Mesa 26): timestampComputeAndGraphics = PAN_ARCH >= 10 && gpu_can_query_timestamp; 25.0 not read, so none
+        .verified = true,
         .memory_budget_bytes = 2 * kGiB,  // a quarter of an 8 GB RK3588 board
-        .submission_budget_ms = 250,      // linux drivers/gpu/drm/panfrost/panfrost_job.c JOB_TIMEOUT_MS = 500; half of it
+        // linux drivers/gpu/drm/panthor/panthor_sched.c JOB_TIMEOUT_MS = 5000; the firmware's
+        // progress timeout (panthor_fw.c PROGRESS_TIMEOUT_CYCLES = 5 * 500 * 1024 * 1024, 2.6 s at
+        // 1 GHz) is shorter: well under it.
+        .submission_budget_ms = 1000,
         .work_gflops = 40,                // about 500 GFLOP/s peak (4 cores at 1 GHz)
         .work_gbytes_per_s = 10,
     },
@@ -121,6 +144,14 @@ const std::vector<DeviceProfile> kProfiles = {
         .subgroup_stages = kComputeFragment,  // tu_device.cc subgroupSupportedStages = compute, + ALL_GRAPHICS with has_getfiberid
         .storage_buffer_16bit = true,         // not found in the stored source (recent tu_device.cc reads info->props.storage_16bit; A740 value not read)
         .shader_float16 = true,               // tu_device.cc (older) shaderFloat16 = true
+        // The next five not re-read in the stored Turnip source (from memory of tu_device.cc);
+        // where unsure, the smaller choice.
+        .shader_int8 = true,                  // KHR_shader_float16_int8 (from memory)
+        .shader_int16 = true,                 // from memory
+        .shader_int64 = false,                // from memory: true only in recent Turnip; the smaller kept
+        .shader_float64 = false,              // no fp64 on Adreno (from memory)
+        .timestamps = true,                   // from memory
+        .verified = true,
         .memory_budget_bytes = 2 * kGiB,  // a share of an 8-12 GB phone
         .submission_budget_ms = 250,      // linux drivers/gpu/drm/msm/msm_gpu.h DRM_MSM_HANGCHECK_DEFAULT_PERIOD 500 ms; half of it
         .work_gflops = 150,               // about 2 TFLOP/s peak
@@ -148,6 +179,12 @@ const std::vector<DeviceProfile> kProfiles = {
         .subgroup_stages = VK_SHADER_STAGE_ALL,  // not found in the stored source; from memory
         .storage_buffer_16bit = true,  // not found in the stored source; from memory
         .shader_float16 = true,        // not found in the stored source; from memory
+        .shader_int8 = true,           // not found in the stored source; from memory
+        .shader_int16 = true,          // not found in the stored source; from memory
+        .shader_int64 = true,          // not found in the stored source; from memory
+        .shader_float64 = true,        // not found in the stored source; from memory
+        .timestamps = true,            // not found in the stored source; from memory
+        .verified = false,             // no number above was read from a driver or a report
         .memory_budget_bytes = 8 * kGiB,  // a quarter of the 32 GB unified memory
         .submission_budget_ms = 1000,     // no documented compute watchdog on L4T; the 2 s desktop figure, halved
         .work_gflops = 500,               // about 5.3 TFLOP/s peak (2048 cores at 1.3 GHz)
@@ -178,6 +215,12 @@ const std::vector<DeviceProfile> kProfiles = {
         .subgroup_stages = VK_SHADER_STAGE_ALL,  // radv_physical_device.c subgroupSupportedStages = ALL_GRAPHICS | COMPUTE (+ mesh/task, RT)
         .storage_buffer_16bit = true,         // not found in the stored source (feature table not read)
         .shader_float16 = true,               // not found in the stored source (radv fp16 float controls follow rad_info.has_packed_math_16bit, true on RDNA3)
+        .shader_int8 = true,                  // not re-read (radv_physical_device.c feature table; from memory)
+        .shader_int16 = true,                 // not re-read (from memory)
+        .shader_int64 = true,                 // not re-read (from memory)
+        .shader_float64 = true,               // not re-read (from memory)
+        .timestamps = true,                   // not re-read (from memory)
+        .verified = true,
         .memory_budget_bytes = 16 * kGiB,  // of 24 GB VRAM
         .submission_budget_ms = 1000,      // Windows TDR 2 s (amdgpu's lockup_timeout is longer); half of it
         .work_gflops = 2000,               // about 61 TFLOP/s peak
@@ -206,6 +249,12 @@ const std::vector<DeviceProfile> kProfiles = {
         .subgroup_stages = VK_SHADER_STAGE_ALL,  // anv_physical_device.c subgroupSupportedStages = every shader stage
         .storage_buffer_16bit = true,         // anv_physical_device.c KHR_16bit_storage = !instance->no_16bit
         .shader_float16 = true,               // anv_physical_device.c KHR_shader_float16_int8 = !instance->no_16bit
+        .shader_int8 = true,                  // as shaderFloat16 (KHR_shader_float16_int8)
+        .shader_int16 = true,                 // not re-read (from memory)
+        .shader_int64 = true,                 // not re-read (from memory)
+        .shader_float64 = false,              // not re-read: Xe-LP has no fp64 hardware (anv reports it with has_64bit_float or fp64 emulation; from memory)
+        .timestamps = true,                   // not re-read (from memory)
+        .verified = true,
         .memory_budget_bytes = 4 * kGiB,  // a quarter of a 16 GB laptop
         .submission_budget_ms = 300,      // linux i915 Kconfig.profile DRM_I915_PREEMPT_TIMEOUT 640 ms; about half
         .work_gflops = 150,               // about 2 TFLOP/s peak
@@ -231,6 +280,12 @@ const std::vector<DeviceProfile> kProfiles = {
         .subgroup_stages = VK_SHADER_STAGE_COMPUTE_BIT,  // spec: supportedStages must include compute
         .storage_buffer_16bit = false,                 // optional feature
         .shader_float16 = false,                       // optional feature
+        .shader_int8 = false,                          // optional feature
+        .shader_int16 = false,                         // optional feature
+        .shader_int64 = false,                         // optional feature
+        .shader_float64 = false,                       // optional feature
+        .timestamps = false,                           // optional: timestampValidBits may be 0
+        .verified = true,
         .memory_budget_bytes = 1 * kGiB,               // no spec minimum; the smallest board we aim at
         .submission_budget_ms = 250,                   // the strictest watchdog above
         .work_gflops = 3,                              // the slowest device above
@@ -278,6 +333,11 @@ DeviceCaps apply_device_profile(const DeviceCaps& real, const DeviceProfile& p) 
   c.subgroup_stages = real.subgroup_stages & p.subgroup_stages;
   c.storage_buffer_16bit = real.storage_buffer_16bit && p.storage_buffer_16bit;
   c.shader_float16 = real.shader_float16 && p.shader_float16;
+  c.shader_int8 = real.shader_int8 && p.shader_int8;
+  c.shader_int16 = real.shader_int16 && p.shader_int16;
+  c.shader_int64 = real.shader_int64 && p.shader_int64;
+  c.shader_float64 = real.shader_float64 && p.shader_float64;
+  c.timestamps = real.timestamps && p.timestamps;
   // The engine enables these through the Vulkan 1.2 feature structure only.
   if (c.api_version < VK_API_VERSION_1_2) c.shader_float16 = c.shader_int8 = false;
   c.memory_budget_bytes = p.memory_budget_bytes;

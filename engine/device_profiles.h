@@ -27,6 +27,9 @@ struct DeviceProfile {
   VkSubgroupFeatureFlags subgroup_ops;
   VkShaderStageFlags subgroup_stages;
   bool storage_buffer_16bit, shader_float16;
+  bool shader_int8, shader_int16, shader_int64, shader_float64;  // shader arithmetic types
+  bool timestamps;  // timestamp queries on the compute queue (timestampComputeAndGraphics)
+  bool verified;    // every number read from the driver's source (false: from memory, unverified)
   uint64_t memory_budget_bytes;  // the board's RAM share / the card's VRAM the engine may use
   double submission_budget_ms;   // kernel-driver job timeout or watchdog, with margin
   double work_gflops, work_gbytes_per_s;  // rates that estimate a dispatch's time (conservative)

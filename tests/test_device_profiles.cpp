@@ -7,6 +7,7 @@
 #include "engine/error.h"
 #include "engine/graph.h"
 #include "engine/ops/ops.h"
+#include "engine/ops/read_path.h"
 #include "tests/reference_ops.h"
 #include "tests/vk_test.h"
 
@@ -86,6 +87,44 @@ TEST(DeviceProfiles, ClampsLimitsAndAndsFeatures) {
   EXPECT_EQ(c.max_storage_buffer_range, 1u << 20);
   EXPECT_EQ(c.api_version, VK_API_VERSION_1_1);
   EXPECT_FALSE(c.storage_buffer_16bit);
+}
+
+TEST(DeviceProfiles, ClampsShaderTypesAndTimestamps) {
+  DeviceCaps big;  // lavapipe has every one of them
+  big.api_version = VK_API_VERSION_1_3;
+  big.shader_int8 = big.shader_int16 = big.shader_int64 = big.shader_float64 = big.timestamps = true;
+  DeviceCaps c = apply_device_profile(big, find_device_profile("rpi4"));  // V3DV: none of the types
+  EXPECT_FALSE(c.shader_int8 || c.shader_int16 || c.shader_int64 || c.shader_float64);
+  EXPECT_TRUE(c.timestamps);
+  c = apply_device_profile(big, find_device_profile("mali-g610"));  // PanVK: no fp64, no timestamps
+  EXPECT_TRUE(c.shader_int16 && c.shader_int64);
+  EXPECT_FALSE(c.shader_float64 || c.timestamps);
+  EXPECT_FALSE(c.shader_int8);  // shaderInt8 is enabled through Vulkan 1.2 only; the profile is 1.1
+  DeviceCaps none;  // a device without them keeps none under any profile
+  for (const DeviceProfile& p : device_profiles()) {
+    c = apply_device_profile(none, p);
+    EXPECT_FALSE(c.shader_int8 || c.shader_int16 || c.shader_int64 || c.shader_float64 || c.timestamps) << p.name;
+  }
+}
+
+TEST(DeviceProfiles, MaliG610ReadsLargeOperandsThroughStorageBuffers) {
+  // PanVK 24.3-25.x: 65,536 texels per texel buffer, so an R32F operand of more takes the
+  // storage-buffer variant, as on the board.
+  DeviceCaps big;
+  big.api_version = VK_API_VERSION_1_3;
+  big.max_texel_buffer_elements = ~0ull;
+  big.uniform_texel_formats = big.uniform_texel_formats_f16 = true;
+  const DeviceCaps c = apply_device_profile(big, find_device_profile("mali-g610"));
+  EXPECT_EQ(c.max_texel_buffer_elements, 65536u);
+  BufferRegion at_limit, over;
+  at_limit.size = 65536 * 4, over.size = 65537 * 4;
+  EXPECT_EQ(choose_read_path(c, {{at_limit, VK_FORMAT_R32_SFLOAT}}), ReadPath::Texel);
+  EXPECT_EQ(choose_read_path(c, {{over, VK_FORMAT_R32_SFLOAT}}), ReadPath::Storage);
+  EXPECT_EQ(choose_read_path(big, {{over, VK_FORMAT_R32_SFLOAT}}), ReadPath::Texel);
+}
+
+TEST(DeviceProfiles, OnlyJetsonOrinIsUnverified) {
+  for (const DeviceProfile& p : device_profiles()) EXPECT_EQ(p.verified, std::string(p.name) != "jetson-orin") << p.name;
 }
 
 TEST_F(VkTest, ProfileContextSeesTheProfilesLimits) {

@@ -16,7 +16,7 @@
 namespace vkpose {
 std::vector<DeviceProfileInfo> list_device_profiles() {
   std::vector<DeviceProfileInfo> out;
-  for (const DeviceProfile& p : device_profiles()) out.push_back({p.name, p.device, p.note});
+  for (const DeviceProfile& p : device_profiles()) out.push_back({p.name, p.device, p.note, p.verified});
   return out;
 }
 

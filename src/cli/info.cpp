@@ -14,7 +14,8 @@ int cmd_info(const std::vector<std::string>& args) {
   Options o(args, {"--model", "--precision"}, {"--all", "--verify", "--profiles", "--memory"});
   if (o.flag("--profiles")) {  // one a line, the name first (VKPOSE_DEVICE_PROFILE takes it)
     for (const DeviceProfileInfo& p : list_device_profiles())
-      std::printf("%-20s %s: %s\n", p.name.c_str(), p.device.c_str(), p.note.c_str());
+      std::printf("%-20s %s: %s%s\n", p.name.c_str(), p.device.c_str(), p.note.c_str(),
+                  p.verified ? "" : " (unverified: limits from memory, not read from the driver)");
     return 0;
   }
   for (const char* needs_model : {"--verify", "--memory"})

@@ -23,7 +23,10 @@ case $mode in
     echo "$out"
     for name in rpi4 rpi5 mali-g610 adreno-740 jetson-orin radv-rdna3 intel-anv vulkan-1.1-minimum; do
       echo "$out" | grep -q "^$name " || { echo "FAIL: no line starting with '$name'"; exit 1; }
-    done ;;
+    done
+    # The one profile whose numbers were not read from a driver says so; the others do not.
+    [ "$(echo "$out" | grep -c 'unverified')" = 1 ] && echo "$out" | grep -q '^jetson-orin .*(unverified' ||
+      { echo "FAIL: jetson-orin, and only it, must say that its numbers are unverified"; exit 1; } ;;
   unknown)
     one_line_error env VKPOSE_DEVICE_PROFILE=rpi3 "$vkpose" info
     echo "$out" | grep -q "VKPOSE_DEVICE_PROFILE=rpi3.*valid: rpi4, rpi5, .*vulkan-1.1-minimum" ||

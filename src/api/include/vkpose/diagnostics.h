@@ -13,6 +13,7 @@ namespace vkpose {
 // One emulated device (VKPOSE_DEVICE_PROFILE=<name> narrows the real device's limits to it).
 struct DeviceProfileInfo {
   std::string name, device, note;
+  bool verified = true;  // false: its numbers are from memory, not read from the driver
 };
 std::vector<DeviceProfileInfo> list_device_profiles();
 
