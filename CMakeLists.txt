@@ -240,7 +240,7 @@ foreach(mode list unknown)
            $<TARGET_FILE:vkpose> ${mode})
 endforeach()
 
-include(cmake/device_tests.cmake)  # lavapipe at 256 and 512 bits
+include(cmake/device_tests.cmake)  # lavapipe at 256 and 512 bits, the device bundle
 
 # The command-line tests run under the validation layer too: vkpose fails (exit 3) when the
 # layer reported anything.

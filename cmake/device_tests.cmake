@@ -1,4 +1,4 @@
-# lavapipe at both vector widths. Included from the top-level
+# lavapipe at both vector widths, and the device bundle. Included from the top-level
 # CMakeLists.txt before the cli.* tests are put under the validation layer.
 #
 # vkpose runs lavapipe at 512 bits on AVX-512 hosts (engine/vector_width.h) and Mesa's 256
@@ -22,3 +22,9 @@ endforeach()
 add_test(NAME cli.vector_width.choice COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/tests/cli/vector_width.sh $<TARGET_FILE:vkpose>)
 set_tests_properties(cli.vector_width.choice PROPERTIES ENVIRONMENT "VKPOSE_DEVICE=llvmpipe")
 
+# tools/device_bundle.sh --fast, and the bundle's device_check.sh --quick in a clean environment
+# (env -i, only the bundle's libraries) on this machine's lavapipe; and its failure without a
+# Vulkan driver.
+add_test(NAME cli.device_bundle COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/tests/cli/device_bundle.sh
+         ${CMAKE_CURRENT_SOURCE_DIR} ${CMAKE_BINARY_DIR})
+set_tests_properties(cli.device_bundle PROPERTIES TIMEOUT 300)
