@@ -16,7 +16,7 @@
 # The BLAS/LAPACK that OpenCV loads is the reference one (/usr/lib/x86_64-linux-gnu/{blas,lapack})
 # rather than OpenBLAS (35 MB): the same ABI, through Debian's alternatives.
 # --fast: quick compression for the CTest (tests/cli/device_bundle.sh); the 64 MiB limit is only
-# enforced without it. Needs a build with the tests and benchmarks (the default).
+# enforced without it (xz -6 over the ~230 MB payload takes about 2 CPU-minutes). Needs a build with the tests and benchmarks (the default).
 set -euo pipefail
 repo=$(cd "$(dirname "$0")/.." && pwd)
 out="" build=$repo/build fast=0
