@@ -50,13 +50,13 @@ target_compile_definitions(vkpose_tests PRIVATE
   VKPOSE_GOLDEN_LM_DIR="${VKPOSE_GOLDEN_LM_DIR}")
 # The full-size LineMod golden set (random 38 M-parameter weights, 480x640 frame) is too big to
 # commit: the reference generates it first (about 30 s), then the parity tests read it.
-add_test(NAME golden.lm COMMAND ${VKPOSE_PYTHON} weights_converter/make_golden.py
+add_test(NAME golden.lm COMMAND ${VKPOSE_PYTHON} weights_converter/verification/make_golden.py
          --config lm --seed 7 --out ${VKPOSE_GOLDEN_LM_DIR}
          WORKING_DIRECTORY ${CMAKE_CURRENT_SOURCE_DIR})
 set_tests_properties(golden.lm PROPERTIES FIXTURES_SETUP golden_lm TIMEOUT 600)
 # Image-branch goldens of the same weights at sizes that are not multiples of the window.
 foreach(size 97x131 200x200)
-  add_test(NAME golden.lm_image_${size} COMMAND ${VKPOSE_PYTHON} weights_converter/image_golden.py
+  add_test(NAME golden.lm_image_${size} COMMAND ${VKPOSE_PYTHON} weights_converter/verification/image_golden.py
            ${VKPOSE_GOLDEN_LM_DIR}/model.pth.tar --size ${size} --source ${VKPOSE_GOLDEN_LM_DIR}/golden.safetensors
            --out ${VKPOSE_GOLDEN_LM_DIR}/image_${size}.safetensors
            WORKING_DIRECTORY ${CMAKE_CURRENT_SOURCE_DIR})
@@ -133,21 +133,21 @@ add_test(NAME cli.eval_rendered COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/tests/c
          $<TARGET_FILE:vkpose> $<TARGET_FILE:render_scene> ${CMAKE_CURRENT_SOURCE_DIR}/tests/data ${VKPOSE_EXAMPLE}/model.vkpw)
 set_tests_properties(cli.eval_rendered PROPERTIES TIMEOUT 600)
 # End-to-end parity through the command line: vkpose dump against the reference's golden
-# tensors, every stage from the filled depth to the poses (weights_converter/verify.py).
-add_test(NAME cli.verify_tiny COMMAND ${VKPOSE_PYTHON} weights_converter/verify.py
+# tensors, every stage from the filled depth to the poses (weights_converter/verification/verify.py).
+add_test(NAME cli.verify_tiny COMMAND ${VKPOSE_PYTHON} weights_converter/verification/verify.py
          --golden tests/data/tiny --vkpose $<TARGET_FILE:vkpose> WORKING_DIRECTORY ${CMAKE_CURRENT_SOURCE_DIR})
-add_test(NAME cli.verify_lm COMMAND ${VKPOSE_PYTHON} weights_converter/verify.py
+add_test(NAME cli.verify_lm COMMAND ${VKPOSE_PYTHON} weights_converter/verification/verify.py
          --golden ${VKPOSE_GOLDEN_LM_DIR} --vkpose $<TARGET_FILE:vkpose> WORKING_DIRECTORY ${CMAKE_CURRENT_SOURCE_DIR})
 # ...inside a 512 MiB device budget (the parity of every stage, dump outputs included).
 set_tests_properties(cli.verify_lm PROPERTIES FIXTURES_REQUIRED golden_lm TIMEOUT 900 ENVIRONMENT "VKPOSE_DEVICE_MEMORY_MIB=512")
 # fp16 storage (--precision fp16): every stage against tolerances derived from the reference run
 # with fp16 storage emulated, which must reject the same emulation in bfloat16 (verify.py); tiny
 # here and under every device profile, LineMod within a 256 MiB budget.
-add_test(NAME cli.verify_tiny_fp16 COMMAND ${VKPOSE_PYTHON} weights_converter/verify.py --precision fp16
+add_test(NAME cli.verify_tiny_fp16 COMMAND ${VKPOSE_PYTHON} weights_converter/verification/verify.py --precision fp16
          --golden tests/data/tiny --vkpose $<TARGET_FILE:vkpose> WORKING_DIRECTORY ${CMAKE_CURRENT_SOURCE_DIR})
 add_test(NAME cli.fp16_file COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/tests/cli/fp16_file.sh $<TARGET_FILE:vkpose>
          ${VKPOSE_PYTHON} ${CMAKE_CURRENT_SOURCE_DIR}/tests/data/tiny)
-add_test(NAME cli.verify_lm_fp16 COMMAND ${VKPOSE_PYTHON} weights_converter/verify.py --precision fp16
+add_test(NAME cli.verify_lm_fp16 COMMAND ${VKPOSE_PYTHON} weights_converter/verification/verify.py --precision fp16
          --golden ${VKPOSE_GOLDEN_LM_DIR} --vkpose $<TARGET_FILE:vkpose> WORKING_DIRECTORY ${CMAKE_CURRENT_SOURCE_DIR})
 set_tests_properties(cli.verify_lm_fp16 PROPERTIES FIXTURES_REQUIRED golden_lm TIMEOUT 900 ENVIRONMENT "VKPOSE_DEVICE_MEMORY_MIB=256")
 # The LineMod model inside device-memory budgets: Winograd dropped when it does not fit,
@@ -162,12 +162,12 @@ set_tests_properties(cli.info_memory PROPERTIES PASS_REGULAR_EXPRESSION
 # The colour path (image_modality rgb, the released YCB-Video loader): a tiny golden set made at
 # test time, its parity, and the errors around the colour image and replayed indices.
 set(VKPOSE_GOLDEN_RGB_DIR ${CMAKE_BINARY_DIR}/golden/tiny_rgb)
-add_test(NAME golden.tiny_rgb COMMAND ${VKPOSE_PYTHON} weights_converter/make_golden.py
+add_test(NAME golden.tiny_rgb COMMAND ${VKPOSE_PYTHON} weights_converter/verification/make_golden.py
          --config tiny_rgb --seed 0 --out ${VKPOSE_GOLDEN_RGB_DIR} WORKING_DIRECTORY ${CMAKE_CURRENT_SOURCE_DIR})
 set_tests_properties(golden.tiny_rgb PROPERTIES FIXTURES_SETUP golden_tiny_rgb)
-add_test(NAME cli.verify_tiny_rgb COMMAND ${VKPOSE_PYTHON} weights_converter/verify.py
+add_test(NAME cli.verify_tiny_rgb COMMAND ${VKPOSE_PYTHON} weights_converter/verification/verify.py
          --golden ${VKPOSE_GOLDEN_RGB_DIR} --vkpose $<TARGET_FILE:vkpose> WORKING_DIRECTORY ${CMAKE_CURRENT_SOURCE_DIR})
-add_test(NAME cli.verify_tiny_rgb_fp16 COMMAND ${VKPOSE_PYTHON} weights_converter/verify.py --precision fp16
+add_test(NAME cli.verify_tiny_rgb_fp16 COMMAND ${VKPOSE_PYTHON} weights_converter/verification/verify.py --precision fp16
          --golden ${VKPOSE_GOLDEN_RGB_DIR} --vkpose $<TARGET_FILE:vkpose> WORKING_DIRECTORY ${CMAKE_CURRENT_SOURCE_DIR})
 set_tests_properties(cli.verify_tiny_rgb cli.verify_tiny_rgb_fp16 PROPERTIES FIXTURES_REQUIRED golden_tiny_rgb)
 # Colour frames through the stream and the benchmark (one --color per depth frame).
@@ -220,9 +220,9 @@ endif()
 # pose, each as the profiled device would run them (its limits, kernel paths and work budget).
 set(VKPOSE_DEVICE_PROFILES rpi4 rpi5 mali-g610 adreno-740 jetson-orin radv-rdna3 intel-anv)
 foreach(profile ${VKPOSE_DEVICE_PROFILES})
-  add_test(NAME cli.profile.${profile}.verify_tiny COMMAND ${VKPOSE_PYTHON} weights_converter/verify.py
+  add_test(NAME cli.profile.${profile}.verify_tiny COMMAND ${VKPOSE_PYTHON} weights_converter/verification/verify.py
            --golden tests/data/tiny --vkpose $<TARGET_FILE:vkpose> WORKING_DIRECTORY ${CMAKE_CURRENT_SOURCE_DIR})
-  add_test(NAME cli.profile.${profile}.verify_tiny_fp16 COMMAND ${VKPOSE_PYTHON} weights_converter/verify.py
+  add_test(NAME cli.profile.${profile}.verify_tiny_fp16 COMMAND ${VKPOSE_PYTHON} weights_converter/verification/verify.py
            --precision fp16 --golden tests/data/tiny --vkpose $<TARGET_FILE:vkpose> WORKING_DIRECTORY ${CMAKE_CURRENT_SOURCE_DIR})
   add_test(NAME cli.profile.${profile}.example COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/tests/cli/device_profiles.sh
            $<TARGET_FILE:vkpose> example ${VKPOSE_EXAMPLE} ${profile})
@@ -275,10 +275,11 @@ foreach(src ${VKPOSE_FUZZ_TARGETS})
   set_tests_properties(fuzz.${name} PROPERTIES FIXTURES_REQUIRED sanitize_tree TIMEOUT 300)
 endforeach()
 
-file(GLOB VKPOSE_PY_TESTS CONFIGURE_DEPENDS weights_converter/tests/test_*.py)
+# The weights_converter package's tests, each sub-package's next to it (<sub-package>/tests/).
+file(GLOB VKPOSE_PY_TESTS CONFIGURE_DEPENDS weights_converter/*/tests/test_*.py)
 foreach(py_test ${VKPOSE_PY_TESTS})
   get_filename_component(py_name ${py_test} NAME_WE)
-  add_test(NAME python.${py_name} COMMAND ${VKPOSE_PYTHON} ${py_test}
+  add_test(NAME python.${py_name} COMMAND ${VKPOSE_PYTHON} -m pytest -q -p no:cacheprovider ${py_test}
            WORKING_DIRECTORY ${CMAKE_CURRENT_SOURCE_DIR})
 endforeach()
 

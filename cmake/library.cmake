@@ -16,7 +16,7 @@ add_library(vkpose_cli STATIC ${VKPOSE_CLI_SOURCES})
 target_link_libraries(vkpose_cli PUBLIC vkpose_library)
 # vkpose bench --compare-pytorch runs the source tree's reference (--python, --pytorch-script override).
 target_compile_definitions(vkpose_cli PRIVATE VKPOSE_PYTHON="${VKPOSE_PYTHON}"
-  VKPOSE_BENCH_REFERENCE="${CMAKE_CURRENT_SOURCE_DIR}/weights_converter/bench_reference.py")
+  VKPOSE_BENCH_REFERENCE="${CMAKE_CURRENT_SOURCE_DIR}/weights_converter/verification/bench_reference.py")
 add_executable(vkpose src/main.cpp)
 target_link_libraries(vkpose PRIVATE vkpose_cli)
 

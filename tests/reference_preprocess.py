@@ -14,8 +14,8 @@ import sys
 import cv2
 import numpy as np
 
-sys.path.insert(0, os.path.join(os.path.dirname(os.path.abspath(__file__)), "..", "weights_converter"))
-from reference import preprocess as PP  # noqa: E402
+sys.path.insert(0, os.path.join(os.path.dirname(os.path.abspath(__file__)), ".."))
+from weights_converter.reference import preprocess as PP  # noqa: E402
 
 ap = argparse.ArgumentParser()
 ap.add_argument("--depth", required=True)

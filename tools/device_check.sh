@@ -78,7 +78,7 @@ fi
 # The LineMod golden model (random weights, full 480x640 frame): the golden.lm test makes it.
 golden=$build/golden/lm
 if [ ! -f "$golden/model.vkpw" ]; then
-  /usr/bin/python3 "$repo/weights_converter/make_golden.py" --config lm --seed 7 --out "$golden" > "$log/golden.txt" 2>&1
+  /usr/bin/python3 "$repo/weights_converter/verification/make_golden.py" --config lm --seed 7 --out "$golden" > "$log/golden.txt" 2>&1
 fi
 VKPOSE_VALIDATION=0 "$vkpose" bench --model "$golden/model.vkpw" --depth "$golden/depth.png" \
   --camera "$golden/camera.json" --frames "$frames" > "$log/bench.txt" 2>&1 ||

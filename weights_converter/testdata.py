@@ -1,14 +1,16 @@
-"""Shared helpers for the weights_converter tests (not a test itself)."""
+"""The test data the weights_converter tests share (not a test itself)."""
 import os
-import sys
 
-HERE = os.path.dirname(os.path.abspath(__file__))
-WC = os.path.dirname(HERE)
-REPO = os.path.dirname(WC)
+from weights_converter import REPO
+
+WC = os.path.join(REPO, "weights_converter")
 TINY = os.path.join(REPO, "tests", "data", "tiny")
 OFFICIAL_KEYS = os.path.join(REPO, "tests", "data", "official")
-if WC not in sys.path:
-    sys.path.insert(0, WC)
+
+
+def script(path):
+    """The file of a weights_converter script, e.g. script("conversion/convert.py")."""
+    return os.path.join(WC, path)
 
 
 def official_key_list(name):

@@ -7,10 +7,10 @@ vkpose=$1 example=$2 rgb=$3 case=$4
 tmp=$(mktemp -d)
 trap 'rm -rf "$tmp"' EXIT
 py=/usr/bin/python3
-wc=$(cd "$(dirname "$0")/../../weights_converter" && pwd)
+repo=$(cd "$(dirname "$0")/../.." && pwd)
 rgb_args=(--model "$rgb/model.vkpw" --depth "$rgb/depth.png" --camera "$rgb/camera.json")
 indices() {  # indices PYTHON_STATEMENT: the golden's index tensors, edited, to $tmp/idx.safetensors
-  $py -c "import sys; sys.path.insert(0, '$wc'); import numpy as np, vkpw
+  $py -c "import sys; sys.path.insert(0, '$repo'); import numpy as np; from weights_converter import vkpw
 T, _ = vkpw.load('$rgb/golden.safetensors')
 T = {n: v.astype(np.int32) for n, v in T.items() if '_idx' in n}
 $1

@@ -8,7 +8,7 @@ vkpose=$1 python=$2 tiny=$3
 tmp=$(mktemp -d)
 trap 'rm -rf "$tmp"' EXIT
 here=$(cd "$(dirname "$0")/../.." && pwd)
-"$python" "$here/weights_converter/convert.py" "$tiny/model.pth.tar" --config tiny --object driller --fp16 -o "$tmp/half.vkpw" > /dev/null
+"$python" "$here/weights_converter/conversion/convert.py" "$tiny/model.pth.tar" --config tiny --object driller --fp16 -o "$tmp/half.vkpw" > /dev/null
 run() { "$vkpose" estimate --model "$1" --depth "$tiny/depth.png" --camera "$tiny/camera.json" --precision "$2" > "$tmp/$3.json"; }
 run "$tiny/model.vkpw" fp32 f32_f32
 run "$tiny/model.vkpw" fp16 f32_f16

@@ -13,8 +13,8 @@ import os
 import struct
 import sys
 
-sys.path.insert(0, os.path.join(os.path.dirname(__file__), "..", "..", "weights_converter"))
-import vkpw  # noqa: E402
+sys.path.insert(0, os.path.join(os.path.dirname(__file__), "..", ".."))
+from weights_converter import vkpw  # noqa: E402
 
 
 def main():

@@ -12,7 +12,7 @@ shift  # --
 repo=$(cd "$(dirname "$0")/../.." && pwd)
 tmp=$(mktemp -d)
 trap 'rm -rf "$tmp"' EXIT
-/usr/bin/python3 "$repo/weights_converter/random_checkpoint.py" --config "$config" --input "$input" --seed 11 \
+/usr/bin/python3 "$repo/weights_converter/verification/random_checkpoint.py" --config "$config" --input "$input" --seed 11 \
     -o "$tmp/ckpt.pth.tar" --calibrate-on "$depth" --depth-scale "$scale" --camera "$camera" "${color[@]}" > /dev/null
-/usr/bin/python3 "$repo/weights_converter/verify.py" "$tmp/ckpt.pth.tar" --config "$config" --input "$input" \
+/usr/bin/python3 "$repo/weights_converter/verification/verify.py" "$tmp/ckpt.pth.tar" --config "$config" --input "$input" \
     --depth "$depth" --depth-scale "$scale" --camera "$camera" --vkpose "$vkpose" "${color[@]}" "$@"

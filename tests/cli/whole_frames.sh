@@ -7,7 +7,7 @@ set -eu
 vkpose=$1 repo=$2
 tmp=$(mktemp -d)
 trap 'rm -rf "$tmp"' EXIT
-/usr/bin/python3 "$repo/weights_converter/make_testset.py" --object ape --frame 640x480 --frames 6 --negatives 2 \
+/usr/bin/python3 "$repo/weights_converter/training/make_testset.py" --object ape --frame 640x480 --frames 6 --negatives 2 \
   --stream test --seed 3 --out "$tmp/frames"
 "$vkpose" eval --model "$repo/examples/ape/model.vkpw" --bop "$tmp/frames" --negatives negatives.json \
   --out "$tmp/results.csv" | tee "$tmp/eval.txt"

@@ -16,8 +16,8 @@ import pytest
 import vkpose
 
 REPO = pathlib.Path(__file__).resolve().parents[2]
-sys.path.insert(0, str(REPO / "weights_converter"))
-from reference import camera_mapping  # noqa: E402
+sys.path.insert(0, str(REPO))
+from weights_converter.reference import camera_mapping  # noqa: E402
 
 EXAMPLE = REPO / "examples" / "ape"
 TINY = REPO / "tests" / "data" / "tiny" / "model.vkpw"

@@ -70,8 +70,8 @@ const std::map<std::string, double>& reference_times() {
   static std::map<std::string, double> t = [] {
     const std::string script = R"PY(
 import sys, time, numpy as np, cv2
-sys.path.insert(0, "weights_converter")
-from reference import preprocess as PP
+sys.path.insert(0, ".")
+from weights_converter.reference import preprocess as PP
 from scipy.spatial import cKDTree
 raw = cv2.imread(sys.argv[1], cv2.IMREAD_UNCHANGED)
 def best(f, n=3):

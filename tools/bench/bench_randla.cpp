@@ -133,9 +133,9 @@ void vk_part(benchmark::State& state, Part part) {
 const char* kTorchScript = R"PY(
 import json, statistics, sys, time
 import torch
-sys.path.insert(0, sys.argv[1] + "/weights_converter")
-from reference.model import SwinDePose, random_sample, nearest_interpolation
-import vkpw
+sys.path.insert(0, sys.argv[1])
+from weights_converter.reference.model import SwinDePose, random_sample, nearest_interpolation
+from weights_converter import vkpw
 torch.set_num_threads(2)
 d, part, reps = sys.argv[2], sys.argv[3], int(sys.argv[4])
 with open(d + "/model.vkpw", "rb") as f:

@@ -27,7 +27,7 @@ extent is checked against the object's diameter.
 
 CHECKPOINT: the official training checkpoint (dict with model_state, epoch,
 it, best_prec, optimizer_state, amp), a bare state_dict, or either with
-`module.` prefixes.  Layout rules: see LAYOUT below and NOTES.md.
+`module.` prefixes.  Layout rules: see LAYOUT below and ../README.md.
 A converted .vkpw as CHECKPOINT is re-annotated: its network tensors are copied byte for byte,
 the surface tensors added or replaced (--mesh / --mesh-dir), the config's input_camera taken from
 --config's entry or --input-camera (else kept), the data checksum recomputed, the other metadata
@@ -42,18 +42,16 @@ import struct
 import sys
 
 import numpy as np
-import torch
 import torch.nn as nn
 
-HERE = os.path.dirname(os.path.abspath(__file__))
-if HERE not in sys.path:
-    sys.path.insert(0, HERE)
+if __package__ in (None, ""):  # run as a file: import the package from the repository root
+    sys.path[0] = os.path.abspath(os.path.join(__file__, "..", "..", ".."))
 
-import vkpw  # noqa: E402
-from reference import config as C  # noqa: E402
-from reference import model as M  # noqa: E402
-from reference import render as R  # noqa: E402
-import surface as S  # noqa: E402
+from weights_converter import checkpoint as CK  # noqa: E402
+from weights_converter import vkpw  # noqa: E402
+from weights_converter.reference import model as M  # noqa: E402
+from weights_converter.reference import render as R  # noqa: E402
+from weights_converter.conversion import surface as S  # noqa: E402
 
 FORMAT_VERSION = "1"
 
@@ -93,85 +91,6 @@ def image_modality(cfg, image_input):
     if image_input not in INPUT_MODALITY:
         raise ConversionError("--input must be angles or rgb, not %r" % image_input)
     return INPUT_MODALITY[image_input]
-
-
-def sha256_file(path):
-    h = hashlib.sha256()
-    with open(path, "rb") as f:
-        for b in iter(lambda: f.read(1 << 20), b""):
-            h.update(b)
-    return h.hexdigest()
-
-
-def load_checkpoint(path):
-    """Return (state_dict, sha256). Raises ConversionError with a clear message."""
-    if not os.path.isfile(path):
-        raise ConversionError("%s: no such file" % path)
-    try:
-        obj = torch.load(path, map_location="cpu")
-    except Exception as e:  # truncated / corrupt zip or pickle
-        raise ConversionError("%s: cannot read checkpoint (truncated or corrupt file?): %s: %s"
-                              % (path, type(e).__name__, e))
-    return extract_state_dict(obj, path), sha256_file(path)
-
-
-def extract_state_dict(obj, path="<checkpoint>"):
-    if isinstance(obj, dict) and "model_state" in obj:
-        sd = obj["model_state"]
-    elif isinstance(obj, dict) and "state_dict" in obj and isinstance(obj["state_dict"], dict):
-        sd = obj["state_dict"]
-    else:
-        sd = obj
-    if not isinstance(sd, dict) or not sd:
-        raise ConversionError("%s: no state_dict found (expected a dict with 'model_state', or a state_dict)" % path)
-    bad = [k for k, v in sd.items() if not torch.is_tensor(v)]
-    if bad:
-        raise ConversionError("%s: state_dict entries that are not tensors: %s" % (path, ", ".join(map(str, bad[:20]))))
-    out = {}
-    for k, v in sd.items():
-        k2 = k[len("module."):] if k.startswith("module.") else k
-        out[k2] = v
-    return out
-
-
-def n_classes_of(sd):
-    w = sd.get("rgbd_seg_layer.3.conv.weight")
-    return None if w is None else int(w.shape[0])
-
-
-def validate(sd, cfg, path="<checkpoint>"):
-    """Keys / shapes / dtypes / finiteness against the reference model of cfg."""
-    ref = M.SwinDePose(cfg).state_dict()
-    ncls = n_classes_of(sd)
-    if ncls is not None and ncls != cfg["n_classes"]:
-        raise ConversionError(
-            "%s: wrong class count: checkpoint has %d classes (rgbd_seg_layer.3.conv.weight %s) but config '%s' "
-            "expects %d" % (path, ncls, list(sd["rgbd_seg_layer.3.conv.weight"].shape), cfg["name"], cfg["n_classes"]))
-    missing = [k for k in ref if k not in sd]
-    unexpected = [k for k in sd if k not in ref]
-    misshapen = ["%s: checkpoint %s %s, expected %s %s" % (k, list(sd[k].shape), str(sd[k].dtype).replace("torch.", ""),
-                                                            list(ref[k].shape), str(ref[k].dtype).replace("torch.", ""))
-                 for k in ref if k in sd and (tuple(sd[k].shape) != tuple(ref[k].shape) or sd[k].dtype != ref[k].dtype)]
-    problems = []
-    if missing:
-        problems.append("missing keys (%d):\n    %s" % (len(missing), "\n    ".join(missing)))
-    if unexpected:
-        problems.append("unexpected keys (%d):\n    %s" % (len(unexpected), "\n    ".join(unexpected)))
-    if misshapen:
-        problems.append("misshapen keys (%d):\n    %s" % (len(misshapen), "\n    ".join(misshapen)))
-    if problems:
-        raise ConversionError("%s does not match the SwinDePose '%s' configuration:\n  %s"
-                              % (path, cfg["name"], "\n  ".join(problems)))
-    nonfinite = [k for k, v in sd.items() if v.is_floating_point() and not torch.isfinite(v).all()]
-    if nonfinite:
-        raise ConversionError("%s: non-finite (NaN/Inf) values in: %s" % (path, ", ".join(nonfinite)))
-    ws = cfg["window_size"]
-    expect = M.rel_position_index_closed_form(ws)
-    badidx = [k for k in sd if k.endswith("relative_position_index") and not torch.equal(sd[k].long(), expect)]
-    if badidx:
-        raise ConversionError("%s: relative_position_index differs from the recomputed index (window %d) in: %s"
-                              % (path, ws, ", ".join(badidx)))
-    return ref
 
 
 def _np64(t):
@@ -285,23 +204,6 @@ def build_metadata(cfg, objects, class_names, sha, fp16):
         "vkpose.source_sha256": sha,
         "vkpose.dtype": "F16" if fp16 else "F32",
     }
-
-
-def resolve_config(spec, sd):
-    if spec is None:
-        n = n_classes_of(sd)
-        if n == 2:
-            return C.get_config("lm")
-        if n == 22:
-            return C.get_config("ycb")
-        raise ConversionError("cannot infer the configuration from the class count %r; pass --config" % n)
-    if spec.endswith(".json"):
-        with open(spec) as f:
-            return C.get_config(json.load(f))
-    try:
-        return C.get_config(spec)
-    except KeyError as e:
-        raise ConversionError(str(e))
 
 
 CAMERA_KEYS = ("fx", "fy", "cx", "cy", "frame_width", "frame_height", "window")
@@ -459,7 +361,7 @@ def reannotate(src, out_path, config=None, input_camera=None, mesh=None, mesh_di
     cfg = json.loads(meta["vkpose.config"])
     objects = json.loads(meta["vkpose.objects"])
     if config is not None:
-        ref = resolve_config(config, None) if not isinstance(config, dict) else dict(config)
+        ref = CK.resolve_config(config)
         diff = _config_differences(cfg, ref)
         if diff:
             raise ConversionError("%s: its network differs from config '%s' in: %s"
@@ -490,22 +392,22 @@ def convert(src, out_path, config=None, object_name=None, fp16=False, image_inpu
     input_camera: --input-camera (a string or the dict); mesh / mesh_dir: --mesh / --mesh-dir.
     Returns the metadata."""
     if isinstance(src, str):
-        sd, sha = load_checkpoint(src)
+        sd, sha = CK.load_state_dict(src)
         label = src
     else:
-        sd = extract_state_dict(src)
+        sd = CK.extract_state_dict(src)
         label = "<state_dict>"
         h = hashlib.sha256()
         for k, v in sd.items():
             h.update(k.encode()); h.update(v.detach().cpu().contiguous().numpy().tobytes())
         sha = h.hexdigest()
-    cfg = resolve_config(config, sd) if not isinstance(config, dict) else dict(config)
+    cfg = CK.resolve_config(config, sd)
     cfg["image_modality"] = image_modality(cfg, image_input)
     if input_camera is not None:
         cfg["input_camera"] = parse_input_camera(input_camera) if isinstance(input_camera, str) else dict(input_camera)
     if "input_camera" in cfg:
         check_input_camera(cfg["input_camera"], cfg)
-    validate(sd, cfg, label)
+    CK.validate(sd, cfg, label)
     objects, class_names = objects_metadata(cfg, object_name)
     tensors = convert_state_dict(sd, cfg, fp16)
     meta = build_metadata(cfg, objects, class_names, sha, fp16)
@@ -548,7 +450,7 @@ def main(argv=None):
             meta = reannotate(a.checkpoint, a.output, a.config, a.input_camera, **surf)
         else:
             meta = convert(a.checkpoint, a.output, a.config, a.object, a.fp16, a.input, a.input_camera, **surf)
-    except (ConversionError, vkpw.FormatError) as e:
+    except (ConversionError, CK.CheckpointError, vkpw.FormatError) as e:
         print("convert.py: error: %s" % e, file=sys.stderr)
         return 2
     cfg = json.loads(meta["vkpose.config"])

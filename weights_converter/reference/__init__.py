@@ -1,1 +1,1 @@
-"""Plain-PyTorch / numpy reference of SwinDePose (see ../NOTES.md)."""
+"""Plain-PyTorch / numpy reference of SwinDePose (see ../README.md)."""

@@ -85,7 +85,7 @@ CONFIGS = {
 # feeds it): the parity set of the engine's colour path.
 CONFIGS["tiny_rgb"] = _mk("tiny_rgb", **{k: v for k, v in CONFIGS["tiny"].items() if k != "name"})
 CONFIGS["tiny_rgb"]["image_modality"] = "rgb"
-# The trained bundled example (weights_converter/NOTES.md, "Training"): a 160x120 window of the
+# The trained bundled example (weights_converter/README.md, "Training"): a 160x120 window of the
 # LineMod camera, a narrow Swin (embed 16), UPerHead 32, RandLA 8-64, heads 32, 1024 points.
 CONFIGS["small"] = _mk("small", img_h=120, img_w=160, embed_dim=16, depths=[2, 2, 2, 2], num_heads=[1, 2, 4, 8],
                        uper_channels=32, randla_d_out=[8, 16, 32, 64], head_hidden=32, n_points=1024)

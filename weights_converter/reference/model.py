@@ -9,9 +9,8 @@ LeakyReLU(0.2) vs head BN eps 1e-5 + ReLU, no decoder_0, bilinear with
 align_corners=False, upsample-to-full-resolution-then-gather.
 
 `SwinDePose.forward(inputs)` returns a dict of named intermediates (the names
-used in golden.safetensors, see NOTES.md).
+used in golden.safetensors, see README.md).
 """
-import math
 
 import torch
 import torch.nn as nn

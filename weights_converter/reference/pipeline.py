@@ -1,5 +1,5 @@
 """End-to-end reference run of one frame and the golden tensor naming
-(documented in weights_converter/NOTES.md)."""
+(documented in weights_converter/README.md)."""
 import numpy as np
 import torch
 

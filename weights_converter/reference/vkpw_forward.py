@@ -6,7 +6,6 @@ PyTorch reference (model.py)."""
 import torch
 import torch.nn.functional as F
 
-from . import config as C
 from .model import shift_attn_mask, rel_position_index_closed_form
 
 

@@ -1,5 +1,5 @@
 #!/usr/bin/python3
-"""Render a held-out BOP-format test set of one LineMod object (weights_converter/NOTES.md).
+"""Render a held-out BOP-format test set of one LineMod object (weights_converter/README.md).
 
     make_testset.py --object ape --config small --frames 120 --seed 1 --out DIR
                     [--stream test|validation|train] [--frame WxH] [--negatives K] [--min-visib 0.2]
@@ -34,13 +34,12 @@ import sys
 
 import numpy as np
 
-HERE = os.path.dirname(os.path.abspath(__file__))
-if HERE not in sys.path:
-    sys.path.insert(0, HERE)
+if __package__ in (None, ""):  # run as a file: import the package from the repository root
+    sys.path[0] = os.path.abspath(os.path.join(__file__, "..", "..", ".."))
 
-import synth  # noqa: E402
-from reference import config as C  # noqa: E402
-from reference import render as R  # noqa: E402
+from weights_converter.training import synth  # noqa: E402
+from weights_converter.reference import config as C  # noqa: E402
+from weights_converter.reference import render as R  # noqa: E402
 
 
 STREAMS = {"train": synth.TRAIN, "test": synth.TEST, "validation": synth.VALIDATION}

@@ -1,4 +1,4 @@
-"""Random depth scenes for training and held-out testing (weights_converter/NOTES.md, "Training").
+"""Random depth scenes for training and held-out testing (weights_converter/README.md, "Training").
 
 One scene = the target LM-O mesh resting on a floor plane at a random yaw (small tilt), seen by
 a camera 0.6-1.3 m away looking down obliquely, with 2-5 distractor meshes of the other LM-O
@@ -22,7 +22,7 @@ redraws only its sensor effects, from `sensor_rng(seed, i, stream, epoch)`.
 """
 import numpy as np
 
-from reference import render as R
+from weights_converter.reference import render as R
 
 LINEMOD_K = (572.4114, 573.57043, 325.2611, 242.04899)
 FULL_W, FULL_H = 640, 480

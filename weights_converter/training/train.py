@@ -34,7 +34,7 @@ of the steps and the time is further along. The last line is a one-line summary.
 
 On a GPU machine (one H100, 16 cores, ~10 minutes):
 
-    /usr/bin/python3 weights_converter/train.py --config small --object ape --out runs/ape_gpu \\
+    /usr/bin/python3 weights_converter/training/train.py --config small --object ape --out runs/ape_gpu \\
         --device cuda --render-workers 14 --amp --batch 64 --lr 2e-3 --steps 1000000 \\
         --frames 60000 --minutes 9 --val-frames 64 --val-every 500
 
@@ -58,24 +58,17 @@ import numpy as np  # noqa: E402
 import torch  # noqa: E402
 import torch.nn as nn  # noqa: E402
 
-HERE = os.path.dirname(os.path.abspath(__file__))
-if HERE not in sys.path:
-    sys.path.insert(0, HERE)
+if __package__ in (None, ""):  # run as a file: import the package from the repository root
+    sys.path[0] = os.path.abspath(os.path.join(__file__, "..", "..", ".."))
 
-import convert  # noqa: E402
-import losses  # noqa: E402
-import train_data  # noqa: E402
-import validation  # noqa: E402
-from reference import config as C  # noqa: E402
-from reference import model as M  # noqa: E402
-from reference import render as R  # noqa: E402
-
-
-def load_config(spec):
-    if spec.endswith(".json"):
-        with open(spec) as f:
-            return C.get_config(json.load(f))
-    return C.get_config(spec)
+from weights_converter import checkpoint  # noqa: E402
+from weights_converter.conversion import convert  # noqa: E402
+from weights_converter.training import losses  # noqa: E402
+from weights_converter.training import train_data  # noqa: E402
+from weights_converter.training import validation  # noqa: E402
+from weights_converter.reference import config as C  # noqa: E402
+from weights_converter.reference import model as M  # noqa: E402
+from weights_converter.reference import render as R  # noqa: E402
 
 
 def _pointwise(self, x):
@@ -279,10 +272,7 @@ class ResidentBatches:
 
 
 def save(path, model, opt, step, epoch, loss):
-    state = {"model_state": effective_state(model),
-             "epoch": epoch, "it": step, "best_prec": loss, "optimizer_state": opt.state_dict(), "amp": None}
-    torch.save(state, path + ".partial")
-    os.replace(path + ".partial", path)
+    checkpoint.save(path, effective_state(model), opt.state_dict(), epoch, step, loss)
 
 
 def progress(step, steps, ema, sec):
@@ -363,7 +353,7 @@ def heads_in_float32(out):
 def train(a, log=sys.stderr):
     """Run (or resume) the training of argparse namespace `a`; returns this run's step losses."""
     t_start = time.time()
-    cfg = load_config(a.config)
+    cfg = checkpoint.resolve_config(a.config)
     if a.object not in R.LM_OBJ:
         raise ValueError("unknown LineMod object %r" % a.object)
     if a.val_frames < 1:
@@ -500,7 +490,7 @@ def parse_args(argv=None):
     ap.add_argument("--ckpt-every", type=float, default=300, help="seconds between checkpoints")
     ap.add_argument("--log-every", type=int, default=10)
     ap.add_argument("--no-balance-inputs", dest="balance_inputs", action="store_false",
-                    help="train the raw input layers unscaled (the first runs' recipe; see NOTES.md)")
+                    help="train the raw input layers unscaled (no balance_inputs scaling)")
     ap.add_argument("--stop-at", type=int, default=0, help="pause after this step (rerun to continue)")
     return ap.parse_args(argv)
 

@@ -19,9 +19,9 @@ import os
 import numpy as np
 import torch
 
-import synth
-from reference import preprocess as PP
-from reference import render as R
+from weights_converter.training import synth
+from weights_converter.reference import preprocess as PP
+from weights_converter.reference import render as R
 
 
 def clean_frame(cfg, seed, index, target_id, stream=synth.TRAIN):

@@ -19,11 +19,11 @@ import itertools
 import numpy as np
 import torch
 
-import losses
-import make_testset
-import synth
-import train_data
-from reference import render as R
+from weights_converter.training import losses
+from weights_converter.training import make_testset
+from weights_converter.training import synth
+from weights_converter.training import train_data
+from weights_converter.reference import render as R
 
 MIN_VISIB = 0.2          # make_testset.py's default
 SYMMETRIC = (10, 11)     # eggbox, glue: ADD-S

@@ -24,9 +24,10 @@ import time
 import numpy as np
 import torch
 
-sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
-from convert import load_checkpoint, resolve_config  # noqa: E402
-from reference.model import SwinDePose, resize  # noqa: E402
+if __package__ in (None, ""):  # run as a file: import the package from the repository root
+    sys.path[0] = os.path.abspath(os.path.join(__file__, "..", "..", ".."))
+from weights_converter import checkpoint  # noqa: E402
+from weights_converter.reference.model import resize  # noqa: E402
 
 
 def blas_library():
@@ -80,12 +81,9 @@ class StageTimer:
         self.ms = {k: 0.0 for k in self.ms}
 
 
-def bench_frame(a, state):
+def bench_frame(a, model, cfg):
     import cv2
-    from reference import preprocess as PP
-    cfg = resolve_config(a.config, state)
-    model = SwinDePose(cfg).eval()
-    model.load_state_dict(state)
+    from weights_converter.reference import preprocess as PP
     depth = cv2.imread(a.frame, cv2.IMREAD_UNCHANGED)
     if depth is None or depth.dtype != np.uint16 or depth.ndim != 2:
         sys.exit(f"{a.frame}: not a single-channel 16-bit PNG")
@@ -115,10 +113,8 @@ def bench_frame(a, state):
     return out
 
 
-def bench_image_branch(a, state):
+def bench_image_branch(a, model):
     h, w = (int(v) for v in a.size.lower().split("x"))
-    model = SwinDePose(resolve_config(a.config, state)).eval()
-    model.load_state_dict(state)
     x = torch.from_numpy(np.random.default_rng(0).integers(0, 256, (1, 3, h, w)).astype(np.float32))
     choose = torch.from_numpy(np.random.default_rng(1).choice(h * w, a.points, replace=False)).long()
     times = {"swin": [], "uper": [], "sample": []}
@@ -158,8 +154,8 @@ def main(argv=None):
     if a.frame and not a.camera:
         ap.error("--frame needs --camera fx,fy,cx,cy")
     torch.set_num_threads(a.threads)
-    state, _ = load_checkpoint(a.checkpoint)
-    out = bench_frame(a, state) if a.frame else bench_image_branch(a, state)
+    model, cfg = checkpoint.load_model(a.checkpoint, a.config)
+    out = bench_frame(a, model, cfg) if a.frame else bench_image_branch(a, model)
     out["threads"] = a.threads
     out["blas"] = blas_name()
     out["blas_core"] = openblas_core()

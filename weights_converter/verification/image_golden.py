@@ -16,10 +16,11 @@ import sys
 import numpy as np
 import torch
 
-sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
-import vkpw  # noqa: E402
-from convert import load_checkpoint, resolve_config  # noqa: E402
-from reference.model import SwinDePose, resize  # noqa: E402
+if __package__ in (None, ""):  # run as a file: import the package from the repository root
+    sys.path[0] = os.path.abspath(os.path.join(__file__, "..", "..", ".."))
+from weights_converter import vkpw  # noqa: E402
+from weights_converter import checkpoint  # noqa: E402
+from weights_converter.reference.model import resize  # noqa: E402
 
 
 def main(argv=None):
@@ -31,10 +32,7 @@ def main(argv=None):
     ap.add_argument("--source", help="golden.safetensors whose pre.nrm_angles is cropped")
     a = ap.parse_args(argv)
     h, w = (int(v) for v in a.size.lower().split("x"))
-    state, _ = load_checkpoint(a.checkpoint)
-    cfg = resolve_config(None, state)
-    model = SwinDePose(cfg).eval()
-    model.load_state_dict(state)
+    model, _ = checkpoint.load_model(a.checkpoint)
     rng = np.random.default_rng(a.seed)
     if a.source:
         src = vkpw.load(a.source)[0]["pre.nrm_angles"][0]  # [3, H0, W0] u8

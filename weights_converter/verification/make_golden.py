@@ -10,7 +10,7 @@ Writes to DIR:
   color.png           (colour configs only) a synthetic RGB image of the same scene
   camera.json         fx, fy, cx, cy, width, height, depth unit
   choose.bin          the sampled pixel indices, int32 little-endian, N values
-  golden.safetensors  inputs, intermediates (spec §13) and poses; names in NOTES.md
+  golden.safetensors  inputs, intermediates (spec §13) and poses; names in ../README.md
 
 Weights: Swin/UPerHead/RandLA/heads drawn from a seeded generator; BatchNorm
 running statistics are first set to the batch statistics of this very frame
@@ -30,18 +30,18 @@ import cv2
 import numpy as np
 import torch
 
-HERE = os.path.dirname(os.path.abspath(__file__))
-if HERE not in sys.path:
-    sys.path.insert(0, HERE)
+if __package__ in (None, ""):  # run as a file: import the package from the repository root
+    sys.path[0] = os.path.abspath(os.path.join(__file__, "..", "..", ".."))
 
-import convert  # noqa: E402
-import vkpw  # noqa: E402
-from reference import config as C  # noqa: E402
-from reference import model as M  # noqa: E402
-from reference import pipeline  # noqa: E402
-from reference import postprocess as P  # noqa: E402
-from reference import preprocess as PP  # noqa: E402
-from reference import render as R  # noqa: E402
+from weights_converter import checkpoint  # noqa: E402
+from weights_converter.conversion import convert  # noqa: E402
+from weights_converter import vkpw  # noqa: E402
+from weights_converter.reference import config as C  # noqa: E402
+from weights_converter.reference import model as M  # noqa: E402
+from weights_converter.reference import pipeline  # noqa: E402
+from weights_converter.reference import postprocess as P  # noqa: E402
+from weights_converter.reference import preprocess as PP  # noqa: E402
+from weights_converter.reference import render as R  # noqa: E402
 
 LM_K = (572.4114, 573.57043, 325.2611, 242.04899)
 YCB_K1 = (1066.778, 1067.487, 312.9869, 241.3109)
@@ -230,10 +230,8 @@ def build(cfg_name, seed, outdir, object_name="driller", frame=3, fit=True, log=
     log("forward %.1fs" % (time.time() - t0))
 
     # ---- files (checkpoint + conversion first: post-processing uses the converter's object metadata)
-    ck = {"epoch": 0, "it": 0, "best_prec": 1e9, "model_state": model.state_dict(),
-          "optimizer_state": None, "amp": None}
     ckpath = os.path.join(outdir, "model.pth.tar")
-    torch.save(ck, ckpath)
+    checkpoint.save(ckpath, model.state_dict())
     meta = convert.convert(ckpath, os.path.join(outdir, "model.vkpw"), cfg,
                            object_name if cfg["dataset"] != "ycb" else None,
                            image_input="rgb" if cfg["image_modality"] == "rgb" else "angles")
@@ -263,7 +261,7 @@ def build(cfg_name, seed, outdir, object_name="driller", frame=3, fit=True, log=
     g["gt.poses"] = gt_poses.reshape(-1, 3, 4)
     meta = {"vkpose.golden": "1", "vkpose.config": json.dumps(cfg, sort_keys=True), "seed": str(seed),
             "frame": str(frame), "object": str(object_name if cfg["dataset"] != "ycb" else ""),
-            "generator": "weights_converter/make_golden.py"}
+            "generator": "weights_converter/verification/make_golden.py"}
     vkpw.save(os.path.join(outdir, "golden.safetensors"), g, meta)
 
     # summary

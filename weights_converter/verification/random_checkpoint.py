@@ -19,15 +19,15 @@ import sys
 import numpy as np
 import torch
 
-HERE = os.path.dirname(os.path.abspath(__file__))
-if HERE not in sys.path:
-    sys.path.insert(0, HERE)
+if __package__ in (None, ""):  # run as a file: import the package from the repository root
+    sys.path[0] = os.path.abspath(os.path.join(__file__, "..", "..", ".."))
 
-import make_golden  # noqa: E402
-from reference import config as C  # noqa: E402
-from reference import model as M  # noqa: E402
-from reference import preprocess as PP  # noqa: E402
-from reference import render as R  # noqa: E402
+from weights_converter import checkpoint  # noqa: E402
+from weights_converter.verification import make_golden  # noqa: E402
+from weights_converter.reference import config as C  # noqa: E402
+from weights_converter.reference import model as M  # noqa: E402
+from weights_converter.reference import preprocess as PP  # noqa: E402
+from weights_converter.reference import render as R  # noqa: E402
 
 FOREGROUND_FRACTION = 0.05
 
@@ -55,11 +55,6 @@ def calibrate_on_frame(model, cfg, depth_raw, K, seed, color=None):
         model.rgbd_seg_layer[3].conv.bias[0] += float(np.quantile(margin, 1.0 - FOREGROUND_FRACTION))
 
 
-def save(model, path):
-    torch.save({"epoch": 0, "it": 0, "best_prec": 1e9, "model_state": model.state_dict(),
-                "optimizer_state": None, "amp": None}, path)
-
-
 def main(argv=None):
     ap = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
     ap.add_argument("--config", required=True, choices=sorted(C.CONFIGS))
@@ -84,7 +79,7 @@ def main(argv=None):
             import cv2
             color = np.ascontiguousarray(cv2.imread(a.color, cv2.IMREAD_COLOR)[:, :, ::-1])
         calibrate_on_frame(model, cfg, depth, [float(v) for v in a.camera.split(",")], a.seed, color)
-    save(model, a.output)
+    checkpoint.save(a.output, model.state_dict())
     print("wrote %s (config %s, seed %d)" % (a.output, a.config, a.seed))
     return 0
 

@@ -14,7 +14,7 @@ indices to indices.safetensors, and runs
     vkpose dump --model M.vkpw --depth D.png --camera fx,fy,cx,cy [--color C.png]
                 --choose choose.bin --indices indices.safetensors --out dump.safetensors
 
-which must write tensors with the golden names (NOTES.md). The preprocessing is compared as
+which must write tensors with the golden names (../README.md). The preprocessing is compared as
 the engine computes it (its own KNN included: the indices must be identical, ties are broken
 canonically in both); the network runs on the replayed indices, so that a neighbour choice
 cannot hide or fake a network error. Prints per stage max-abs and relative error
@@ -50,13 +50,12 @@ import tempfile
 
 import numpy as np
 
-HERE = os.path.dirname(os.path.abspath(__file__))
-if HERE not in sys.path:
-    sys.path.insert(0, HERE)
+if __package__ in (None, ""):  # run as a file: import the package from the repository root
+    sys.path[0] = os.path.abspath(os.path.join(__file__, "..", "..", ".."))
 
-import vkpw  # noqa: E402
+from weights_converter import REPO, vkpw  # noqa: E402
 
-DEFAULT_VKPOSE = os.path.join(os.path.dirname(HERE), "build", "vkpose")
+DEFAULT_VKPOSE = os.path.join(REPO, "build", "vkpose")
 
 
 def parse_camera(s):
@@ -91,8 +90,8 @@ def fp16_tolerances(model, cfg, depth, cam, seed, objects, choose, rtol, color=N
     """Per-stage fp16 tolerances from the emulated fp16 reference, and the number of network
     stages the bfloat16 emulation passes under them (0 when they would catch it)."""
     import torch
-    from reference import pipeline
-    from reference.storage_rounding import rounded_storage
+    from weights_converter.reference import pipeline
+    from weights_converter.reference.storage_rounding import rounded_storage
     base, _, _ = pipeline.run(model, cfg, depth, cam, seed, objects, choose=choose, color=color)
     errors = {}
     for dtype in (torch.float16, torch.bfloat16):
@@ -113,7 +112,7 @@ def compare(ref, dump, rtol=1e-3, pose_deg=1.0, pose_mm=2.0, out=print, stage_rt
     """Returns number of failures. Names missing from the dump count as failures. stage_rtol:
     per-stage tolerances replacing rtol (fp16)."""
     stage_rtol = stage_rtol or {}
-    from reference import postprocess as P
+    from weights_converter.reference import postprocess as P
     fails = 0
     codes_differ = 0  # angle codes off by one: the discrete difference later stages may inherit
     out("%-28s %12s %12s  %s" % ("tensor", "max_abs", "rel", "status"))
@@ -189,7 +188,7 @@ def neighbour_mismatches(name, got, want, ref):
     """Rows of an index tensor that differ from the reference's. Both sides break ties the same
     canonical way, so any differing row is a failure; returns (differing rows, how many of them
     differ only among points at exactly the same canonical distance, i.e. in the tie-break)."""
-    from reference import preprocess as PP
+    from weights_converter.reference import preprocess as PP
     kind, level = _neighbour_level(name)
     pts = ref["pre.cld_xyz%d" % level][0]
     query, support = pts[:got.shape[1]], pts  # sub_idx: the first rows of nei_idx
@@ -225,13 +224,10 @@ def run_vkpose(exe, model, depth, camera, choose, indices, outpath, color=None, 
 
 def golden_fp16_tolerances(golden, camera, rtol):
     """fp16_tolerances() for a make_golden.py directory (its checkpoint, frame and point selection)."""
-    import convert
-    from reference import model as M, render as R
+    from weights_converter import checkpoint
+    from weights_converter.reference import render as R
     _, meta = vkpw.load(os.path.join(golden, "model.vkpw"))
-    cfg = json.loads(meta["vkpose.config"])
-    sd, _ = convert.load_checkpoint(os.path.join(golden, "model.pth.tar"))
-    model = M.SwinDePose(cfg)
-    model.load_state_dict(sd)
+    model, cfg = checkpoint.load_model(os.path.join(golden, "model.pth.tar"), json.loads(meta["vkpose.config"]))
     color = None
     if cfg["image_modality"] == "rgb":
         import cv2
@@ -281,9 +277,9 @@ def main(argv=None):
             if not (os.path.isfile(a.vkpose) and os.access(a.vkpose, os.X_OK)):
                 raise FileNotFoundError("vkpose executable not found at %s (build the engine first, or pass --vkpose)"
                                         % a.vkpose)
-            import torch
-            import convert
-            from reference import model as M, pipeline, render as R
+            from weights_converter import checkpoint
+            from weights_converter.conversion import convert
+            from weights_converter.reference import pipeline, render as R
             cam = parse_camera(a.camera)
             mpath = os.path.join(tmp, "model.vkpw")
             meta = convert.convert(a.checkpoint, mpath, a.config, a.object, image_input=a.input)
@@ -302,9 +298,7 @@ def main(argv=None):
             depth = np.clip(np.round(raw * a.depth_scale / unit_mm), 0, 65535).astype(np.uint16)
             dpath = os.path.join(tmp, "depth.png")
             R.save_png_u16(dpath, depth)
-            sd, _ = convert.load_checkpoint(a.checkpoint)
-            model = M.SwinDePose(cfg)
-            model.load_state_dict(sd)
+            model, _ = checkpoint.load_model(a.checkpoint, cfg)
             ref, pre, _ = pipeline.run(model, cfg, depth, cam, a.seed, json.loads(meta["vkpose.objects"]), color=color)
             cpath = os.path.join(tmp, "choose.bin")
             pre["choose"][0, 0].astype("<i4").tofile(cpath)

@@ -1,4 +1,3 @@
-#!/usr/bin/python3
 """Conversion of official-format, module.-prefixed and bare checkpoints; file layout."""
 import json
 import os
@@ -11,12 +10,13 @@ import unittest
 import numpy as np
 import torch
 
-import _common
-import convert
-import vkpw
-from reference import config as C
+from weights_converter import testdata
+from weights_converter import checkpoint
+from weights_converter.conversion import convert
+from weights_converter import vkpw
+from weights_converter.reference import config as C
 
-CKPT = os.path.join(_common.TINY, "model.pth.tar")
+CKPT = os.path.join(testdata.TINY, "model.pth.tar")
 
 
 class ConvertTest(unittest.TestCase):
@@ -53,8 +53,8 @@ class ConvertTest(unittest.TestCase):
         self.assertEqual(m0["vkpose.dtype"], "F32")
 
     def test_matches_committed_vkpw(self):
-        T, meta = vkpw.load(os.path.join(_common.TINY, "model.vkpw"))
-        self.assertEqual(meta["vkpose.source_sha256"], convert.sha256_file(CKPT))
+        T, meta = vkpw.load(os.path.join(testdata.TINY, "model.vkpw"))
+        self.assertEqual(meta["vkpose.source_sha256"], checkpoint.sha256_file(CKPT))
         T0, _ = self.convert_obj(self.ck, "again")
         self.assertEqual(list(T0), list(T))
         for k in T:
@@ -93,7 +93,7 @@ class ConvertTest(unittest.TestCase):
         self.assertEqual(json.loads(meta["vkpose.class_names"]), ["background", "driller"])
 
     def test_file_structure(self):
-        p = os.path.join(_common.TINY, "model.vkpw")
+        p = os.path.join(testdata.TINY, "model.vkpw")
         with open(p, "rb") as f:
             buf = f.read()
         (hl,) = struct.unpack("<Q", buf[:8])
@@ -127,7 +127,7 @@ class ConvertTest(unittest.TestCase):
 
     def test_cli(self):
         out = self.path("cli.vkpw")
-        r = subprocess.run([sys.executable, os.path.join(_common.WC, "convert.py"), CKPT, "-o", out,
+        r = subprocess.run([sys.executable, testdata.script("conversion/convert.py"), CKPT, "-o", out,
                             "--config", "tiny", "--object", "driller"], capture_output=True, text=True)
         self.assertEqual(r.returncode, 0, r.stderr)
         self.assertTrue(os.path.isfile(out))

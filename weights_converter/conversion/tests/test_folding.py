@@ -1,4 +1,3 @@
-#!/usr/bin/python3
 """BN folding + GEMM layouts: the forward computed only from .vkpw tensors equals the
 unfolded PyTorch reference (fp32 tight, fp16 loose)."""
 import os
@@ -8,21 +7,21 @@ import unittest
 import numpy as np
 import torch
 
-import _common
-import convert
-import vkpw
-from reference import config as C
-from reference import model as M
-from reference import vkpw_forward as V
+from weights_converter import testdata
+from weights_converter.conversion import convert
+from weights_converter import vkpw
+from weights_converter.reference import config as C
+from weights_converter.reference import model as M
+from weights_converter.reference import vkpw_forward as V
 
-CKPT = os.path.join(_common.TINY, "model.pth.tar")
+CKPT = os.path.join(testdata.TINY, "model.pth.tar")
 
 
 class FoldingTest(unittest.TestCase):
     @classmethod
     def setUpClass(cls):
-        g, _ = vkpw.load(os.path.join(_common.TINY, "golden.safetensors"))
-        cls.inp = _common.golden_inputs(g)
+        g, _ = vkpw.load(os.path.join(testdata.TINY, "golden.safetensors"))
+        cls.inp = testdata.golden_inputs(g)
         cls.cfg = C.get_config("tiny")
         m = M.SwinDePose(cls.cfg)
         m.load_state_dict(torch.load(CKPT)["model_state"])

@@ -1,4 +1,3 @@
-#!/usr/bin/python3
 """Every malformed checkpoint / weights file gives one clear error."""
 import os
 import subprocess
@@ -8,12 +7,13 @@ import unittest
 
 import torch
 
-import _common
-import convert
-import vkpw
+from weights_converter import testdata
+from weights_converter import checkpoint
+from weights_converter.conversion import convert
+from weights_converter import vkpw
 
-CKPT = os.path.join(_common.TINY, "model.pth.tar")
-VKPW = os.path.join(_common.TINY, "model.vkpw")
+CKPT = os.path.join(testdata.TINY, "model.pth.tar")
+VKPW = os.path.join(testdata.TINY, "model.vkpw")
 
 
 class MalformedTest(unittest.TestCase):
@@ -36,7 +36,7 @@ class MalformedTest(unittest.TestCase):
                 f.write(raw)
         else:
             torch.save(obj, p)
-        with self.assertRaises(convert.ConversionError) as cm:
+        with self.assertRaises(checkpoint.CheckpointError) as cm:
             convert.convert(p, os.path.join(self.tmp.name, "out.vkpw"), config, "driller")
         msg = str(cm.exception)
         for f in fragments:
@@ -111,7 +111,7 @@ class MalformedTest(unittest.TestCase):
             data = f.read()
         with open(p, "wb") as f:
             f.write(data[:1000])
-        r = subprocess.run([sys.executable, os.path.join(_common.WC, "convert.py"), p, "-o",
+        r = subprocess.run([sys.executable, testdata.script("conversion/convert.py"), p, "-o",
                             os.path.join(self.tmp.name, "x.vkpw"), "--config", "tiny", "--object", "ape"],
                            capture_output=True, text=True)
         self.assertEqual(r.returncode, 2)

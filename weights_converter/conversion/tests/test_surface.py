@@ -1,4 +1,3 @@
-#!/usr/bin/python3
 """Surface samples (surface.<class_index>.points / .normals), input_camera, and re-annotating a
 converted .vkpw. The meshes are built here (cube, tetrahedron, two rectangles) and checked with an
 independent brute-force point-triangle distance."""
@@ -15,14 +14,14 @@ import unittest
 
 import numpy as np
 
-import _common
-import convert
-import surface as S
-import vkpw
-from reference import config as C
+from weights_converter import testdata
+from weights_converter.conversion import convert
+from weights_converter.conversion import surface as S
+from weights_converter import vkpw
+from weights_converter.reference import config as C
 
-CKPT = os.path.join(_common.TINY, "model.pth.tar")
-APE = os.path.join(_common.REPO, "examples", "ape", "model.vkpw")
+CKPT = os.path.join(testdata.TINY, "model.pth.tar")
+APE = os.path.join(testdata.REPO, "examples", "ape", "model.vkpw")
 DRILLER_D = 0.26147                               # tiny converts with --object driller: meshes span ~0.26 m
 
 
@@ -336,11 +335,11 @@ class SurfaceTest(unittest.TestCase):
         with self.assertRaisesRegex(convert.ConversionError, "differs from config 'small'"):
             convert.reannotate(self.plain, self.out("x.vkpw"), config="small")
         with self.assertRaisesRegex(convert.ConversionError, "not a converted"):
-            convert.reannotate(os.path.join(_common.TINY, "golden.safetensors"), self.out("x.vkpw"))
+            convert.reannotate(os.path.join(testdata.TINY, "golden.safetensors"), self.out("x.vkpw"))
 
     def test_reannotate_cli(self):
         out = self.out("cli_re.vkpw")
-        cmd = [sys.executable, os.path.join(_common.WC, "convert.py"), self.plain, "-o", out]
+        cmd = [sys.executable, testdata.script("conversion/convert.py"), self.plain, "-o", out]
         r = subprocess.run(cmd + ["--mesh", self.cube, "--surface-points", "64"], capture_output=True, text=True)
         self.assertEqual(r.returncode, 0, r.stderr)
         self.assertEqual(vkpw.load(out)[0]["surface.1.points"].shape, (64, 3))

@@ -1,15 +1,14 @@
-#!/usr/bin/python3
 """The reference model's state_dict has exactly the official keys, order, shapes, dtypes."""
 import unittest
 
-import _common  # noqa: F401
-from reference import config as C
-from reference import model as M
+from weights_converter import testdata
+from weights_converter.reference import config as C
+from weights_converter.reference import model as M
 
 
 class KeyListTest(unittest.TestCase):
     def check(self, name, params):
-        ref = _common.official_key_list(name)
+        ref = testdata.official_key_list(name)
         m = M.SwinDePose(name)
         sd = m.state_dict()
         got = [(k, list(v.shape), str(v.dtype).replace("torch.", "")) for k, v in sd.items()]

@@ -1,12 +1,10 @@
-#!/usr/bin/python3
 """Mean shift, Kabsch and the LM / YCB pose paths."""
 import unittest
 
 import numpy as np
 import torch
 
-import _common  # noqa: F401
-from reference import postprocess as P
+from weights_converter.reference import postprocess as P
 
 
 def rand_rot(rng):

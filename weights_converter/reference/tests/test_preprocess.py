@@ -1,14 +1,12 @@
-#!/usr/bin/python3
 """Unit tests of the reference pre-processing and of Swin helper semantics."""
 import unittest
 
 import numpy as np
 import torch
 
-import _common  # noqa: F401
-from reference import config as C
-from reference import model as M
-from reference import preprocess as PP
+from weights_converter.reference import config as C
+from weights_converter.reference import model as M
+from weights_converter.reference import preprocess as PP
 
 
 def plane_depth(H, W, K, n, c):

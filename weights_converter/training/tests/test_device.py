@@ -1,4 +1,3 @@
-#!/usr/bin/python3
 """The forward pass and the training loss create every tensor on their input's device.
 
 Everything runs on torch.device("meta") (shapes and dtypes only, no data): a tensor the forward
@@ -8,11 +7,10 @@ import unittest
 
 import torch
 
-import _common  # noqa: F401
-import losses
-import train
-from reference import config as C
-from reference import model as M
+from weights_converter.training import losses
+from weights_converter.training import train
+from weights_converter.reference import config as C
+from weights_converter.reference import model as M
 
 META = torch.device("meta")
 

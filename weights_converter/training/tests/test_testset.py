@@ -1,4 +1,3 @@
-#!/usr/bin/python3
 """make_testset.py and synth.py's streams: whole LineMod frames, frames without the target and
 negatives.json, disjoint and deterministic streams, test frames unchanged by the sensor-model
 refactor, and train.py's validation frames identical to `make_testset.py --stream validation`."""
@@ -10,13 +9,12 @@ import unittest
 
 import numpy as np
 
-import _common  # noqa: F401
-import make_testset
-import synth
-import validation
-from reference import config as C
-from reference import preprocess as PP
-from reference import render as R
+from weights_converter.training import make_testset
+from weights_converter.training import synth
+from weights_converter.training import validation
+from weights_converter.reference import config as C
+from weights_converter.reference import preprocess as PP
+from weights_converter.reference import render as R
 
 APE = R.LM_OBJ["ape"]
 # sha256 (first 16 hex digits) of depth + label bytes of synth.scene(1, i, TEST, ape, 160, 120),

@@ -1,4 +1,3 @@
-#!/usr/bin/python3
 """train.py on the tiny configuration: the loss falls, a paused run resumes to the same weights,
 the checkpoint converts to a .vkpw whose GEMM-only forward matches the trained network, the
 validation score picks the saved weights, training frames are redrawn every epoch, and the GPU
@@ -13,16 +12,15 @@ import unittest
 import numpy as np
 import torch
 
-import _common  # noqa: F401
-import convert
-import losses
-import train
-import train_data
-import validation
-import vkpw
-from reference import config as C
-from reference import model as M
-from reference import vkpw_forward as V
+from weights_converter.conversion import convert
+from weights_converter.training import losses
+from weights_converter.training import train
+from weights_converter.training import train_data
+from weights_converter.training import validation
+from weights_converter import vkpw
+from weights_converter.reference import config as C
+from weights_converter.reference import model as M
+from weights_converter.reference import vkpw_forward as V
 
 ARGS = ["--config", "tiny", "--object", "ape", "--steps", "10", "--batch", "2", "--frames", "2", "--lr", "3e-3",
         "--seed", "5", "--log-every", "100", "--val-frames", "2"]

@@ -1,4 +1,3 @@
-#!/usr/bin/python3
 """Committed tiny golden set: completeness, reproducibility (same seed -> identical
 tensors), consistency with the reference model and post-processing."""
 import json
@@ -9,15 +8,15 @@ import unittest
 import numpy as np
 import torch
 
-import _common
-import make_golden
-import vkpw
-from reference import config as C
-from reference import model as M
-from reference import pipeline
-from reference import postprocess as P
+from weights_converter import testdata
+from weights_converter.verification import make_golden
+from weights_converter import vkpw
+from weights_converter.reference import config as C
+from weights_converter.reference import model as M
+from weights_converter.reference import pipeline
+from weights_converter.reference import postprocess as P
 
-GOLD = os.path.join(_common.TINY, "golden.safetensors")
+GOLD = os.path.join(testdata.TINY, "golden.safetensors")
 
 EXPECTED = (["input.depth_raw", "input.camera", "pre.depth_filled", "pre.normals", "pre.angles_deg",
              "pre.nrm_angles", "pre.choose", "pre.cld_angle_nrm"] +
@@ -46,7 +45,7 @@ class GoldenTest(unittest.TestCase):
     def test_files_and_size(self):
         total = 0
         for f in ("model.pth.tar", "model.vkpw", "golden.safetensors", "depth.png", "camera.json", "choose.bin"):
-            p = os.path.join(_common.TINY, f)
+            p = os.path.join(testdata.TINY, f)
             self.assertTrue(os.path.isfile(p), f)
             total += os.path.getsize(p)
         self.assertLess(total, 5 * 1024 * 1024)
@@ -54,7 +53,7 @@ class GoldenTest(unittest.TestCase):
         # the committed golden set (pinned by tests/data/SHA256SUMS) predates the registry's input_camera
         self.assertEqual(json.loads(self.meta["vkpose.config"]),
                          {k: v for k, v in C.get_config("tiny").items() if k != "input_camera"})
-        ch = np.fromfile(os.path.join(_common.TINY, "choose.bin"), "<i4")
+        ch = np.fromfile(os.path.join(testdata.TINY, "choose.bin"), "<i4")
         np.testing.assert_array_equal(ch, self.g["pre.choose"][0, 0])
 
     def test_same_seed_identical(self):
@@ -84,17 +83,17 @@ class GoldenTest(unittest.TestCase):
 
     def test_reference_reproduces_committed(self):
         m = M.SwinDePose("tiny")
-        m.load_state_dict(torch.load(os.path.join(_common.TINY, "model.pth.tar"))["model_state"])
+        m.load_state_dict(torch.load(os.path.join(testdata.TINY, "model.pth.tar"))["model_state"])
         m.eval()
         with torch.no_grad():
-            out = m(_common.golden_inputs(self.g))
+            out = m(testdata.golden_inputs(self.g))
         for k in pipeline.NET_ORDER:
             r = self.g["net." + k]
             rel = np.abs(out[k].numpy() - r).max() / np.abs(r).max()
             self.assertLess(rel, 1e-4, k)
 
     def test_postprocess_reproduces_committed(self):
-        _, meta = vkpw.load(os.path.join(_common.TINY, "model.vkpw"))
+        _, meta = vkpw.load(os.path.join(testdata.TINY, "model.vkpw"))
         objs = json.loads(meta["vkpose.objects"])
         pre = {"cld_angle_nrm": self.g["pre.cld_angle_nrm"]}
         out = {k: torch.from_numpy(self.g["net." + k]) for k in ("head.pred_rgbd_segs", "head.pred_ctr_ofs", "head.pred_kp_ofs")}

@@ -1,4 +1,3 @@
-#!/usr/bin/python3
 """verify.py: clear failure without the engine, stage comparison, exit codes (with a
 stand-in 'vkpose' that replays the golden tensors)."""
 import os
@@ -10,17 +9,18 @@ import unittest
 
 import numpy as np
 
-import _common
-import verify
-import vkpw
+from weights_converter import testdata
+from weights_converter.verification import verify
+from weights_converter import vkpw
 
-VERIFY = os.path.join(_common.WC, "verify.py")
-GOLD = os.path.join(_common.TINY, "golden.safetensors")
+VERIFY = testdata.script("verification/verify.py")
+GOLD = os.path.join(testdata.TINY, "golden.safetensors")
 
 FAKE = r'''#!/usr/bin/python3
 import sys
-sys.path.insert(0, %(wc)r)
-import numpy as np, vkpw
+sys.path.insert(0, %(repo)r)
+import numpy as np
+from weights_converter import vkpw
 a = sys.argv[1:]
 assert a[0] == "dump", a
 opt = dict(zip(a[1::2], a[2::2]))
@@ -50,7 +50,7 @@ class VerifyTest(unittest.TestCase):
     def fake(self, perturb):
         p = os.path.join(self.tmp.name, "vkpose_%d" % perturb)
         with open(p, "w") as f:
-            f.write(FAKE % {"wc": _common.WC, "gold": GOLD, "perturb": perturb})
+            f.write(FAKE % {"repo": testdata.REPO, "gold": GOLD, "perturb": perturb})
         os.chmod(p, os.stat(p).st_mode | stat.S_IEXEC)
         return p
 
@@ -58,10 +58,10 @@ class VerifyTest(unittest.TestCase):
         return subprocess.run([sys.executable, VERIFY] + list(args), capture_output=True, text=True)
 
     def test_missing_binary(self):
-        r = self.run_verify("--golden", _common.TINY, "--vkpose", "/nonexistent/vkpose")
+        r = self.run_verify("--golden", testdata.TINY, "--vkpose", "/nonexistent/vkpose")
         self.assertEqual(r.returncode, 2)
         self.assertIn("vkpose executable not found at /nonexistent/vkpose", r.stderr)
-        r = self.run_verify(os.path.join(_common.TINY, "model.pth.tar"), "--depth", os.path.join(_common.TINY, "depth.png"),
+        r = self.run_verify(os.path.join(testdata.TINY, "model.pth.tar"), "--depth", os.path.join(testdata.TINY, "depth.png"),
                             "--camera", "1,1,1,1", "--vkpose", "/nonexistent/vkpose")
         self.assertEqual(r.returncode, 2)
         self.assertIn("not found", r.stderr)
@@ -112,17 +112,17 @@ class VerifyTest(unittest.TestCase):
         self.assertIn("pre.cld_nei_idx0", "\n".join(l for l in lines if "FAIL" in l))
 
     def test_golden_mode(self):
-        r = self.run_verify("--golden", _common.TINY, "--vkpose", self.fake(False))
+        r = self.run_verify("--golden", testdata.TINY, "--vkpose", self.fake(False))
         self.assertEqual(r.returncode, 0, r.stdout + r.stderr)
         self.assertIn("net.head.pred_kp_ofs", r.stdout)
-        r = self.run_verify("--golden", _common.TINY, "--vkpose", self.fake(True))
+        r = self.run_verify("--golden", testdata.TINY, "--vkpose", self.fake(True))
         self.assertEqual(r.returncode, 1, r.stdout + r.stderr)
         self.assertIn("net.uper.out", r.stdout)
 
     def test_checkpoint_mode(self):
         """Full path: convert + reference run from depth.png with seed 0 reproduces the golden set."""
-        r = self.run_verify(os.path.join(_common.TINY, "model.pth.tar"), "--depth", os.path.join(_common.TINY, "depth.png"),
-                            "--camera", os.path.join(_common.TINY, "camera.json"), "--config", "tiny",
+        r = self.run_verify(os.path.join(testdata.TINY, "model.pth.tar"), "--depth", os.path.join(testdata.TINY, "depth.png"),
+                            "--camera", os.path.join(testdata.TINY, "camera.json"), "--config", "tiny",
                             "--object", "driller", "--seed", "0", "--vkpose", self.fake(False))
         self.assertEqual(r.returncode, 0, r.stdout + r.stderr)
         self.assertIn("all stages within tolerance", r.stdout)

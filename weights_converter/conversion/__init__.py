@@ -1,0 +1,1 @@
+"""Checkpoint -> .vkpw conversion: the network tensors, input camera and surface samples."""

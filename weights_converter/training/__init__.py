@@ -1,0 +1,1 @@
+"""Training from rendered depth: scenes, labels, losses, validation, held-out test sets."""
