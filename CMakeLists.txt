@@ -275,8 +275,9 @@ foreach(src ${VKPOSE_FUZZ_TARGETS})
   set_tests_properties(fuzz.${name} PROPERTIES FIXTURES_REQUIRED sanitize_tree TIMEOUT 300)
 endforeach()
 
-# The weights_converter package's tests, each sub-package's next to it (<sub-package>/tests/).
-file(GLOB VKPOSE_PY_TESTS CONFIGURE_DEPENDS weights_converter/*/tests/test_*.py)
+# The weights_converter package's tests, next to what they test: tests/ for the shared modules,
+# <sub-package>/tests/ for each sub-package.
+file(GLOB VKPOSE_PY_TESTS CONFIGURE_DEPENDS weights_converter/tests/test_*.py weights_converter/*/tests/test_*.py)
 foreach(py_test ${VKPOSE_PY_TESTS})
   get_filename_component(py_name ${py_test} NAME_WE)
   add_test(NAME python.${py_name} COMMAND ${VKPOSE_PYTHON} -m pytest -q -p no:cacheprovider ${py_test}

@@ -79,7 +79,7 @@ def resolve_config(spec, sd=None):
     try:
         return C.get_config(spec)
     except KeyError as e:
-        raise CheckpointError(str(e))
+        raise CheckpointError(e.args[0])
 
 
 def validate(sd, cfg, path="<checkpoint>"):
