@@ -53,7 +53,7 @@ const Command kCommands[] = {
     {"dump", vkpose::cmd_dump,
      "--model M.vkpw --depth D.png --camera K [--depth-scale MM_PER_UNIT] [--color C.png] [--seed S]\n"
      "           [--choose choose.bin] [--indices I.safetensors] [--precision fp32|fp16|auto] --out dump.safetensors\n"
-     "                  every intermediate of one frame (for weights_converter/verify.py; default fp32)\n"},
+     "                  every intermediate of one frame (for weights_converter/verification/verify.py; default fp32)\n"},
     {"info", vkpose::cmd_info,
      "[--all] [--profiles] [--model M.vkpw [--verify] [--memory [--precision auto|fp32|fp16]]]\n"
      "                  the Vulkan device vkpose would use (--all: every device; --profiles: the\n"

@@ -1,6 +1,6 @@
 // The image branch (Swin-T + UPerHead + sampling at 19200 points) at 480x640 with per-stage GPU
 // timestamps, and the PyTorch reference's time for the same branch on the same machine, same
-// thread count, in the same run (weights_converter/bench_reference.py).
+// thread count, in the same run (weights_converter/verification/bench_reference.py).
 //   VKPOSE_BENCH_MODEL: directory with model.vkpw + model.pth.tar (default build/golden/lm,
 //   made by `ctest -R golden.lm`).
 #include <benchmark/benchmark.h>
@@ -72,7 +72,7 @@ void image_branch_pytorch(benchmark::State& state) {
   const std::string ckpt = model_dir() + "/model.pth.tar";
   if (!std::filesystem::exists(ckpt)) return state.SkipWithError(("no " + ckpt).c_str());
   for (auto _ : state) {
-    const std::string cmd = "/usr/bin/python3 weights_converter/bench_reference.py " + ckpt + " --threads 2 --repeat 2";
+    const std::string cmd = "/usr/bin/python3 weights_converter/verification/bench_reference.py " + ckpt + " --threads 2 --repeat 2";
     FILE* p = popen(cmd.c_str(), "r");
     std::string out;
     char buf[512];
