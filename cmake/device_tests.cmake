@@ -9,7 +9,7 @@ foreach(width 256 512)
   set(env "LP_NATIVE_VECTOR_WIDTH=${width};VKPOSE_DEVICE=llvmpipe")
   set(out ${CMAKE_BINARY_DIR}/vector_width_${width})
   file(MAKE_DIRECTORY ${out})
-  add_test(NAME cli.vector_width.${width}.verify_tiny COMMAND ${VKPOSE_PYTHON} weights_converter/verify.py
+  add_test(NAME cli.vector_width.${width}.verify_tiny COMMAND ${VKPOSE_PYTHON} weights_converter/verification/verify.py
            --golden tests/data/tiny --vkpose $<TARGET_FILE:vkpose> WORKING_DIRECTORY ${CMAKE_CURRENT_SOURCE_DIR})
   add_test(NAME cli.vector_width.${width}.estimate_example COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/tests/cli/estimate_example.sh
            $<TARGET_FILE:vkpose> ${VKPOSE_EXAMPLE} ${out})

@@ -1,6 +1,6 @@
 // The point-wise convolution of RandLA-Net and the heads as the converter stores it: a 1x1
 // conv with its BatchNorm folded in, i.e. y = act(x W + b) with W [in, out] and b [out]
-// (weights_converter/NOTES.md). Nothing about BatchNorm remains at run time.
+// (weights_converter/README.md). Nothing about BatchNorm remains at run time.
 #pragma once
 #include <string>
 #include <vector>

@@ -1,4 +1,4 @@
-// Reading golden tensors (PyTorch layout, from weights_converter/make_golden.py) into the
+// Reading golden tensors (PyTorch layout, from weights_converter/verification/make_golden.py) into the
 // engine's channels-last layout, and the parity check used by every model-stage test.
 #pragma once
 #include <memory>

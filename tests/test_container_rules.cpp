@@ -1,4 +1,4 @@
-// The .vkpw container's own rules (weights_converter/NOTES.md), enforced by TensorFile::open:
+// The .vkpw container's own rules (weights_converter/README.md), enforced by TensorFile::open:
 // a 64-byte padded header, 64-byte aligned tensors tiling the data section with zero padding,
 // nothing after the last tensor; and the data checksum behind `vkpose info --verify`.
 #include <gtest/gtest.h>

@@ -61,7 +61,7 @@ else
   # The LineMod golden model (random weights, full 480x640 frame): the golden.lm test makes it.
   model=$build/golden/lm
   if [ ! -f "$model/model.vkpw" ]; then
-    /usr/bin/python3 "$repo/weights_converter/make_golden.py" --config lm --seed 7 --out "$model" > "$log/golden.txt" 2>&1
+    /usr/bin/python3 "$repo/weights_converter/verification/make_golden.py" --config lm --seed 7 --out "$model" > "$log/golden.txt" 2>&1
   fi
 fi
 

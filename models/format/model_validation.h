@@ -1,6 +1,6 @@
 // The one range check of a weights file's model description (vkpose.config, vkpose.objects),
 // run by ModelWeights::load before anything is sized from it. The ranges are documented in
-// weights_converter/NOTES.md ("Allowed values"); a value outside them is a one-line Error
+// weights_converter/README.md ("Allowed values"); a value outside them is a one-line Error
 //   "<file> vkpose.config: 'fill_max_depth' = nan, allowed: a finite number in (0, 100] (metres)".
 #pragma once
 #include <string>

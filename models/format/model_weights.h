@@ -99,7 +99,7 @@ class ModelWeights {
 };
 
 // Every tensor a converted file of this configuration holds, with its shape (the layouts of
-// weights_converter/NOTES.md: linear/1x1 weights [in, out], kxk conv weights [kh, kw, in, out],
+// weights_converter/README.md: linear/1x1 weights [in, out], kxk conv weights [kh, kw, in, out],
 // BatchNorm folded into conv weight + bias).
 std::map<std::string, Shape> expected_tensors(const ModelConfig& c);
 // The surface tensors' names of a class.

@@ -1,5 +1,5 @@
 // SHA-256 (FIPS 180-4) of a byte range, as lowercase hex: the data checksum of a .vkpw
-// (metadata vkpose.data_sha256, written by weights_converter/convert.py; `vkpose info --verify`).
+// (metadata vkpose.data_sha256, written by weights_converter/conversion/convert.py; `vkpose info --verify`).
 #pragma once
 #include <cstddef>
 #include <cstdint>

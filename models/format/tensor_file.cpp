@@ -31,7 +31,7 @@ constexpr DTypeInfo kDTypes[] = {
     {FileDType::U32, "U32", 4}, {FileDType::U16, "U16", 2}, {FileDType::U8, "U8", 1},   {FileDType::BOOL, "BOOL", 1},
 };
 constexpr uint64_t kMaxHeader = 100u << 20;
-constexpr uint64_t kAlign = 64;  // weights_converter/NOTES.md
+constexpr uint64_t kAlign = 64;  // weights_converter/README.md
 
 template <class T>
 T load(const uint8_t* p, int64_t i) {

@@ -1,7 +1,7 @@
 // Reader of safetensors-compatible files: vkpose weights (.vkpw) and golden dumps. The file is
 // memory-mapped and validated as a whole before anything uses it: header length, header JSON,
 // every tensor's dtype, shape and byte range (64-byte aligned, tiling the data section in offset
-// order with zero padding, as weights_converter/NOTES.md specifies). Every error names
+// order with zero padding, as weights_converter/README.md specifies). Every error names
 // the file and, where there is one, the tensor.
 #pragma once
 #include <cstdint>

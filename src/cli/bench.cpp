@@ -26,7 +26,7 @@ struct PytorchRun {
   double forward_ms = 0;
 };
 
-// weights_converter/bench_reference.py on the frame, with OpenBLAS at its best (the two variables
+// weights_converter/verification/bench_reference.py on the frame, with OpenBLAS at its best (the two variables
 // that force a slower kernel removed for that process alone): its table and median forward pass.
 PytorchRun pytorch_forward(const Options& o, const ModelSummary& model, const io::Camera& camera, double scale_mm) {
   char k[160], scale[32];

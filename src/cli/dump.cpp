@@ -1,4 +1,4 @@
-// vkpose dump: one frame with every intermediate written for weights_converter/verify.py;
+// vkpose dump: one frame with every intermediate written for weights_converter/verification/verify.py;
 // --choose and --indices replay the reference's point selection and point-level indices (the
 // dump's pre.cld_*_idx stay the engine's own KNN results).
 #include <optional>

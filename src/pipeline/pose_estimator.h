@@ -94,7 +94,7 @@ class PoseEstimator {
   std::vector<ObjectPose> recover(const HeadOutputs& heads, PoseTimings* timings = nullptr) const;
 
   // Every stage of the last frame under the reference's golden names and PyTorch layouts
-  // (weights_converter/NOTES.md); needs keep_intermediates.
+  // (weights_converter/README.md); needs keep_intermediates.
   std::vector<TensorBlob> intermediates() const;
   Profile profile() const;
   // Adds the last run's GPU stage times (profiling: per-dispatch timestamps) to `times`.

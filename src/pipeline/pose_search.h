@@ -37,7 +37,7 @@ struct SearchSettings {
   int max_windows = 4;           // network runs per frame when proposals choose the windows
   int yaw_hypotheses = 12;       // per window and object (1: the network's pose alone)
   bool refine = true;            // ICP and verification, where the model carries surfaces
-  // Verification (chosen on the validation stream, weights_converter/make_testset.py --stream
+  // Verification (chosen on the validation stream, weights_converter/training/make_testset.py --stream
   // validation; README, "Accuracy"). Found needs all four.
   double agreement_tolerance = 0.05;  // |rendered - measured| within this share of the diameter agrees
   double min_score = 0.85;            // this share of the visible pixels agree

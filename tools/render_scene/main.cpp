@@ -47,7 +47,7 @@ struct Object {
 };
 
 // The plane perpendicular to the target's model +z axis that touches its lowest point along that
-// axis (the object stands on it), like the golden scenes of weights_converter/make_golden.py.
+// axis (the object stands on it), like the golden scenes of weights_converter/verification/make_golden.py.
 vkpose::Plane floor_under(const Object& o) {
   vkpose::Plane p;
   p.normal = o.R.col(2);

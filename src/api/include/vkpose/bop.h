@@ -20,7 +20,7 @@ struct Dataset {
   std::string targets = "test_targets_bop19.json";
   std::string models = "models_eval";
   // Optional (evaluate): a JSON file {"scene_id", "im_ids": [...], "obj_id"} naming frames of the
-  // split where that object is absent (weights_converter/make_testset.py --negatives); relative
+  // split where that object is absent (weights_converter/training/make_testset.py --negatives); relative
   // paths are taken under `dir`.
   std::string negatives;
 };

@@ -1,5 +1,5 @@
 // What the devices, device profiles and model files are, and a frame's every intermediate for a
-// parity check against the PyTorch reference (weights_converter/verify.py). What `vkpose info` and
+// parity check against the PyTorch reference (weights_converter/verification/verify.py). What `vkpose info` and
 // `vkpose dump` print and write; a robot node needs none of it.
 #pragma once
 #include <cstdint>
@@ -39,7 +39,7 @@ struct DumpSettings {
   Precision precision = Precision::FP32;  // the network's storage (verify.py --precision)
 };
 // Runs one frame of the depth's own size (no camera mapping) with every intermediate kept and
-// writes them to `out_path` (safetensors, the names weights_converter/NOTES.md lists). `color`:
+// writes them to `out_path` (safetensors, the names weights_converter/README.md lists). `color`:
 // colour models only.
 void dump_intermediates(const std::string& model_path, const DepthU16& depth, const Intrinsics& camera,
                         const ColorRgb8* color, const DumpSettings& settings, const std::string& out_path);
