@@ -371,6 +371,12 @@ std::vector<DeviceCaps> Context::enumerate_devices() {
   return out;
 }
 
+namespace {
+std::mutex g_unclaimed_mutex;
+std::vector<std::string> g_unclaimed_messages;
+std::atomic<int> g_live_contexts{0};
+}  // namespace
+
 Context::Context(const ContextOptions& options) : validation_(options.validation) {
   // An unknown profile fails before any Vulkan object exists.
   const DeviceProfile* profile = options.profile.empty() ? nullptr : &find_device_profile(options.profile);
@@ -434,19 +440,30 @@ Context::Context(const ContextOptions& options) : validation_(options.validation
     release();
     throw;
   }
+  ++g_live_contexts;
 }
 
-static std::atomic<int> g_unclaimed_messages{0};
+int Context::unclaimed_validation_messages() {
+  std::lock_guard<std::mutex> lock(g_unclaimed_mutex);
+  return int(g_unclaimed_messages.size());
+}
 
-int Context::unclaimed_validation_messages() { return g_unclaimed_messages.load(); }
+std::vector<std::string> Context::take_unclaimed_validation_messages() {
+  std::lock_guard<std::mutex> lock(g_unclaimed_mutex);
+  return std::exchange(g_unclaimed_messages, {});
+}
+
+int Context::live_contexts() { return g_live_contexts.load(); }
 
 Context::~Context() {
-  for (const std::string& m : take_validation_messages()) {
+  release();  // first: what vkDestroyDevice reports (objects not destroyed) is taken below too
+  for (std::string& m : take_validation_messages()) {
     std::fprintf(stderr, "vkpose: %s\n", m.c_str());
-    ++g_unclaimed_messages;
+    std::lock_guard<std::mutex> lock(g_unclaimed_mutex);
+    g_unclaimed_messages.push_back(std::move(m));
   }
-  release();
   if (trace_.enabled()) std::fputs(trace_.summary().c_str(), stderr);
+  --g_live_contexts;
 }
 
 void Context::release() {

@@ -133,8 +133,14 @@ class Context {
   void report_validation_message(std::string message);
 
   // How many validation messages contexts of this process reported but nobody took (a
-  // context prints those to stderr when it is destroyed), so a program can fail on them.
+  // context prints those to stderr when it is destroyed), so a program can fail on them. The
+  // messages of a context's destruction count too: the layer's object tracker reports there
+  // every Vulkan object the context did not destroy.
   static int unclaimed_validation_messages();
+  // Those messages, which are then no longer unclaimed (a test that leaks on purpose takes them).
+  static std::vector<std::string> take_unclaimed_validation_messages();
+  // Contexts alive in this process (a released estimator's device is gone).
+  static int live_contexts();
 
   // Lists every physical device the loader sees, for `vkpose info --all`.
   static std::vector<DeviceCaps> enumerate_devices();

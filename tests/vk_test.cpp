@@ -1,6 +1,7 @@
 #include "tests/vk_test.h"
 
 #include <cmath>
+#include <cstdio>
 #include <cstdlib>
 #include <memory>
 
@@ -8,12 +9,13 @@
 
 namespace vkpose::test {
 
+namespace {
+std::unique_ptr<Context> g_context;
+}  // namespace
+
 Context& context() {
-  static std::unique_ptr<Context> ctx = [] {
-    ContextOptions o = ContextOptions::from_environment();
-    return std::make_unique<Context>(o);
-  }();
-  return *ctx;
+  if (!g_context) g_context = std::make_unique<Context>(ContextOptions::from_environment());
+  return *g_context;
 }
 
 void VkTest::SetUp() {
@@ -65,5 +67,12 @@ int main(int argc, char** argv) {
   setenv("VKPOSE_VALIDATION", "1", 0);
   setenv("VKPOSE_NO_PIPELINE_CACHE", "1", 0);
   ::testing::InitGoogleTest(&argc, argv);
-  return RUN_ALL_TESTS();
+  const int result = RUN_ALL_TESTS();
+  // The shared context goes before the process does, so that the validation layer's object
+  // tracker reports every Vulkan object a test (or the engine) left alive: any message then,
+  // or left unclaimed by any context of the tests, fails the run.
+  vkpose::test::g_context.reset();
+  const int unclaimed = vkpose::Context::unclaimed_validation_messages();
+  if (unclaimed) std::fprintf(stderr, "vkpose_tests: %d validation message(s) nobody took (above): failing\n", unclaimed);
+  return unclaimed ? 1 : result;
 }

@@ -48,6 +48,8 @@ std::string model_file_summary(const std::string& path, bool verify_checksum) {
 
 int validation_message_count() { return Context::unclaimed_validation_messages(); }
 
+int live_device_count() { return Context::live_contexts(); }
+
 void dump_intermediates(const std::string& model_path, const DepthU16& depth, const Intrinsics& k,
                         const ColorRgb8* color, const DumpSettings& settings, const std::string& out_path) {
   const auto weights = std::make_shared<const ModelWeights>(ModelWeights::load(model_path));

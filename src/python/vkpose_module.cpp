@@ -12,6 +12,7 @@
 #include <stdexcept>
 #include <tuple>
 
+#include <vkpose/diagnostics.h>
 #include <vkpose/vkpose.h>
 
 namespace py = pybind11;
@@ -116,6 +117,8 @@ py::tuple model_input(PyEstimator& self, const py::array& depth, std::tuple<doub
 PYBIND11_MODULE(vkpose, m) {
   m.doc() = "vkpose: 6D object poses from depth images on any Vulkan device";
   m.attr("__version__") = VKPOSE_VERSION_STRING;
+  m.def("live_devices", &vkpose::live_device_count,
+        "Vulkan devices this process holds now: one per Estimator not yet collected");
 
   py::class_<vkpose::Pose>(m, "Pose")
       .def_readonly("id", &vkpose::Pose::id)

@@ -31,6 +31,9 @@ std::string model_file_summary(const std::string& path, bool verify_checksum = f
 // EstimatorSettings::validation or $VKPOSE_VALIDATION=1); each was also printed to stderr.
 int validation_message_count();
 
+// Vulkan devices (one per live Estimator) this process holds now.
+int live_device_count();
+
 struct DumpSettings {
   uint32_t seed = 0;          // the point selection's seed
   std::string choose_file;    // the reference's point selection (int32 pixel indices) instead
