@@ -6,6 +6,7 @@
 
 #include "engine/device.h"
 #include "engine/error.h"
+#include "engine/fault_injection.h"
 
 namespace vkpose {
 namespace {
@@ -332,7 +333,7 @@ void CommandList::run(uint64_t timeout_ns) {
     // An earlier run timed out and its submission may still execute: its fence may not be reset
     // nor its command buffers resubmitted until it has finished.
     VkResult r = vkWaitForFences(dev, 1, &fence_, VK_TRUE, timeout_ns);
-    if (r == VK_TIMEOUT) throw VulkanError(r, "GPU work " + what + " of an earlier run still did not finish within " + limit);
+    if (r == VK_TIMEOUT) throw DeviceTimeout(r, "GPU work " + what + " of an earlier run still did not finish within " + limit);
     vk_check(r, "waiting for the earlier run of " + what);
     in_flight_ = false;
   }
@@ -345,8 +346,9 @@ void CommandList::run(uint64_t timeout_ns) {
   }
   vk_check(context_.submit(batches, fence_), "vkQueueSubmit of " + what);
   in_flight_ = true;
-  VkResult r = vkWaitForFences(dev, 1, &fence_, VK_TRUE, timeout_ns);
-  if (r == VK_TIMEOUT) throw VulkanError(r, "GPU work " + what + " did not finish within " + limit);
+  VkResult r = injected_fault(FaultPoint::Wait);
+  if (r == VK_SUCCESS) r = vkWaitForFences(dev, 1, &fence_, VK_TRUE, timeout_ns);
+  if (r == VK_TIMEOUT) throw DeviceTimeout(r, "GPU work " + what + " did not finish within " + limit);
   if (r != VK_ERROR_DEVICE_LOST) in_flight_ = false;
   vk_check(r, "running " + what);
   ran_ = true;

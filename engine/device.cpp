@@ -10,6 +10,7 @@
 
 #include "engine/device_profiles.h"
 #include "engine/error.h"
+#include "engine/fault_injection.h"
 #include "engine/memory.h"
 #include "engine/pipeline.h"
 
@@ -482,6 +483,7 @@ void Context::release() {
 }
 
 VkResult Context::submit(const std::vector<VkSubmitInfo>& batches, VkFence fence) {
+  if (VkResult fault = injected_fault(FaultPoint::Submit)) return fault;
   std::lock_guard<std::mutex> lock(queue_mutex_);
   return vkQueueSubmit(queue_, uint32_t(batches.size()), batches.data(), fence);
 }

@@ -3,7 +3,7 @@
 namespace vkpose {
 
 VulkanError::VulkanError(VkResult result, const std::string& what)
-    : Error(what + " (" + vk_result_name(result) + ")"), result_(result) {}
+    : Error(what + " (" + vk_result_name(result) + ")"), result_(result), context_(what) {}
 
 const char* vk_result_name(VkResult result) {
   switch (result) {
@@ -42,9 +42,16 @@ void vk_check(VkResult result, const std::string& context) {
       throw OutOfDeviceMemory(result, context);
     case VK_ERROR_DEVICE_LOST:
       throw DeviceLost(result, context);
+    case VK_TIMEOUT:
+      throw DeviceTimeout(result, context);
     default:
       throw VulkanError(result, context);
   }
+}
+
+void rethrow_prefixed(const VulkanError& e, const std::string& prefix) {
+  vk_check(e.result(), prefix + e.context());
+  throw VulkanError(e.result(), prefix + e.context());  // (a VulkanError always holds a failure)
 }
 
 }  // namespace vkpose

@@ -18,9 +18,11 @@ class VulkanError : public Error {
  public:
   VulkanError(VkResult result, const std::string& what);
   VkResult result() const { return result_; }
+  const std::string& context() const { return context_; }  // the message without the result's name
 
  private:
   VkResult result_;
+  std::string context_;
 };
 
 class OutOfDeviceMemory : public VulkanError {
@@ -33,9 +35,18 @@ class DeviceLost : public VulkanError {
   using VulkanError::VulkanError;
 };
 
+// Submitted work did not finish within the wait's limit (VK_TIMEOUT); it may still be running.
+class DeviceTimeout : public VulkanError {
+ public:
+  using VulkanError::VulkanError;
+};
+
 const char* vk_result_name(VkResult result);
 
 // Throws the matching VulkanError subclass when `result` is not VK_SUCCESS.
 void vk_check(VkResult result, const std::string& context);
+
+// Throws `e` again as its own class (a DeviceLost stays a DeviceLost), `prefix` before its message.
+[[noreturn]] void rethrow_prefixed(const VulkanError& e, const std::string& prefix);
 
 }  // namespace vkpose

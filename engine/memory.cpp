@@ -5,6 +5,7 @@
 
 #include "engine/device.h"
 #include "engine/error.h"
+#include "engine/fault_injection.h"
 
 namespace vkpose {
 namespace {
@@ -91,7 +92,8 @@ size_t Allocator::create_block(MemoryKind kind, VkDeviceSize bytes, const std::s
   VkMemoryAllocateInfo ainfo{VK_STRUCTURE_TYPE_MEMORY_ALLOCATE_INFO};
   ainfo.allocationSize = req.size;
   ainfo.memoryTypeIndex = memory_type(kind, req.memoryTypeBits, what);
-  VkResult r = vkAllocateMemory(dev, &ainfo, nullptr, &b.memory);
+  VkResult r = injected_fault(FaultPoint::Allocate);
+  if (r == VK_SUCCESS) r = vkAllocateMemory(dev, &ainfo, nullptr, &b.memory);
   if (r != VK_SUCCESS) {
     vkDestroyBuffer(dev, b.buffer, nullptr);
     vk_check(r, "out of " + std::string(kKindName[int(kind)]) + " memory allocating " +

@@ -1,16 +1,20 @@
 // The public API (vkpose/vkpose.h) on the tiny model: both depth encodings, padded rows, the
-// frame stream against one-frame-at-a-time, two estimators in two threads, and its errors. Each
+// frame stream against one-frame-at-a-time, four estimators in four threads, its errors and
+// driver faults injected on cue. Each
 // Estimator owns a Context with the validation layer on (tests/vk_test.cpp sets
 // VKPOSE_VALIDATION=1); a message would be counted when it is destroyed.
 #include <gtest/gtest.h>
 
 #include <algorithm>
 #include <cmath>
+#include <functional>
 #include <thread>
 
 #include <vkpose/vkpose.h>
 
 #include "engine/device.h"
+#include "engine/error.h"
+#include "engine/fault_injection.h"
 #include "src/io/camera.h"
 #include "src/io/depth_image.h"
 
@@ -108,14 +112,15 @@ TEST_F(Api, StreamRethrowsALoaderError) {
   EXPECT_LE(done, 2u);
 }
 
-TEST_F(Api, TwoEstimatorsInTwoThreads) {
+TEST_F(Api, FourEstimatorsInFourThreads) {
   std::vector<Pose> alone;
   {
     Estimator est(kTiny + "model.vkpw");
     alone = est.estimate(view(), camera);
   }
-  std::vector<Pose> results[2];
-  std::string errors[2];
+  constexpr int kThreads = 4;
+  std::vector<Pose> results[kThreads];
+  std::string errors[kThreads];
   auto run = [&](int k) {
     try {
       Estimator est(kTiny + "model.vkpw");
@@ -124,11 +129,99 @@ TEST_F(Api, TwoEstimatorsInTwoThreads) {
       errors[k] = e.what();
     }
   };
-  std::thread a(run, 0), b(run, 1);
-  a.join(), b.join();
-  for (int k = 0; k < 2; ++k) {
+  std::vector<std::thread> threads;
+  for (int k = 0; k < kThreads; ++k) threads.emplace_back(run, k);
+  for (std::thread& t : threads) t.join();
+  for (int k = 0; k < kThreads; ++k) {
     EXPECT_EQ(errors[k], "");
     expect_same(results[k], alone, "thread " + std::to_string(k));
+  }
+}
+
+// Driver failures injected on cue (engine/fault_injection.h): each surfaces as its own error
+// class; a lost device or a frame that never finished makes the estimator refuse later frames
+// with that reason, while a new estimator on the same device works.
+class ApiFaults : public Api {
+ protected:
+  void TearDown() override {
+    inject_fault(FaultPoint::Submit, 0);
+    Api::TearDown();
+  }
+  std::vector<Pose> clean_poses() {
+    Estimator est(kTiny + "model.vkpw");
+    return est.estimate(view(), camera);
+  }
+};
+
+template <class Failure>
+std::string failure_of(const std::function<void()>& f) {
+  try {
+    f();
+  } catch (const Failure& e) {
+    return e.what();
+  } catch (const std::exception& e) {
+    return std::string("another error: ") + e.what();
+  }
+  return "no error";
+}
+
+TEST_F(ApiFaults, ALostDeviceIsDeviceLostAndLaterFramesAreRefused) {
+  const std::vector<Pose> want = clean_poses();
+  Estimator est(kTiny + "model.vkpw");
+  inject_fault(FaultPoint::Submit, 1);
+  const std::string lost = failure_of<DeviceLost>([&] { est.estimate(view(), camera); });
+  EXPECT_NE(lost.find("VK_ERROR_DEVICE_LOST"), std::string::npos) << lost;
+  const std::string refused = failure_of<DeviceLost>([&] { est.estimate(view(), camera); });
+  EXPECT_NE(refused.find("failed at an earlier frame"), std::string::npos) << refused;
+  EXPECT_NE(refused.find("create a new Estimator"), std::string::npos) << refused;
+  Estimator fresh(kTiny + "model.vkpw");
+  expect_same(fresh.estimate(view(), camera), want, "a new estimator after the lost device");
+}
+
+TEST_F(ApiFaults, AWaitThatTimesOutIsDeviceTimeoutAndLaterFramesAreRefused) {
+  const std::vector<Pose> want = clean_poses();
+  Estimator est(kTiny + "model.vkpw");
+  inject_fault(FaultPoint::Wait, 1);
+  const std::string timeout = failure_of<DeviceTimeout>([&] { est.estimate(view(), camera); });
+  EXPECT_NE(timeout.find("did not finish within"), std::string::npos) << timeout;
+  const std::string refused = failure_of<DeviceTimeout>([&] { est.estimate(view(), camera); });
+  EXPECT_NE(refused.find("failed at an earlier frame"), std::string::npos) << refused;
+  Estimator fresh(kTiny + "model.vkpw");
+  expect_same(fresh.estimate(view(), camera), want, "a new estimator after the timeout");
+}
+
+// Device memory that runs out stays out (every allocation from the K-th on fails): the
+// estimator's creation falls back to smaller builds and then fails as OutOfDeviceMemory.
+TEST_F(ApiFaults, DeviceMemoryThatRunsOutFailsTheEstimatorsCreation) {
+  const std::vector<Pose> want = clean_poses();
+  for (int nth : {1, 2}) {
+    inject_fault(FaultPoint::Allocate, nth);
+    const std::string oom = failure_of<OutOfDeviceMemory>([&] { Estimator est(kTiny + "model.vkpw"); });
+    EXPECT_NE(oom.find("does not fit the device's memory budget"), std::string::npos) << "allocation " << nth << ": " << oom;
+    EXPECT_NE(oom.find("VK_ERROR_OUT_OF_DEVICE_MEMORY"), std::string::npos) << "allocation " << nth << ": " << oom;
+  }
+  inject_fault(FaultPoint::Allocate, 0);  // the memory is back
+  Estimator fresh(kTiny + "model.vkpw");
+  expect_same(fresh.estimate(view(), camera), want, "a new estimator after the failed allocation");
+}
+
+TEST_F(ApiFaults, AStreamNamesTheFrameThatFailedAndStopsThere) {
+  for (bool overlap : {false, true}) {
+    Estimator est(kTiny + "model.vkpw");
+    inject_fault(FaultPoint::Submit, 3);
+    std::vector<size_t> done;
+    auto load = [&](size_t) { return StreamFrame{depth.data, depth.width, depth.height, 1.0, camera}; };
+    const std::string lost = failure_of<DeviceLost>([&] {
+      est.estimate_stream(8, load, [&](size_t i, const std::vector<Pose>&, const FrameStats&) { done.push_back(i); }, overlap);
+    });
+    const size_t at = lost.find("frame ");
+    ASSERT_NE(at, std::string::npos) << lost;
+    const size_t failed = std::stoul(lost.substr(at + 6));
+    EXPECT_LT(failed, 8u) << lost;
+    // Every frame before the failed one was delivered, in order, and none after it.
+    std::vector<size_t> before(failed);
+    for (size_t i = 0; i < failed; ++i) before[i] = i;
+    EXPECT_EQ(done, before) << (overlap ? "overlapped: " : "one after another: ") << lost;
   }
 }
 

@@ -118,6 +118,8 @@ Run evaluate(Estimator& est, const Dataset& data, const std::string& results_csv
       std::vector<Pose> poses = est.estimate(depth.view(bc.depth_scale), camera, color ? &rgb : nullptr);
       *ms = std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - start).count();
       return poses;
+    } catch (const VulkanError& e) {  // a lost device stays a DeviceLost
+      rethrow_prefixed(e, path + ": ");
     } catch (const std::exception& e) {
       throw Error(path + ": " + e.what());
     }

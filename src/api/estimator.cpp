@@ -14,7 +14,6 @@
 namespace vkpose {
 namespace {
 
-
 // Row `r` of a caller's image with `stride` bytes between rows (0: packed).
 template <class T>
 const T* row(const T* data, int width, size_t stride, int r) {
@@ -32,7 +31,6 @@ void check_view(const T* data, int width, int height, size_t stride, const char*
     throw Error(std::string(what) + ": row stride " + std::to_string(stride) + " bytes is less than a row of " +
                 std::to_string(width) + " pixels");
 }
-
 
 }  // namespace
 
@@ -154,6 +152,19 @@ Estimator::Impl::Impl(const std::string& model_path, const EstimatorSettings& s)
   summary = summary_of(*weights);
 }
 
+void Estimator::Impl::run_network(FramePlan& frame, std::vector<HeadOutputs>& outputs, double* gpu_ms) {
+  if (device_failure_result != VK_SUCCESS)
+    vk_check(device_failure_result, "this estimator's device failed at an earlier frame (" + device_failure +
+                                        "); create a new Estimator");
+  try {
+    search->run(*estimator, frame, outputs, gpu_ms);
+  } catch (const VulkanError& e) {
+    if (dynamic_cast<const DeviceLost*>(&e) || dynamic_cast<const DeviceTimeout*>(&e))
+      device_failure = e.context(), device_failure_result = e.result();
+    throw;
+  }
+}
+
 void Estimator::Impl::check_color_given(bool given) const {
   const bool needed = weights->config().uses_color();
   if (needed && !given)
@@ -178,7 +189,7 @@ std::vector<Pose> Estimator::Impl::run(const DepthImage& depth, const CameraIntr
   search->plan(*estimator, depth, camera, depth_scale_mm, color, plan);
   const double plan_ms = ms_since(start);
   double gpu_ms = 0;
-  search->run(*estimator, plan, heads, &gpu_ms);
+  run_network(plan, heads, &gpu_ms);
   SearchTimes st;
   const std::vector<VerifiedPose> poses = search->finish(plan, heads, &st);
   last_times = {};

@@ -26,6 +26,12 @@ struct Estimator::Impl {
   FramePlan plan;  // the last frame's, reused
   std::vector<HeadOutputs> heads;
 
+  // The device's part of a frame. After a lost device or a frame that did not finish in time the
+  // device's state is unknown: that frame and every later one are refused with the first failure.
+  void run_network(FramePlan& frame, std::vector<HeadOutputs>& outputs, double* gpu_ms);
+  std::string device_failure;  // the first DeviceLost or DeviceTimeout's message; "" while the device works
+  VkResult device_failure_result = VK_SUCCESS;
+
   // Throws unless a colour image is given exactly when the model sees colour (image_modality rgb).
   void check_color_given(bool given) const;
   // The caller's colour view (colour models: registered to the depth, of its size) as an image.

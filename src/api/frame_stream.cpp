@@ -55,7 +55,13 @@ void Estimator::estimate_stream(size_t count, const FrameLoader& load, const Fra
     out.stats.windows = int(out.plan.windows.size());
     out.stats.cpu_before_ms = ms_since(start);
   };
-  auto gpu = [&](InFlight& f) { m.search->run(*m.estimator, f.plan, f.heads, &f.stats.gpu_ms); };
+  auto gpu = [&](InFlight& f) {
+    try {
+      m.run_network(f.plan, f.heads, &f.stats.gpu_ms);
+    } catch (const VulkanError& e) {  // the same error, naming the frame
+      rethrow_prefixed(e, "frame " + std::to_string(f.index) + ": ");
+    }
+  };
   auto after = [&](InFlight& f) {  // voting, fit, refinement, verification, the caller's callback
     const auto start = Clock::now();
     std::vector<Pose> poses;

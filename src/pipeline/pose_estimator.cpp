@@ -91,9 +91,9 @@ struct PoseEstimator::Impl {
         break;
       } catch (const OutOfDeviceMemory& e) {
         if (i + 1 == builds.size())
-          throw Error("the model " + w.path() + " does not fit the device's memory budget in " +
-                      (builds[i].storage == DType::F16 ? "fp16" : "fp32") + ", even without Winograd convolutions: " +
-                      e.what());
+          rethrow_prefixed(e, "the model " + w.path() + " does not fit the device's memory budget in " +
+                                  (builds[i].storage == DType::F16 ? "fp16" : "fp32") +
+                                  ", even without Winograd convolutions: ");
       }
     }
   }
