@@ -47,9 +47,12 @@ const Command kCommands[] = {
     {"bench", vkpose::cmd_bench,
      "--model M.vkpw --depth D.png --camera K [--depth-scale MM_PER_UNIT] [--color C.png] [--frames K] [--device D]\n"
      "           [--precision auto|fp32|fp16] [--compare-pytorch CHECKPOINT [--python P] [--pytorch-script bench_reference.py]]\n"
+     "           [--soak N [--soak-warmup W] [--max-growth-mib X]]\n"
      "                  start-up and first frame, frames per second one frame after another and overlapped,\n"
      "                  per-stage times; --compare-pytorch: the PyTorch reference's forward pass on the same\n"
-     "                  frame (the checkpoint M was converted from) and the ratio\n"},
+     "                  frame (the checkpoint M was converted from) and the ratio; --soak: N frames streamed,\n"
+     "                  frame period p50/p99/max, RSS and device memory and their growth after W frames\n"
+     "                  (default 100; exit 1 when either grew more than X MiB)\n"},
     {"dump", vkpose::cmd_dump,
      "--model M.vkpw --depth D.png --camera K [--depth-scale MM_PER_UNIT] [--color C.png] [--seed S]\n"
      "           [--choose choose.bin] [--indices I.safetensors] [--precision fp32|fp16|auto] --out dump.safetensors\n"

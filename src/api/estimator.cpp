@@ -283,4 +283,9 @@ std::string Estimator::memory_report() const {
   return text;
 }
 
+MemoryInUse Estimator::memory_in_use() const {
+  const Allocator& a = impl_->context->allocator();
+  return {a.stats(MemoryKind::Device).reserved_blocks, a.stats(MemoryKind::Staging).reserved_blocks};
+}
+
 }  // namespace vkpose

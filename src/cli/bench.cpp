@@ -2,7 +2,8 @@
 // frames of one depth image, one frame after another and as the three-stage pipeline
 // (Estimator::estimate_stream), in the same run; the per-stage and per-op times of one frame;
 // with --compare-pytorch, the PyTorch reference's forward pass on the same frame, before and after
-// vkpose's frames, and the ratio.
+// vkpose's frames, and the ratio. --soak N instead runs N frames and reports memory growth
+// (src/cli/soak.h).
 #include <chrono>
 #include <cstdio>
 #include <optional>
@@ -14,6 +15,7 @@
 #include "src/cli/child_process.h"
 #include "src/cli/commands.h"
 #include "src/cli/depth_frames.h"
+#include "src/cli/soak.h"
 
 namespace vkpose {
 namespace {
@@ -51,7 +53,8 @@ PytorchRun pytorch_forward(const Options& o, const ModelSummary& model, const io
 int cmd_bench(const std::vector<std::string>& args) {
   const auto process_start = Clock::now();
   Options o(args, {"--model", "--depth", "--camera", "--depth-scale", "--color", "--frames", "--device", "--precision",
-                   "--fit", "--crop", "--refine", "--windows", "--hypotheses", "--compare-pytorch", "--python", "--pytorch-script"});
+                   "--fit", "--crop", "--refine", "--windows", "--hypotheses", "--compare-pytorch", "--python", "--pytorch-script",
+                   "--soak", "--soak-warmup", "--max-growth-mib"});
   const int frames = int(o.integer("--frames", 5, 1, 1000000));
   const io::Camera camera = io::read_camera(o.required("--camera"));
   const io::DepthFile depth = io::read_depth_png(o.required("--depth"));
@@ -59,6 +62,11 @@ int cmd_bench(const std::vector<std::string>& args) {
   std::optional<io::ColorFile> color;  // colour models only
   if (o.has("--color")) color = io::read_color_png(o.get("--color"));
   if (o.has("--compare-pytorch") && color) throw std::runtime_error("--compare-pytorch takes depth-only models, not --color");
+  SoakSettings soak;
+  soak.frames = size_t(o.integer("--soak", 0, 1, 100000000));
+  soak.warmup = size_t(o.integer("--soak-warmup", 100, 0, 100000000));
+  soak.max_growth_mib = o.number("--max-growth-mib", -1);
+  if (soak.frames && o.has("--compare-pytorch")) throw std::runtime_error("--soak and --compare-pytorch are separate runs");
   const double given_scale_mm = o.number("--depth-scale", 0);  // before the device starts: errors first
   const auto create_start = Clock::now();
   Estimator est(o.required("--model"), estimator_settings(o, true));
@@ -69,6 +77,9 @@ int cmd_bench(const std::vector<std::string>& args) {
   const ColorRgb8* rgb_ptr = color ? &rgb : nullptr;
   est.estimate(depth.view(scale_mm), camera.intrinsics, rgb_ptr);  // the first frame: pipeline compilation
   const double first_frame_ms = est.last_frame().total_ms, to_first_pose_ms = ms_since(process_start);
+  if (soak.frames)
+    return run_soak(est, StreamFrame{depth.data, depth.width, depth.height, scale_mm, camera.intrinsics,
+                                     color ? color->rgb : std::vector<uint8_t>{}}, soak);
   // The reference runs before and after vkpose's frames and the ratio takes the mean of the two:
   // on a shared machine whose speed drifts over minutes, both sides then see the same average.
   const bool compare = o.has("--compare-pytorch");

@@ -155,6 +155,12 @@ struct FrameStats {
   double total_ms = 0;
 };
 
+// The memory blocks an estimator's allocator holds now: what must not grow frame after frame.
+struct MemoryInUse {
+  uint64_t device_bytes = 0;   // device-local (weights, activations, inputs and outputs)
+  uint64_t staging_bytes = 0;  // host-visible (uploads and read-backs)
+};
+
 // One frame of Estimator::estimate_stream, owned by the stream.
 struct StreamFrame {
   std::vector<uint16_t> depth;  // row-major, packed
@@ -212,6 +218,8 @@ class Estimator {
   // Device memory (weights, activations, inputs/outputs, peak, budget), the staging high-water
   // mark and the process's peak resident memory so far.
   std::string memory_report() const;
+  // Safe to call from estimate_stream's `done` callback (the allocator locks).
+  MemoryInUse memory_in_use() const;
 
  private:
   struct Impl;  // src/api/estimator_impl.h

@@ -1,0 +1,96 @@
+#include "src/cli/soak.h"
+
+#include <unistd.h>
+
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <cstdio>
+#include <fstream>
+#include <vector>
+
+#include "src/cli/depth_frames.h"
+
+namespace vkpose {
+namespace {
+
+using Clock = std::chrono::steady_clock;
+
+// Resident set size from /proc/self/statm (its second field, in pages).
+double resident_mib() {
+  std::ifstream statm("/proc/self/statm");
+  long long size = 0, resident = 0;
+  if (!(statm >> size >> resident)) return 0;
+  return double(resident) * double(sysconf(_SC_PAGESIZE)) / 1048576.0;
+}
+
+struct Sample {
+  size_t frame = 0;  // frames finished
+  double rss_mib = 0, device_mib = 0, staging_mib = 0;
+};
+
+Sample sample(const Estimator& est, size_t frame) {
+  const MemoryInUse m = est.memory_in_use();
+  return {frame, resident_mib(), m.device_bytes / 1048576.0, m.staging_bytes / 1048576.0};
+}
+
+double percentile(std::vector<double> v, double p) {  // nearest rank
+  if (v.empty()) return 0;
+  std::sort(v.begin(), v.end());
+  const size_t rank = size_t(std::max(1.0, std::ceil(p / 100.0 * double(v.size()))));
+  return v[std::min(rank, v.size()) - 1];
+}
+
+}  // namespace
+
+int run_soak(Estimator& est, const StreamFrame& frame, const SoakSettings& s) {
+  const size_t every = s.sample_every ? s.sample_every : std::max<size_t>(1, s.frames / 20);
+  std::vector<Sample> samples;
+  std::vector<double> periods;  // ms between consecutive frames' poses, after the warm-up
+  periods.reserve(s.frames);
+  size_t found = 0;
+  ProgressBar bar(s.frames);
+  Clock::time_point last = Clock::now();
+  auto done = [&](size_t i, const std::vector<Pose>& poses, const FrameStats&) {
+    const Clock::time_point now = Clock::now();
+    if (i >= s.warmup) periods.push_back(std::chrono::duration<double, std::milli>(now - last).count());
+    last = now;
+    for (const Pose& p : poses) found += p.found;
+    const size_t finished = i + 1;
+    if (finished == s.warmup || finished % every == 0 || finished == s.frames) samples.push_back(sample(est, finished));
+    bar.step();
+  };
+  const auto start = Clock::now();
+  est.estimate_stream(s.frames, [&](size_t) { return frame; }, done, true);
+  const double wall_s = std::chrono::duration<double>(Clock::now() - start).count();
+
+  std::printf("%s, soak of %zu frames in %.1f s (%.2f frames/s), %zu poses found\n", est.device_name().c_str(),
+              s.frames, wall_s, s.frames / wall_s, found);
+  std::printf("  %8s %10s %12s %12s\n", "frame", "RSS MiB", "device MiB", "staging MiB");
+  for (const Sample& m : samples)
+    std::printf("  %8zu %10.2f %12.2f %12.2f\n", m.frame, m.rss_mib, m.device_mib, m.staging_mib);
+  if (s.frames <= s.warmup) {
+    std::printf("  no growth measured: the soak is not longer than its warm-up of %zu frames\n", s.warmup);
+    return 0;
+  }
+  const Sample& base = *std::find_if(samples.begin(), samples.end(), [&](const Sample& m) { return m.frame == s.warmup; });
+  double rss_growth = 0, device_growth = 0;
+  for (const Sample& m : samples) {
+    if (m.frame < s.warmup) continue;
+    rss_growth = std::max(rss_growth, m.rss_mib - base.rss_mib);
+    device_growth = std::max(device_growth, (m.device_mib + m.staging_mib) - (base.device_mib + base.staging_mib));
+  }
+  const double p50 = percentile(periods, 50), p99 = percentile(periods, 99);
+  const double worst = periods.empty() ? 0 : *std::max_element(periods.begin(), periods.end());
+  std::printf("  frame period after frame %zu: p50 %.1f ms, p99 %.1f ms (%.2fx p50), max %.1f ms\n", s.warmup, p50, p99,
+              p50 > 0 ? p99 / p50 : 0.0, worst);
+  std::printf("  growth after frame %zu: RSS %.2f MiB, device memory %.2f MiB\n", s.warmup, rss_growth, device_growth);
+  if (s.max_growth_mib >= 0 && (rss_growth > s.max_growth_mib || device_growth > s.max_growth_mib)) {
+    std::fprintf(stderr, "vkpose: soak: memory grew beyond %.2f MiB after frame %zu (RSS %.2f, device %.2f MiB)\n",
+                 s.max_growth_mib, s.warmup, rss_growth, device_growth);
+    return 1;
+  }
+  return 0;
+}
+
+}  // namespace vkpose
