@@ -283,6 +283,7 @@ foreach(py_test ${VKPOSE_PY_TESTS})
 endforeach()
 
 include(cmake/package_tests.cmake)  # the installed package: consumer, README snippets, Python, layering
+include(cmake/robustness_tests.cmake)  # soak, injected faults, concurrent starts
 endif()  # VKPOSE_BUILD_TESTS
 
 # ---- tools: every tools/<name>/ with C++ sources (but bench) is one executable build/tools/<name>

@@ -68,6 +68,9 @@ PipelineStore::PipelineStore(Context& context) : context_(context) {
   cache_path_ = default_cache_path(context.caps());
   std::vector<uint8_t> initial = load_cache_file();
   cache_loaded_ = !initial.empty();
+  if (context.trace().enabled() && !cache_path_.empty())
+    context.trace().add_note("pipeline cache " + cache_path_ + ": " +
+                             (cache_loaded_ ? "loaded, " + std::to_string(initial.size()) + " bytes" : "none usable"));
   VkPipelineCacheCreateInfo info{VK_STRUCTURE_TYPE_PIPELINE_CACHE_CREATE_INFO};
   info.initialDataSize = initial.size();
   info.pInitialData = initial.empty() ? nullptr : initial.data();

@@ -60,6 +60,11 @@ void StartupTrace::add_run(const std::string& list, double t) {
   ++it->second.later;
 }
 
+void StartupTrace::add_note(const std::string& line) {
+  std::lock_guard<std::mutex> lock(mutex_);
+  notes_.push_back(line);
+}
+
 std::string StartupTrace::summary() const {
   std::lock_guard<std::mutex> lock(mutex_);
   std::string out = "vkpose startup trace (" + ms(ms_since(g_loaded)) + " since the engine was loaded):\n";
@@ -67,6 +72,7 @@ std::string StartupTrace::summary() const {
   for (const auto& [name, s] : phases_)
     line += (line.empty() ? "  " : ", ") + name + " " + ms(s.ms) + (s.count > 1 ? " (" + std::to_string(s.count) + "x)" : "");
   if (!line.empty()) out += line + "\n";
+  for (const std::string& n : notes_) out += "  " + n + "\n";
   int pipelines = 0;
   double total = 0;
   for (const auto& [shader, s] : per_shader_) pipelines += s.count, total += s.ms;

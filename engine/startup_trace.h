@@ -26,6 +26,7 @@ class StartupTrace {
   void add_pipeline(const PipelineDesc& desc, double ms);
   void add_pipeline_batch(size_t created, double wall_ms);
   void add_run(const std::string& list, double ms);
+  void add_note(const std::string& line);  // printed under the phases (e.g. the pipeline cache's state)
 
   std::string summary() const;
 
@@ -48,6 +49,7 @@ class StartupTrace {
   std::vector<std::pair<std::string, Sum>> phases_;  // in first-seen order
   std::map<std::string, Sum> per_shader_;             // every pipeline, by shader
   std::vector<std::string> pipeline_lines_;           // level 2
+  std::vector<std::string> notes_;
   Sum batches_;                                       // parallel creations: count, wall ms
   size_t batched_pipelines_ = 0;
   std::vector<std::pair<std::string, Runs>> runs_;

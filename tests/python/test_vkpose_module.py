@@ -1,5 +1,6 @@
 """The Python module (build/python on PYTHONPATH) on the bundled example: the same pose as the
 CLI (VKPOSE_CLI), both depth encodings, and its errors as Python exceptions."""
+import gc
 import json
 import os
 import pathlib
@@ -116,3 +117,36 @@ def test_module_facts(estimator):
     assert vkpose.__version__.count(".") == 2
     assert estimator.input_size == (160, 120)
     assert estimator.objects == [(1, "ape")]
+
+
+def test_a_collected_estimator_releases_its_device():
+    gc.collect()
+    before = vkpose.live_devices()
+    est = vkpose.Estimator(str(EXAMPLE / "model.vkpw"))
+    assert vkpose.live_devices() == before + 1
+    del est
+    gc.collect()
+    assert vkpose.live_devices() == before
+
+
+def test_four_estimators_in_four_threads(estimator, depth):
+    want = estimator.estimate(depth, camera())
+    results, errors = [None] * 4, []
+
+    def run(k):
+        try:
+            results[k] = vkpose.Estimator(str(EXAMPLE / "model.vkpw")).estimate(depth, camera())
+        except Exception as e:  # reported below, with the thread
+            errors.append("thread %d: %r" % (k, e))
+
+    threads = [threading.Thread(target=run, args=(k,)) for k in range(4)]
+    for t in threads:
+        t.start()
+    for t in threads:
+        t.join()
+    assert errors == []
+    for got in results:
+        assert [p.found for p in got] == [p.found for p in want]
+        for a, b in zip(got, want):
+            np.testing.assert_array_equal(a.R, b.R)
+            np.testing.assert_array_equal(a.t, b.t)
