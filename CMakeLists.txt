@@ -266,6 +266,9 @@ BopMetrics.Pvn3dAddAccuracyAndAucMatchGolden:BopMetrics.RecallsAndAverageRecallM
 add_test(NAME sanitize.unit_tests COMMAND ${VKPOSE_SANITIZE_DIR}/vkpose_cpu_tests --gtest_filter=-${VKPOSE_SANITIZE_SKIP})
 set_tests_properties(sanitize.unit_tests PROPERTIES FIXTURES_REQUIRED sanitize_tree TIMEOUT 900
                      ENVIRONMENT "ASAN_OPTIONS=detect_leaks=1;UBSAN_OPTIONS=halt_on_error=1:print_stacktrace=1")
+add_test(NAME sanitize.leak_canary COMMAND ${VKPOSE_SANITIZE_DIR}/leak_canary)  # LeakSanitizer is on
+set_tests_properties(sanitize.leak_canary PROPERTIES FIXTURES_REQUIRED sanitize_tree ENVIRONMENT "ASAN_OPTIONS=detect_leaks=1"
+                     PASS_REGULAR_EXPRESSION "LeakSanitizer: detected memory leaks")
 file(GLOB VKPOSE_FUZZ_TARGETS CONFIGURE_DEPENDS tests/fuzz/fuzz_*.cpp)
 foreach(src ${VKPOSE_FUZZ_TARGETS})
   get_filename_component(target ${src} NAME_WE)

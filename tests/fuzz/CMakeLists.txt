@@ -52,6 +52,9 @@ target_link_libraries(vkpose_cpu_tests PRIVATE vkpose_cpu GTest::gtest GTest::gt
 target_compile_definitions(vkpose_cpu_tests PRIVATE VKPOSE_TEST_DATA_DIR="${VKPOSE_ROOT}/tests/data"
                            VKPOSE_GOLDEN_LM_DIR="${VKPOSE_ROOT}/build/golden/lm")
 
+# A program that leaks on purpose: LeakSanitizer must report it (CTest sanitize.leak_canary).
+add_executable(leak_canary ${CMAKE_CURRENT_SOURCE_DIR}/leak_canary.cpp)
+
 # One libFuzzer binary per fuzz_<name>.cpp.
 file(GLOB VKPOSE_FUZZ_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/fuzz_*.cpp)
 foreach(src ${VKPOSE_FUZZ_SOURCES})
