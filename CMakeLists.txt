@@ -21,18 +21,33 @@ set(VKPOSE_PYTHON /usr/bin/python3 CACHE FILEPATH "Python with Debian's torch an
 
 include(cmake/shaders.cmake)
 
-# ---- engine: the Vulkan runtime; knows nothing about SwinDePose ----------------------------
+# ---- the layers, each a static library linking only the one below (docs/ARCHITECTURE.md):
+# vkpose_base (core/) <- vkpose_engine (engine/) <- vkpose_models (models/) <- vkpose_pipeline
+# (src/ but api, cli, python) <- vkpose_library (src/api, cmake/library.cmake) <- the CLI and
+# the Python module. tests/package/layering.py checks the links, the symbols and the includes.
+# core: errors, JSON, strict numbers, file checks, clock, the model's configuration and objects;
+# no Vulkan.
+file(GLOB VKPOSE_BASE_SOURCES CONFIGURE_DEPENDS core/*.cpp)
+add_library(vkpose_base STATIC ${VKPOSE_BASE_SOURCES})
+target_include_directories(vkpose_base PUBLIC $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}>)
+
+# engine: the Vulkan runtime and its ops; knows nothing about SwinDePose.
 file(GLOB VKPOSE_ENGINE_SOURCES CONFIGURE_DEPENDS engine/*.cpp engine/ops/*.cpp)
 add_library(vkpose_engine STATIC ${VKPOSE_ENGINE_SOURCES} ${VKPOSE_SHADER_CPP})
-target_include_directories(vkpose_engine PUBLIC $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}>)
-target_link_libraries(vkpose_engine PUBLIC Vulkan::Vulkan Threads::Threads)
+target_link_libraries(vkpose_engine PUBLIC vkpose_base Vulkan::Vulkan Threads::Threads)
 
-# ---- models and the pose pipeline (internal), the public API, the command line ------------
-file(GLOB_RECURSE VKPOSE_CORE_SOURCES CONFIGURE_DEPENDS models/*.cpp src/*.cpp)
-list(FILTER VKPOSE_CORE_SOURCES EXCLUDE REGEX ".*/src/(main\\.cpp|cli/.*|api/.*|python/.*)$")
-add_library(vkpose_core STATIC ${VKPOSE_CORE_SOURCES})
-target_link_libraries(vkpose_core PUBLIC vkpose_engine Eigen3::Eigen ${OpenCV_LIBS})
-target_include_directories(vkpose_core PUBLIC ${OpenCV_INCLUDE_DIRS})
+# models: the network built from engine ops, and the model-file reader (models/format/).
+file(GLOB_RECURSE VKPOSE_MODELS_SOURCES CONFIGURE_DEPENDS models/*.cpp)
+add_library(vkpose_models STATIC ${VKPOSE_MODELS_SOURCES})
+target_link_libraries(vkpose_models PUBLIC vkpose_engine)
+
+# pipeline: the pose pipeline around the network (internal).
+file(GLOB_RECURSE VKPOSE_PIPELINE_SOURCES CONFIGURE_DEPENDS src/*.cpp)
+list(FILTER VKPOSE_PIPELINE_SOURCES EXCLUDE REGEX ".*/src/(main\\.cpp|cli/.*|api/.*|python/.*)$")
+add_library(vkpose_pipeline STATIC ${VKPOSE_PIPELINE_SOURCES})
+target_link_libraries(vkpose_pipeline PUBLIC vkpose_models Eigen3::Eigen ${OpenCV_LIBS})
+target_include_directories(vkpose_pipeline PUBLIC ${OpenCV_INCLUDE_DIRS})
+
 include(cmake/library.cmake)  # vkpose_library (vkpose::vkpose), the vkpose CLI, the Python module
 
 # ---- tests (every test, C++ and Python, is registered with CTest) -------------------------
@@ -294,7 +309,7 @@ foreach(dir ${VKPOSE_TOOL_DIRS})
   if(IS_DIRECTORY ${dir} AND tool_sources AND NOT tool STREQUAL "bench")
     add_executable(${tool} ${tool_sources})
     set_target_properties(${tool} PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/tools)
-    target_link_libraries(${tool} PRIVATE vkpose_core)
+    target_link_libraries(${tool} PRIVATE vkpose_pipeline)
   endif()
 endforeach()
 endif()
@@ -306,7 +321,7 @@ file(GLOB VKPOSE_BENCH_SOURCES CONFIGURE_DEPENDS tools/bench/*.cpp)
 add_executable(bench ${VKPOSE_BENCH_SOURCES})
 set_target_properties(bench PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/tools)
 find_package(OpenMP REQUIRED)
-target_link_libraries(bench PRIVATE vkpose_core benchmark::benchmark OpenMP::OpenMP_CXX)
+target_link_libraries(bench PRIVATE vkpose_pipeline benchmark::benchmark OpenMP::OpenMP_CXX)
 # The Eigen baseline at full native speed, multi-threaded like lavapipe.
 target_compile_definitions(bench PRIVATE VKPOSE_TEST_DATA_DIR="${CMAKE_CURRENT_SOURCE_DIR}/tests/data")
 target_compile_options(bench PRIVATE -march=native -Wno-maybe-uninitialized)  # Eigen AVX-512 false positives

@@ -5,11 +5,12 @@ include(GNUInstallDirs)
 include(CMakePackageConfigHelpers)
 set(VKPOSE_CMAKE_DIR ${CMAKE_INSTALL_LIBDIR}/cmake/vkpose)
 
-install(TARGETS vkpose_library vkpose_core vkpose_engine EXPORT vkposeTargets
+install(TARGETS vkpose_library vkpose_pipeline vkpose_models vkpose_engine vkpose_base EXPORT vkposeTargets
         ARCHIVE DESTINATION ${CMAKE_INSTALL_LIBDIR} LIBRARY DESTINATION ${CMAKE_INSTALL_LIBDIR})
 install(TARGETS vkpose RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})
 install(DIRECTORY src/api/include/vkpose ${CMAKE_BINARY_DIR}/generated/include/vkpose
         DESTINATION ${CMAKE_INSTALL_INCLUDEDIR})
+install(FILES core/error.h DESTINATION ${CMAKE_INSTALL_INCLUDEDIR}/vkpose)  # <vkpose/error.h>
 install(EXPORT vkposeTargets NAMESPACE vkpose:: DESTINATION ${VKPOSE_CMAKE_DIR})
 configure_package_config_file(cmake/vkposeConfig.cmake.in ${CMAKE_BINARY_DIR}/vkposeConfig.cmake
                               INSTALL_DESTINATION ${VKPOSE_CMAKE_DIR})

@@ -1,5 +1,6 @@
 # Tests of what a user gets: the installed package (examples/consumer, the README's snippets), the
-# Python module, and the one-way layering of the sources. Included inside VKPOSE_BUILD_TESTS.
+# Python module, and the one-way layering of the sources and libraries. Included inside
+# VKPOSE_BUILD_TESTS.
 set(VKPOSE_PACKAGE_TEST_DIR ${CMAKE_BINARY_DIR}/package_test)
 # cmake --install into a fresh prefix (a few seconds); the tests below build against it.
 add_test(NAME package.install COMMAND bash -c "rm -rf '${VKPOSE_PACKAGE_TEST_DIR}/prefix' && \
@@ -23,8 +24,11 @@ add_test(NAME python.camera_mapping COMMAND ${VKPOSE_PYTHON} -m pytest -q -p no:
          ${CMAKE_CURRENT_SOURCE_DIR}/tests/python/test_camera_mapping.py WORKING_DIRECTORY ${CMAKE_CURRENT_SOURCE_DIR})
 set_tests_properties(python.camera_mapping PROPERTIES TIMEOUT 300 FIXTURES_REQUIRED golden_tiny_rgb
   ENVIRONMENT "PYTHONPATH=${CMAKE_BINARY_DIR}/python;VKPOSE_VALIDATION=1;VKPOSE_GOLDEN_RGB_DIR=${CMAKE_BINARY_DIR}/golden/tiny_rgb")
-# engine <- models <- src: no include points up (instant).
-add_test(NAME repo.layering COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/tests/package/layering.sh ${CMAKE_CURRENT_SOURCE_DIR})
+# core <- engine <- models <- pipeline <- library <- CLI: no include, target link or symbol points
+# up (a second). It reads the link graph from CMake's file API, asked for here.
+file(WRITE ${CMAKE_BINARY_DIR}/.cmake/api/v1/query/codemodel-v2 "")
+add_test(NAME repo.layering COMMAND ${VKPOSE_PYTHON} ${CMAKE_CURRENT_SOURCE_DIR}/tests/package/layering.py
+         ${CMAKE_CURRENT_SOURCE_DIR} ${CMAKE_BINARY_DIR})
 # The library alone configures with GoogleTest and Google Benchmark made unfindable (about 10 s).
 add_test(NAME package.configure_library_only COMMAND bash -c "rm -rf '${VKPOSE_PACKAGE_TEST_DIR}/library_only' && \
   ${CMAKE_COMMAND} -S '${CMAKE_CURRENT_SOURCE_DIR}' -B '${VKPOSE_PACKAGE_TEST_DIR}/library_only' -G Ninja \

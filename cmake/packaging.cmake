@@ -9,7 +9,7 @@
 # In a sysroot build the include directories that the installed CMake package exports must be the
 # board's (/usr/include/opencv4), not the sysroot's path on the build machine.
 if(CMAKE_SYSROOT)
-  foreach(target vkpose_core)
+  foreach(target vkpose_pipeline)
     get_target_property(dirs ${target} INTERFACE_INCLUDE_DIRECTORIES)
     set(fixed)
     foreach(dir ${dirs})

@@ -1,4 +1,5 @@
-// Wall-clock milliseconds since a point in time: what the pipeline's stage timings report.
+// Wall-clock milliseconds since a point in time: what every stage timing, start-up trace and
+// benchmark of vkpose reports.
 #pragma once
 #include <chrono>
 

@@ -1,4 +1,4 @@
-#include "models/format/json.h"
+#include "core/json.h"
 
 #include <cctype>
 #include <cmath>
@@ -7,9 +7,9 @@
 #include <fstream>
 #include <sstream>
 
-#include "engine/error.h"
-#include "models/format/input_file.h"
-#include "models/format/numbers.h"
+#include "core/error.h"
+#include "core/input_file.h"
+#include "core/numbers.h"
 
 namespace vkpose {
 
@@ -26,7 +26,7 @@ class JsonParser {
 
  private:
   [[noreturn]] void fail(const std::string& what) const {
-    throw Error(source_ + ": malformed JSON at byte " + std::to_string(pos_) + ": " + what);
+    throw InputError(source_ + ": malformed JSON at byte " + std::to_string(pos_) + ": " + what);
   }
   void skip_ws() {
     while (pos_ < s_.size() && (s_[pos_] == ' ' || s_[pos_] == '\n' || s_[pos_] == '\r' || s_[pos_] == '\t')) ++pos_;
@@ -146,14 +146,14 @@ Json Json::parse(const std::string& text, const std::string& source) { return Js
 Json Json::parse_file(const std::string& path) {
   require_regular_file(path, "JSON file");
   std::ifstream f(path, std::ios::binary);
-  if (!f) throw Error(path + ": cannot open file");
+  if (!f) throw InputError(path + ": cannot open file");
   std::ostringstream ss;
   ss << f.rdbuf();
   return parse(ss.str(), path);
 }
 
 namespace {
-[[noreturn]] void type_error(const std::string& what, const char* want) { throw Error(what + ": expected " + want); }
+[[noreturn]] void type_error(const std::string& what, const char* want) { throw InputError(what + ": expected " + want); }
 }  // namespace
 
 double Json::number(const std::string& what) const {
@@ -191,14 +191,14 @@ bool Json::has(const std::string& key) const { return type_ == Type::Object && o
 
 const Json& Json::at(const std::string& key, const std::string& what) const {
   const std::string prefix = what.empty() ? "" : what + ": ";
-  if (type_ != Type::Object) throw Error(prefix + "JSON value is not an object (looking up '" + key + "')");
+  if (type_ != Type::Object) throw InputError(prefix + "JSON value is not an object (looking up '" + key + "')");
   auto it = object_.find(key);
-  if (it == object_.end()) throw Error(prefix + "missing key '" + key + "'");
+  if (it == object_.end()) throw InputError(prefix + "missing key '" + key + "'");
   return it->second;
 }
 
 const Json& Json::operator[](size_t i) const {
-  if (type_ != Type::Array || i >= array_.size()) throw Error("JSON array index " + std::to_string(i) + " out of range");
+  if (type_ != Type::Array || i >= array_.size()) throw InputError("JSON array index " + std::to_string(i) + " out of range");
   return array_[i];
 }
 

@@ -1,4 +1,4 @@
-#include "models/format/numbers.h"
+#include "core/numbers.h"
 
 #include <charconv>
 #include <cmath>

@@ -332,12 +332,12 @@ void CommandList::run(uint64_t timeout_ns) {
     // An earlier run timed out and its submission may still execute: its fence may not be reset
     // nor its command buffers resubmitted until it has finished.
     VkResult r = vkWaitForFences(dev, 1, &fence_, VK_TRUE, timeout_ns);
-    if (r == VK_TIMEOUT) throw VulkanError(r, "GPU work " + what + " of an earlier run still did not finish within " + limit);
+    if (r == VK_TIMEOUT) throw_vk_error(r, "GPU work " + what + " of an earlier run still did not finish within " + limit);
     vk_check(r, "waiting for the earlier run of " + what);
     in_flight_ = false;
   }
   vk_check(vkResetFences(dev, 1, &fence_), "vkResetFences");
-  const auto t0 = StartupTrace::Clock::now();
+  const auto t0 = Clock::now();
   std::vector<VkSubmitInfo> batches(segments_.size(), {VK_STRUCTURE_TYPE_SUBMIT_INFO});
   for (size_t i = 0; i < segments_.size(); ++i) {
     batches[i].commandBufferCount = 1;
@@ -346,11 +346,11 @@ void CommandList::run(uint64_t timeout_ns) {
   vk_check(context_.submit(batches, fence_), "vkQueueSubmit of " + what);
   in_flight_ = true;
   VkResult r = vkWaitForFences(dev, 1, &fence_, VK_TRUE, timeout_ns);
-  if (r == VK_TIMEOUT) throw VulkanError(r, "GPU work " + what + " did not finish within " + limit);
+  if (r == VK_TIMEOUT) throw_vk_error(r, "GPU work " + what + " did not finish within " + limit);
   if (r != VK_ERROR_DEVICE_LOST) in_flight_ = false;
   vk_check(r, "running " + what);
   ran_ = true;
-  if (context_.trace().enabled()) context_.trace().add_run(name_, StartupTrace::ms_since(t0));
+  if (context_.trace().enabled()) context_.trace().add_run(name_, ms_since(t0));
 }
 
 uint64_t CommandList::default_timeout_ns() {

@@ -65,9 +65,10 @@ class CommandList {
   void finish();  // ends recording; makes every write visible to the host
 
   // Replay: submit and wait for completion. Timeouts, device loss and out-of-memory throw
-  // VulkanError subclasses naming this list. The default timeout is 600 s (a CPU device compiles
-  // every shader during its first run) or VKPOSE_GPU_TIMEOUT_S. After a timeout the work stays
-  // in flight: the next run() first waits for it (the same timeout), and only then resubmits.
+  // DeviceError (core/error.h) or its subclasses, naming this list. The default timeout is 600 s
+  // (a CPU device compiles every shader during its first run) or VKPOSE_GPU_TIMEOUT_S. After a
+  // timeout the work stays in flight: the next run() first waits for it (the same timeout), and
+  // only then resubmits.
   void run(uint64_t timeout_ns = default_timeout_ns());
   static uint64_t default_timeout_ns();
 

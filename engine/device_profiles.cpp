@@ -2,8 +2,8 @@
 
 #include <algorithm>
 
-#include "engine/device.h"
-#include "engine/error.h"
+#include "engine/device_caps.h"
+#include "core/error.h"
 
 namespace vkpose {
 namespace {

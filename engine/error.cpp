@@ -2,9 +2,6 @@
 
 namespace vkpose {
 
-VulkanError::VulkanError(VkResult result, const std::string& what)
-    : Error(what + " (" + vk_result_name(result) + ")"), result_(result) {}
-
 const char* vk_result_name(VkResult result) {
   switch (result) {
 #define VKPOSE_CASE(x) \
@@ -34,17 +31,21 @@ const char* vk_result_name(VkResult result) {
   }
 }
 
-void vk_check(VkResult result, const std::string& context) {
-  if (result == VK_SUCCESS) return;
+void throw_vk_error(VkResult result, const std::string& context) {
+  const std::string what = context + " (" + vk_result_name(result) + ")";
   switch (result) {
     case VK_ERROR_OUT_OF_DEVICE_MEMORY:
     case VK_ERROR_OUT_OF_HOST_MEMORY:
-      throw OutOfDeviceMemory(result, context);
+      throw OutOfDeviceMemory(result, what);
     case VK_ERROR_DEVICE_LOST:
-      throw DeviceLost(result, context);
+      throw DeviceLost(result, what);
     default:
-      throw VulkanError(result, context);
+      throw DeviceError(result, what);
   }
+}
+
+void vk_check(VkResult result, const std::string& context) {
+  if (result != VK_SUCCESS) throw_vk_error(result, context);
 }
 
 }  // namespace vkpose

@@ -1,41 +1,21 @@
-// Exceptions thrown by the engine. Every message names the op, buffer, tensor or file involved.
+// Vulkan results as vkpose errors (core/error.h): the DeviceError subclass a result means, with a
+// message naming the call or the work that failed and the result.
 #pragma once
-#include <stdexcept>
 #include <string>
 
 #include <vulkan/vulkan.h>
 
+#include "core/error.h"
+
 namespace vkpose {
-
-// Any engine failure: a bad argument, a shape mismatch, a missing device.
-class Error : public std::runtime_error {
- public:
-  using std::runtime_error::runtime_error;
-};
-
-// A Vulkan call failed; `result()` tells why (device lost, out of memory, timeout, ...).
-class VulkanError : public Error {
- public:
-  VulkanError(VkResult result, const std::string& what);
-  VkResult result() const { return result_; }
-
- private:
-  VkResult result_;
-};
-
-class OutOfDeviceMemory : public VulkanError {
- public:
-  using VulkanError::VulkanError;
-};
-
-class DeviceLost : public VulkanError {
- public:
-  using VulkanError::VulkanError;
-};
 
 const char* vk_result_name(VkResult result);
 
-// Throws the matching VulkanError subclass when `result` is not VK_SUCCESS.
+// Throws "<context> (<result's name>)" as OutOfDeviceMemory (device or host memory), DeviceLost,
+// or else DeviceError.
+[[noreturn]] void throw_vk_error(VkResult result, const std::string& context);
+
+// throw_vk_error unless `result` is VK_SUCCESS.
 void vk_check(VkResult result, const std::string& context);
 
 }  // namespace vkpose

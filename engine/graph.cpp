@@ -161,11 +161,11 @@ void Graph::check_device_budget(uint64_t arena_bytes, const std::vector<bool>& u
   const uint64_t in_use = alloc.stats(MemoryKind::Device).in_use;
   if (in_use + arena_bytes + constants + io <= budget) return;
   auto mib = [](uint64_t b) { char s[32]; std::snprintf(s, sizeof s, "%.1f MiB", b / 1048576.0); return std::string(s); };
-  throw OutOfDeviceMemory(VK_ERROR_OUT_OF_DEVICE_MEMORY,
-                          "graph '" + name_ + "' needs " + mib(arena_bytes + constants + io) + " of device memory (weights " +
-                              mib(constants) + ", activations " + mib(arena_bytes) + ", inputs and outputs " + mib(io) +
-                              (largest_name.empty() ? "" : "; the largest buffer: '" + largest_name + "', " + mib(largest)) +
-                              "); the budget of " + mib(budget) + " leaves " + mib(in_use < budget ? budget - in_use : 0));
+  throw_vk_error(VK_ERROR_OUT_OF_DEVICE_MEMORY,
+                 "graph '" + name_ + "' needs " + mib(arena_bytes + constants + io) + " of device memory (weights " +
+                     mib(constants) + ", activations " + mib(arena_bytes) + ", inputs and outputs " + mib(io) +
+                     (largest_name.empty() ? "" : "; the largest buffer: '" + largest_name + "', " + mib(largest)) +
+                     "); the budget of " + mib(budget) + " leaves " + mib(in_use < budget ? budget - in_use : 0));
 }
 
 std::unique_ptr<Program> Graph::compile(const CompileOptions& options) {

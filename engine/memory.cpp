@@ -3,7 +3,7 @@
 #include <algorithm>
 #include <cstdlib>
 
-#include "engine/device.h"
+#include "engine/device_caps.h"
 #include "engine/error.h"
 
 namespace vkpose {
@@ -40,13 +40,13 @@ Buffer::~Buffer() {
   if (owner_) owner_->release(*this);
 }
 
-Allocator::Allocator(Context& context) : context_(context) {
-  const DeviceCaps& c = context.caps();
+Allocator::Allocator(VkPhysicalDevice physical_device, VkDevice device, const DeviceCaps& c)
+    : physical_device_(physical_device), device_(device) {
   alignment_ = std::max<VkDeviceSize>({256, c.min_storage_buffer_offset_alignment, c.min_texel_buffer_offset_alignment});
 }
 
 Allocator::~Allocator() {
-  VkDevice dev = context_.device();
+  VkDevice dev = device_;
   for (auto& kind : blocks_)
     for (auto& [id, b] : kind) {
       vkDestroyBuffer(dev, b.buffer, nullptr);
@@ -56,7 +56,7 @@ Allocator::~Allocator() {
 
 uint32_t Allocator::memory_type(MemoryKind kind, uint32_t allowed_types, const std::string& what) const {
   VkPhysicalDeviceMemoryProperties mem;
-  vkGetPhysicalDeviceMemoryProperties(context_.physical_device(), &mem);
+  vkGetPhysicalDeviceMemoryProperties(physical_device_, &mem);
   auto find = [&](VkMemoryPropertyFlags want) -> int {
     for (uint32_t i = 0; i < mem.memoryTypeCount; ++i)
       if (((allowed_types >> i) & 1) && (mem.memoryTypes[i].propertyFlags & want) == want) return int(i);
@@ -77,7 +77,7 @@ uint32_t Allocator::memory_type(MemoryKind kind, uint32_t allowed_types, const s
 }
 
 size_t Allocator::create_block(MemoryKind kind, VkDeviceSize bytes, const std::string& what) {
-  VkDevice dev = context_.device();
+  VkDevice dev = device_;
   Block b;
   b.size = std::max(kMinBlock[int(kind)], align_up(bytes, kMiB)) + alignment_;  // never a power of two
   VkBufferCreateInfo binfo{VK_STRUCTURE_TYPE_BUFFER_CREATE_INFO};
@@ -102,7 +102,7 @@ size_t Allocator::create_block(MemoryKind kind, VkDeviceSize bytes, const std::s
   VkMemoryPropertyFlags flags;
   {
     VkPhysicalDeviceMemoryProperties mem;
-    vkGetPhysicalDeviceMemoryProperties(context_.physical_device(), &mem);
+    vkGetPhysicalDeviceMemoryProperties(physical_device_, &mem);
     flags = mem.memoryTypes[ainfo.memoryTypeIndex].propertyFlags;
   }
   if (flags & VK_MEMORY_PROPERTY_HOST_VISIBLE_BIT) {
@@ -128,10 +128,10 @@ Buffer Allocator::allocate(VkDeviceSize bytes, MemoryKind kind, const std::strin
   std::lock_guard<std::mutex> lock(mutex_);
   MemoryStats& st = stats_[int(kind)];
   if (kind == MemoryKind::Device && device_budget_ && st.in_use + need > device_budget_)
-    throw OutOfDeviceMemory(VK_ERROR_OUT_OF_DEVICE_MEMORY,
-                            "out of device memory allocating " + std::to_string(bytes) + " bytes for '" + what +
-                                "' (" + std::to_string(st.in_use) + " of " + std::to_string(device_budget_) +
-                                " bytes in use)");
+    throw_vk_error(VK_ERROR_OUT_OF_DEVICE_MEMORY,
+                   "out of device memory allocating " + std::to_string(bytes) + " bytes for '" + what +
+                       "' (" + std::to_string(st.in_use) + " of " + std::to_string(device_budget_) +
+                       " bytes in use)");
   auto& blocks = blocks_[int(kind)];
   auto take = [&](size_t id, Block& b) -> Buffer {
     for (auto it = b.free.begin(); it != b.free.end(); ++it) {
@@ -184,8 +184,8 @@ void Allocator::release(Buffer& buf) {
   // that memory held is memory in use.
   Block& b = found->second;
   if (free.size() == 1 && free.begin()->first == 0 && free.begin()->second == b.size) {
-    vkDestroyBuffer(context_.device(), b.buffer, nullptr);
-    vkFreeMemory(context_.device(), b.memory, nullptr);
+    vkDestroyBuffer(device_, b.buffer, nullptr);
+    vkFreeMemory(device_, b.memory, nullptr);
     stats_[int(buf.kind_)].reserved_blocks -= b.size;
     blocks.erase(found);
   }

@@ -11,7 +11,7 @@
 
 namespace vkpose {
 
-class Context;
+struct DeviceCaps;
 
 enum class MemoryKind {
   Device,   // device-local; what kernels read and write
@@ -68,7 +68,8 @@ struct MemoryStats {
 
 class Allocator {
  public:
-  explicit Allocator(Context& context);
+  // Buffers are aligned for every use `caps` allows (storage and texel-buffer offsets).
+  Allocator(VkPhysicalDevice physical_device, VkDevice device, const DeviceCaps& caps);
   ~Allocator();
   Allocator(const Allocator&) = delete;
   Allocator& operator=(const Allocator&) = delete;
@@ -108,7 +109,8 @@ class Allocator {
   size_t create_block(MemoryKind kind, VkDeviceSize bytes, const std::string& what);
   uint32_t memory_type(MemoryKind kind, uint32_t allowed_types, const std::string& what) const;
 
-  Context& context_;
+  VkPhysicalDevice physical_device_;
+  VkDevice device_;
   mutable std::mutex mutex_;  // threads sharing a Context allocate concurrently
   VkDeviceSize alignment_ = 256;
   VkDeviceSize device_budget_ = 0;

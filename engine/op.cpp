@@ -1,7 +1,7 @@
 #include "engine/op.h"
 
 #include "engine/device.h"
-#include "engine/error.h"
+#include "core/error.h"
 
 namespace vkpose {
 

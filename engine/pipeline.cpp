@@ -9,13 +9,13 @@
 #include <fstream>
 #include <set>
 #include <thread>
-#include <tuple>
 
 #include <unistd.h>
 
-#include "engine/device.h"
+#include "engine/device_caps.h"
 #include "engine/error.h"
 #include "engine/shader_registry.h"
+#include "engine/startup_trace.h"
 
 namespace vkpose {
 namespace {
@@ -59,19 +59,15 @@ std::string default_cache_path(const DeviceCaps& c) {
 
 }  // namespace
 
-bool PipelineDesc::operator<(const PipelineDesc& o) const {
-  return std::tie(shader, bindings, push_constant_bytes, spec, f16_bindings) <
-         std::tie(o.shader, o.bindings, o.push_constant_bytes, o.spec, o.f16_bindings);
-}
-
-PipelineStore::PipelineStore(Context& context) : context_(context) {
-  cache_path_ = default_cache_path(context.caps());
+PipelineStore::PipelineStore(VkDevice device, const DeviceCaps& caps, StartupTrace& trace)
+    : device_(device), caps_(caps), trace_(trace) {
+  cache_path_ = default_cache_path(caps_);
   std::vector<uint8_t> initial = load_cache_file();
   cache_loaded_ = !initial.empty();
   VkPipelineCacheCreateInfo info{VK_STRUCTURE_TYPE_PIPELINE_CACHE_CREATE_INFO};
   info.initialDataSize = initial.size();
   info.pInitialData = initial.empty() ? nullptr : initial.data();
-  vk_check(vkCreatePipelineCache(context.device(), &info, nullptr, &cache_), "vkCreatePipelineCache");
+  vk_check(vkCreatePipelineCache(device_, &info, nullptr, &cache_), "vkCreatePipelineCache");
 }
 
 PipelineStore::~PipelineStore() {
@@ -83,14 +79,14 @@ PipelineStore::~PipelineStore() {
     }
   }
   for (auto& [desc, p] : pipelines_) destroy(*p);
-  vkDestroyPipelineCache(context_.device(), cache_, nullptr);
+  vkDestroyPipelineCache(device_, cache_, nullptr);
 }
 
 std::vector<uint8_t> PipelineStore::load_cache_file() const {
   if (cache_path_.empty()) return {};
   std::ifstream f(cache_path_, std::ios::binary);
   if (!f) return {};
-  CacheFileHeader want = header_for(context_.caps()), got;
+  CacheFileHeader want = header_for(caps_), got;
   if (!f.read(reinterpret_cast<char*>(&got), sizeof got)) return {};
   if (std::memcmp(got.magic, want.magic, 4) || got.vendor_id != want.vendor_id || got.device_id != want.device_id ||
       got.driver_version != want.driver_version || std::memcmp(got.uuid, want.uuid, VK_UUID_SIZE) ||
@@ -105,11 +101,11 @@ std::vector<uint8_t> PipelineStore::load_cache_file() const {
 void PipelineStore::save_cache_file() const {
   if (cache_path_.empty()) return;
   size_t n = 0;
-  vk_check(vkGetPipelineCacheData(context_.device(), cache_, &n, nullptr), "vkGetPipelineCacheData");
+  vk_check(vkGetPipelineCacheData(device_, cache_, &n, nullptr), "vkGetPipelineCacheData");
   std::vector<uint8_t> data(n);
-  vk_check(vkGetPipelineCacheData(context_.device(), cache_, &n, data.data()), "vkGetPipelineCacheData");
+  vk_check(vkGetPipelineCacheData(device_, cache_, &n, data.data()), "vkGetPipelineCacheData");
   data.resize(n);
-  CacheFileHeader h = header_for(context_.caps());
+  CacheFileHeader h = header_for(caps_);
   h.data_bytes = data.size();
   h.checksum = fnv1a(data.data(), data.size());
   std::filesystem::create_directories(std::filesystem::path(cache_path_).parent_path());
@@ -129,7 +125,7 @@ void PipelineStore::save_cache_file() const {
 const Pipeline& PipelineStore::get(const PipelineDesc& desc) {
   std::lock_guard<std::mutex> lock(mutex_);
   if (auto it = pipelines_.find(desc); it != pipelines_.end()) {
-    check_kernel_needs(context_.caps(), it->second->needs);
+    check_kernel_needs(caps_, it->second->needs);
     return *it->second;
   }
   std::unique_ptr<Pipeline> p = create(desc);
@@ -147,7 +143,7 @@ size_t PipelineStore::prepare(const std::vector<PipelineDesc>& descs) {
       if (!pipelines_.count(d) && seen.insert(d).second) missing.push_back(&d);
   }
   if (missing.empty()) return 0;
-  const auto t0 = StartupTrace::Clock::now();
+  const auto t0 = Clock::now();
   // vkCreateComputePipelines may run on several threads at once, with one pipeline cache: the
   // cache is internally synchronized (it is not created EXTERNALLY_SYNCHRONIZED).
   std::vector<std::unique_ptr<Pipeline>> made(missing.size());
@@ -173,7 +169,7 @@ size_t PipelineStore::prepare(const std::vector<PipelineDesc>& descs) {
   for (auto& p : made)  // what get() made meanwhile wins over its duplicate here
     if (p) destroy(*p);
   created_any_ |= created > 0;
-  if (context_.trace().enabled()) context_.trace().add_pipeline_batch(created, StartupTrace::ms_since(t0));
+  if (trace_.enabled()) trace_.add_pipeline_batch(created, ms_since(t0));
   return created;
 }
 
@@ -183,24 +179,24 @@ std::unique_ptr<Pipeline> PipelineStore::create(const PipelineDesc& desc) const 
   if (desc.push_constant_bytes > 128)
     throw Error("pipeline '" + desc.shader + "': push constants exceed the 128 bytes every device has");
   const ShaderModuleData& spirv = find_shader(desc.shader);
-  const auto t0 = StartupTrace::Clock::now();
+  const auto t0 = Clock::now();
   auto p = std::make_unique<Pipeline>();
   p->desc = desc;
   p->needs = kernel_needs(desc, spirv);
-  check_kernel_needs(context_.caps(), p->needs);
+  check_kernel_needs(caps_, p->needs);
   try {
     create_objects(*p, spirv);
   } catch (...) {
     destroy(*p);  // whatever was made before the step that failed
     throw;
   }
-  if (context_.trace().enabled()) context_.trace().add_pipeline(desc, StartupTrace::ms_since(t0));
+  if (trace_.enabled()) trace_.add_pipeline(desc, ms_since(t0));
   return p;
 }
 
 void PipelineStore::create_objects(Pipeline& p, const ShaderModuleData& spirv) const {
   const PipelineDesc& desc = p.desc;
-  VkDevice dev = context_.device();
+  VkDevice dev = device_;
   std::vector<VkDescriptorSetLayoutBinding> bindings;
   for (uint32_t i = 0; i < desc.bindings.size(); ++i) {
     VkDescriptorSetLayoutBinding b{};
@@ -252,7 +248,7 @@ void PipelineStore::create_objects(Pipeline& p, const ShaderModuleData& spirv) c
 }
 
 void PipelineStore::destroy(Pipeline& p) const {
-  VkDevice dev = context_.device();
+  VkDevice dev = device_;
   vkDestroyPipeline(dev, p.pipeline, nullptr);
   vkDestroyPipelineLayout(dev, p.layout, nullptr);
   vkDestroyDescriptorSetLayout(dev, p.set_layout, nullptr);

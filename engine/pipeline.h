@@ -11,34 +11,14 @@
 
 #include <vulkan/vulkan.h>
 
+#include "engine/pipeline_desc.h"
 #include "engine/requirements.h"
 
 namespace vkpose {
 
-class Context;
+struct DeviceCaps;
+class StartupTrace;
 struct ShaderModuleData;
-
-enum class BindingType : uint8_t {
-  Storage,       // readonly or writeonly SSBO
-  UniformTexel,  // samplerBuffer: the fastest read path on lavapipe
-};
-
-// Convention shared by every shader: specialization constant 0 is the workgroup size x
-// (`layout(local_size_x_id = 0) in;`), the shader's own parameters follow from id 1.
-// `shader` names an embedded module, variant included (e.g. "gemm.ssbo"; engine/ops/read_path.h).
-
-// Specialization constant of the `f16` modules: bit b set where binding b holds fp16 values
-// (shaders/read_path.glsl).
-inline constexpr uint32_t kF16BindingsConstantId = 31;
-
-struct PipelineDesc {
-  std::string shader;
-  std::vector<BindingType> bindings;  // binding i of set 0
-  uint32_t push_constant_bytes = 0;
-  std::vector<int32_t> spec;  // constants 0, 1, ...
-  uint32_t f16_bindings = 0;  // constant kF16BindingsConstantId (only the `f16` modules read it)
-  bool operator<(const PipelineDesc& o) const;
-};
 
 struct Pipeline {
   PipelineDesc desc;
@@ -51,7 +31,9 @@ struct Pipeline {
 
 class PipelineStore {
  public:
-  explicit PipelineStore(Context& context);
+  // Checks pipelines against `caps` as it is at each request (a Context narrows its record in
+  // place) and reports their creation to `trace`.
+  PipelineStore(VkDevice device, const DeviceCaps& caps, StartupTrace& trace);
   ~PipelineStore();  // writes the pipeline cache back when it grew
   PipelineStore(const PipelineStore&) = delete;
   PipelineStore& operator=(const PipelineStore&) = delete;
@@ -80,7 +62,9 @@ class PipelineStore {
   std::vector<uint8_t> load_cache_file() const;
   void save_cache_file() const;
 
-  Context& context_;
+  VkDevice device_;
+  const DeviceCaps& caps_;
+  StartupTrace& trace_;
   std::mutex mutex_;
   VkPipelineCache cache_ = VK_NULL_HANDLE;
   std::string cache_path_;

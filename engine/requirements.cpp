@@ -2,9 +2,9 @@
 
 #include <vulkan/vulkan.h>
 
-#include "engine/device.h"
-#include "engine/error.h"
-#include "engine/pipeline.h"
+#include "engine/device_caps.h"
+#include "core/error.h"
+#include "engine/pipeline_desc.h"
 #include "engine/shader_registry.h"
 #include "engine/spirv_layout.h"
 

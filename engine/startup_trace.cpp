@@ -4,12 +4,12 @@
 #include <cstdio>
 #include <cstdlib>
 
-#include "engine/pipeline.h"
+#include "engine/pipeline_desc.h"
 
 namespace vkpose {
 namespace {
 // Static initialisation of the engine: the closest this library gets to the process start.
-const StartupTrace::Clock::time_point g_loaded = StartupTrace::Clock::now();
+const Clock::time_point g_loaded = Clock::now();
 
 std::string ms(double v) {
   char s[32];

@@ -5,11 +5,12 @@
 // memory). VKPOSE_STARTUP_TRACE=2 also lists every pipeline with its specialization and time.
 // Off, it costs one branch per event.
 #pragma once
-#include <chrono>
 #include <map>
 #include <mutex>
 #include <string>
 #include <vector>
+
+#include "core/clock.h"
 
 namespace vkpose {
 
@@ -28,11 +29,6 @@ class StartupTrace {
   void add_run(const std::string& list, double ms);
 
   std::string summary() const;
-
-  using Clock = std::chrono::steady_clock;
-  static double ms_since(Clock::time_point t0) {
-    return std::chrono::duration<double, std::milli>(Clock::now() - t0).count();
-  }
 
  private:
   struct Sum {
@@ -58,7 +54,7 @@ class TracePhase {
  public:
   TracePhase(StartupTrace& trace, std::string phase) : trace_(trace), phase_(std::move(phase)) {}
   ~TracePhase() {
-    if (trace_.enabled()) trace_.add_phase(phase_, StartupTrace::ms_since(t0_));
+    if (trace_.enabled()) trace_.add_phase(phase_, ms_since(t0_));
   }
   TracePhase(const TracePhase&) = delete;
   TracePhase& operator=(const TracePhase&) = delete;
@@ -66,7 +62,7 @@ class TracePhase {
  private:
   StartupTrace& trace_;
   std::string phase_;
-  StartupTrace::Clock::time_point t0_ = StartupTrace::Clock::now();
+  Clock::time_point t0_ = Clock::now();
 };
 
 }  // namespace vkpose

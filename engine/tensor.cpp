@@ -1,6 +1,6 @@
 #include "engine/tensor.h"
 
-#include "engine/error.h"
+#include "core/error.h"
 
 namespace vkpose {
 

@@ -1,6 +1,6 @@
 #include "models/heads.h"
 
-#include "engine/error.h"
+#include "core/error.h"
 #include "engine/ops/gather.h"
 #include "engine/ops/ops.h"
 #include "models/folded_conv.h"

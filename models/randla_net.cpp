@@ -1,6 +1,6 @@
 #include "models/randla_net.h"
 
-#include "engine/error.h"
+#include "core/error.h"
 #include "engine/ops/gather.h"
 #include "engine/ops/ops.h"
 #include "engine/ops/relative_position.h"

@@ -6,7 +6,7 @@
 #include <vector>
 
 #include "engine/device.h"
-#include "models/format/model_weights.h"
+#include "core/model_config.h"
 #include "src/preprocess/back_projection.h"
 
 namespace vkpose::test {

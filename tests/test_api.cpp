@@ -7,6 +7,7 @@
 #include <algorithm>
 #include <cmath>
 #include <thread>
+#include <type_traits>
 
 #include <vkpose/vkpose.h>
 
@@ -191,6 +192,31 @@ TEST_F(Api, Errors) {
             "the depth image is 40x30, the model takes " + std::to_string(depth.width) + "x" + std::to_string(depth.height) +
                 ": covering it needs an upscale by 4, at most 2 is allowed");
   EXPECT_NE(message([&] { est.estimate(view(), Intrinsics{0, 500, 80, 60}); }).find("focal"), std::string::npos);
+}
+
+// What a caller catches (<vkpose/error.h>): InputError for a file that is missing or not a model,
+// DeviceError for the device, here the memory budget (OutOfDeviceMemory, the VkResult kept).
+TEST_F(Api, ErrorTypesTellABadFileFromTheDevice) {
+  auto kind = [](auto&& f) -> std::string {
+    try {
+      f();
+    } catch (const InputError&) {
+      return "input";
+    } catch (const OutOfDeviceMemory& e) {
+      return "out of device memory " + std::to_string(e.vk_result());
+    } catch (const DeviceError&) {
+      return "device";
+    } catch (const std::exception& e) {
+      return std::string("other: ") + e.what();
+    }
+    return "no exception";
+  };
+  EXPECT_EQ(kind([] { Estimator(kTiny + "nope.vkpw"); }), "input");
+  EXPECT_EQ(kind([] { Estimator(kTiny + "depth.png"); }), "input");  // a PNG, not a weights file
+  EXPECT_EQ(kind([] { Estimator(kTiny + "model.vkpw", {.device_memory_mib = 1}); }),
+            "out of device memory " + std::to_string(VK_ERROR_OUT_OF_DEVICE_MEMORY));
+  static_assert(std::is_base_of_v<Error, InputError> && std::is_base_of_v<Error, DeviceError> &&
+                std::is_base_of_v<std::runtime_error, Error>);
 }
 
 }  // namespace

@@ -8,7 +8,7 @@
 #include <fstream>
 #include <unistd.h>
 
-#include "engine/error.h"
+#include "core/error.h"
 #include "models/format/sha256.h"
 #include "models/format/tensor_file.h"
 

@@ -7,7 +7,7 @@
 #include <cmath>
 #include <numbers>
 
-#include "engine/error.h"
+#include "core/error.h"
 #include "src/io/depth_render.h"
 #include "src/io/ply_mesh.h"
 #include "src/verify/depth_agreement.h"

@@ -4,7 +4,7 @@
 #include <set>
 
 #include "engine/device_profiles.h"
-#include "engine/error.h"
+#include "core/error.h"
 #include "engine/graph.h"
 #include "engine/ops/ops.h"
 #include "tests/reference_ops.h"

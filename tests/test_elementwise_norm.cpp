@@ -1,7 +1,7 @@
 // Elementwise ops, LayerNorm and softmax against the references, on odd sizes.
 #include <cmath>
 
-#include "engine/error.h"
+#include "core/error.h"
 #include "engine/graph.h"
 #include "engine/ops/ops.h"
 #include "tests/reference_ops.h"

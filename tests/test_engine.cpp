@@ -229,8 +229,8 @@ TEST_F(VkTest, TimeoutIsAnErrorAndLeavesTheDeviceUsable) {
     try {
       prog->run(1);  // 1 ns
       FAIL() << "no timeout";
-    } catch (const VulkanError& e) {
-      EXPECT_EQ(e.result(), VK_TIMEOUT);
+    } catch (const DeviceError& e) {
+      EXPECT_EQ(e.vk_result(), VK_TIMEOUT);
       EXPECT_NE(std::string(e.what()).find("slow graph"), std::string::npos) << e.what();
     }
   }  // destroying the program waits for the GPU: no validation error about objects in use

@@ -2,7 +2,7 @@
 // both the vec4 and the scalar paths of shaders/gather_rows.comp.
 #include <cstring>
 
-#include "engine/error.h"
+#include "core/error.h"
 #include "engine/graph.h"
 #include "engine/ops/gather.h"
 #include "tests/reference_points.h"

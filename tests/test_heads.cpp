@@ -4,7 +4,7 @@
 // Tolerance: max-abs error <= 1e-3 x RMS (fp32).
 #include <cstring>
 
-#include "engine/error.h"
+#include "core/error.h"
 #include "models/heads.h"
 #include "models/randla_net.h"
 #include "models/format/tensor_file.h"

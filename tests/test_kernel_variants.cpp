@@ -7,7 +7,7 @@
 #include <cmath>
 #include <set>
 
-#include "engine/error.h"
+#include "core/error.h"
 #include "engine/graph.h"
 #include "engine/ops/gather.h"
 #include "engine/ops/grid.h"

@@ -5,7 +5,7 @@
 // SliceRows.
 #include <random>
 
-#include "engine/error.h"
+#include "core/error.h"
 #include "engine/graph.h"
 #include "engine/ops/knn.h"
 #include "models/format/tensor_file.h"

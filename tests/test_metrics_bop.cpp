@@ -8,10 +8,10 @@
 #include <map>
 #include <memory>
 
-#include "engine/error.h"
+#include "core/error.h"
 #include "src/cli/score.h"
 #include "src/io/bop_results.h"
-#include "models/format/json.h"
+#include "core/json.h"
 #include "src/metrics/bop_evaluation.h"
 #include "src/metrics/pvn3d_metrics.h"
 

@@ -5,7 +5,7 @@
 #include <cmath>
 #include <functional>
 
-#include "engine/error.h"
+#include "core/error.h"
 #include "models/format/model_validation.h"
 #include "models/format/model_weights.h"
 

@@ -11,7 +11,7 @@
 #include <map>
 #include <random>
 
-#include "engine/error.h"
+#include "core/error.h"
 #include "src/io/depth_render.h"
 #include "src/io/ply_mesh.h"
 #include "src/proposals/object_proposals.h"

@@ -7,7 +7,7 @@
 #include <sys/resource.h>
 #include <unistd.h>
 
-#include "engine/error.h"
+#include "core/error.h"
 #include "src/io/bop_results.h"
 #include "models/format/tensor_file.h"
 

@@ -2,7 +2,7 @@
 // of Graph::compile.
 #include <functional>
 
-#include "engine/error.h"
+#include "core/error.h"
 #include "engine/graph.h"
 #include "engine/ops/knn.h"
 #include "engine/ops/ops.h"

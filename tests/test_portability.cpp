@@ -14,10 +14,10 @@
 
 #include <unistd.h>
 
-#include "engine/error.h"
+#include "core/error.h"
 #include "engine/tensor.h"
-#include "models/format/json.h"
-#include "models/format/numbers.h"
+#include "core/json.h"
+#include "core/numbers.h"
 #include "models/format/tensor_file.h"
 #include "src/io/depth_image.h"
 

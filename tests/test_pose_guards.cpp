@@ -3,7 +3,7 @@
 
 #include <cmath>
 
-#include "engine/error.h"
+#include "core/error.h"
 #include "src/pose/mean_shift.h"
 #include "src/pose/pose_recovery.h"
 

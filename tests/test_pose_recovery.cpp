@@ -7,7 +7,7 @@
 #include <cmath>
 #include <random>
 
-#include "engine/error.h"
+#include "core/error.h"
 #include "models/format/model_weights.h"
 #include "src/pose/kabsch.h"
 #include "src/pose/pose_recovery.h"

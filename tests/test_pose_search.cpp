@@ -9,7 +9,7 @@
 #include <numbers>
 #include <random>
 
-#include "engine/error.h"
+#include "core/error.h"
 #include "src/io/depth_render.h"
 #include "src/io/ply_mesh.h"
 #include "src/pipeline/input_plan.h"

@@ -3,7 +3,7 @@
 #include <numeric>
 #include <random>
 
-#include "engine/error.h"
+#include "core/error.h"
 #include "engine/graph.h"
 #include "engine/ops/prefix_sum.h"
 #include "tests/vk_test.h"

@@ -10,6 +10,7 @@
 #include "src/preprocess/depth_fill.h"
 #include "src/preprocess/point_selection.h"
 #include "models/preprocess/preprocess_graph.h"
+#include "models/format/model_weights.h"
 #include "models/format/tensor_file.h"
 #include "tests/golden.h"
 #include "tests/reference_preprocess.h"

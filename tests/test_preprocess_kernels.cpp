@@ -5,7 +5,7 @@
 #include <random>
 #include <set>
 
-#include "engine/error.h"
+#include "core/error.h"
 #include "engine/graph.h"
 #include "src/preprocess/point_selection.h"
 #include "models/preprocess/preprocess_graph.h"

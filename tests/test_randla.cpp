@@ -3,7 +3,7 @@
 // point channels and neighbourhood indices. Tolerance: max-abs error <= 1e-3 x RMS (fp32).
 #include <cstring>
 
-#include "engine/error.h"
+#include "core/error.h"
 #include "models/randla_net.h"
 #include "models/format/tensor_file.h"
 #include "tests/reference_points.h"

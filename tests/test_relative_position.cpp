@@ -1,5 +1,5 @@
 // RelativePosition against the plain C++ reference on odd sizes.
-#include "engine/error.h"
+#include "core/error.h"
 #include "engine/graph.h"
 #include "engine/ops/relative_position.h"
 #include "tests/reference_points.h"

@@ -8,7 +8,7 @@
 #include <filesystem>
 #include <limits>
 
-#include "engine/error.h"
+#include "core/error.h"
 #include "src/io/depth_image.h"
 #include "src/io/depth_render.h"
 #include "src/io/ply_mesh.h"

@@ -3,7 +3,7 @@
 #include <cmath>
 #include <random>
 
-#include "engine/error.h"
+#include "core/error.h"
 #include "engine/graph.h"
 #include "engine/ops/resample.h"
 #include "tests/device_variants.h"

@@ -1,8 +1,8 @@
 // The runtime under stress: a run retried after a GPU timeout, two threads on one Context, and
 // timestamps that never add up to more than the wall time.
-#include <chrono>
 #include <thread>
 
+#include "core/clock.h"
 #include "engine/error.h"
 #include "engine/graph.h"
 #include "engine/ops/ops.h"
@@ -27,8 +27,8 @@ TEST_F(VkTest, RunAfterTimeoutWaitsForThePendingWorkAndSucceeds) {
   for (int attempt = 0; attempt < 2; ++attempt) {
     try {
       prog->run(1);  // 1 ns: the second attempt finds the first submission still running
-    } catch (const VulkanError& e) {
-      EXPECT_EQ(e.result(), VK_TIMEOUT);
+    } catch (const DeviceError& e) {
+      EXPECT_EQ(e.vk_result(), VK_TIMEOUT);
       EXPECT_NE(std::string(e.what()).find("retried graph"), std::string::npos) << e.what();
       ++timeouts;
     }
@@ -85,9 +85,9 @@ TEST_F(VkTest, DispatchTimesAddUpToNoMoreThanTheWallTime) {
   auto prog = g.compile({.profile = true});
   prog->write_input("x", random_floats(256 * 128, 602));
   prog->run();  // the first run compiles the shaders on a CPU device
-  const auto t0 = std::chrono::steady_clock::now();
+  const auto t0 = Clock::now();
   prog->run();
-  const double wall_ms = std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();
+  const double wall_ms = ms_since(t0);
   const Profile p = prog->profile();
   ASSERT_EQ(p.dispatches.size(), 4u);
   for (const auto& d : p.dispatches) EXPECT_GT(d.ms, 0.0);

@@ -1,5 +1,5 @@
 // SoftmaxPool against the plain C++ reference on odd sizes (vec4 and scalar channel paths).
-#include "engine/error.h"
+#include "core/error.h"
 #include "engine/graph.h"
 #include "engine/ops/softmax_pool.h"
 #include "tests/reference_points.h"

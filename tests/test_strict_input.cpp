@@ -1,10 +1,10 @@
 // Strict numbers (models/format/numbers.h), the option parser's rules, JSON strings and keys, SHA-256.
 #include <gtest/gtest.h>
 
-#include "engine/error.h"
+#include "core/error.h"
 #include "src/cli/options.h"
-#include "models/format/json.h"
-#include "models/format/numbers.h"
+#include "core/json.h"
+#include "core/numbers.h"
 #include "models/format/sha256.h"
 
 namespace vkpose {

@@ -8,8 +8,8 @@
 #include <fstream>
 #include <functional>
 
-#include "engine/error.h"
-#include "models/format/json.h"
+#include "core/error.h"
+#include "core/json.h"
 #include "models/format/model_weights.h"
 
 namespace vkpose::test {

@@ -2,7 +2,7 @@
 // with zero tokens, roll, partition into windows, attend with bias and mask, reverse, crop.
 #include <cmath>
 
-#include "engine/error.h"
+#include "core/error.h"
 #include "engine/graph.h"
 #include "engine/ops/ops.h"
 #include "engine/ops/window_attention.h"

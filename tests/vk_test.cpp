@@ -4,7 +4,7 @@
 #include <cstdlib>
 #include <memory>
 
-#include "engine/error.h"
+#include "core/error.h"
 
 namespace vkpose::test {
 

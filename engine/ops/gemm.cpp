@@ -9,7 +9,7 @@
 #include <thread>
 
 #include "engine/device.h"
-#include "engine/error.h"
+#include "core/error.h"
 #include "engine/ops/read_path.h"
 
 namespace vkpose {

@@ -3,7 +3,7 @@
 #include <algorithm>
 
 #include "engine/device.h"
-#include "engine/error.h"
+#include "core/error.h"
 #include "engine/ops/read_path.h"
 
 namespace vkpose {

@@ -9,7 +9,7 @@
 #include <string>
 
 #include "engine/device.h"
-#include "engine/error.h"
+#include "core/error.h"
 #include "engine/op.h"
 
 namespace vkpose {

@@ -1,7 +1,7 @@
 #include "engine/ops/norm.h"
 
 #include "engine/device.h"
-#include "engine/error.h"
+#include "core/error.h"
 #include "engine/ops/grid.h"
 #include "engine/ops/read_path.h"
 

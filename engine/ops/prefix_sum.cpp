@@ -2,7 +2,7 @@
 
 #include <memory>
 
-#include "engine/error.h"
+#include "core/error.h"
 #include "engine/ops/grid.h"
 
 namespace vkpose {

@@ -1,7 +1,7 @@
 #include "engine/ops/read_path.h"
 
 #include "engine/device.h"
-#include "engine/error.h"
+#include "core/error.h"
 
 namespace vkpose {
 namespace {
@@ -40,6 +40,10 @@ ReadPath choose_read_path(const DeviceCaps& caps, const std::vector<ReadOperand>
 
 bool has_subgroup_ops(const DeviceCaps& caps, VkSubgroupFeatureFlags ops) {
   return (caps.subgroup_stages & VK_SHADER_STAGE_COMPUTE_BIT) && (caps.subgroup_ops & ops) == ops;
+}
+
+bool has_subgroup_arithmetic(const DeviceCaps& caps) {
+  return has_subgroup_ops(caps, VK_SUBGROUP_FEATURE_BASIC_BIT | VK_SUBGROUP_FEATURE_ARITHMETIC_BIT);
 }
 
 std::string kernel_variant(const std::string& base, ReadPath path, bool subgroups, bool f16) {

@@ -45,6 +45,9 @@ uint32_t f16_bindings(const std::vector<std::pair<uint32_t, DType>>& bindings);
 
 // Whether the device has `ops` (VkSubgroupFeatureFlags) in compute shaders.
 bool has_subgroup_ops(const DeviceCaps& caps, VkSubgroupFeatureFlags ops);
+// Basic and arithmetic subgroup operations (subgroupMin/Max/Add) in compute shaders: whether a
+// reduction kernel runs its subgroup module or its `.nosubgroup` one.
+bool has_subgroup_arithmetic(const DeviceCaps& caps);
 
 // The module of `base` for the choices: "gemm", "gemm.ssbo", "knn.ssbo.nosubgroup", "gemm.ssbo.f16"
 // (the order cmake/shaders.cmake builds them in).

@@ -4,15 +4,15 @@
 #include <cstdint>
 #include <set>
 
-#include "engine/error.h"
-#include "models/format/numbers.h"
+#include "core/error.h"
+#include "core/numbers.h"
 
 namespace vkpose {
 namespace {
 
 [[noreturn]] void refuse(const std::string& source, const std::string& field, const std::string& value,
                          const std::string& allowed) {
-  throw Error(source + ": '" + field + "' = " + value + ", allowed: " + allowed);
+  throw InputError(source + ": '" + field + "' = " + value + ", allowed: " + allowed);
 }
 
 void int_in(const std::string& source, const std::string& field, int64_t v, int64_t lo, int64_t hi) {

@@ -3,8 +3,8 @@
 #include <set>
 #include <sstream>
 
-#include "engine/error.h"
-#include "models/format/json.h"
+#include "core/error.h"
+#include "core/json.h"
 #include "models/format/model_validation.h"
 
 namespace vkpose {
@@ -13,7 +13,7 @@ namespace {
 // A JSON integer that fits an int (the ranges are validate_model_config's).
 int int32(const Json& v, const std::string& what) {
   const int64_t i = v.integer(what);
-  if (i < INT32_MIN || i > INT32_MAX) throw Error(what + ": " + std::to_string(i) + " does not fit a 32-bit integer");
+  if (i < INT32_MIN || i > INT32_MAX) throw InputError(what + ": " + std::to_string(i) + " does not fit a 32-bit integer");
   return int(i);
 }
 
@@ -32,7 +32,7 @@ ModelConfig parse_model_config(const std::string& text, const std::string& sourc
     try {
       return j.at(k);
     } catch (const Error&) {
-      throw Error(source + ": configuration has no '" + k + "'");
+      throw InputError(source + ": configuration has no '" + k + "'");
     }
   };
   auto i = [&](const char* k) { return int32(key(k), source + " '" + k + "'"); };
@@ -171,14 +171,14 @@ std::set<std::string> check_surfaces(const TensorFile& f, const std::vector<Obje
     const std::string p = surface_points_tensor(o.class_index), n = surface_normals_tensor(o.class_index);
     if (!f.has(p) && !f.has(n)) continue;
     if (!f.has(p) || !f.has(n))
-      throw Error(path + ": object '" + o.name + "' has only one of " + p + " and " + n);
+      throw InputError(path + ": object '" + o.name + "' has only one of " + p + " and " + n);
     const FileTensor& tp = f.get(p);
     const FileTensor& tn = f.get(n);
     for (const FileTensor* t : {&tp, &tn})
       if (t->dtype != FileDType::F32 || t->shape.size() != 2 || t->shape[1] != 3 || t->shape[0] < 64 || t->shape[0] > 65536)
-        throw Error(path + ": " + t->name + " is " + t->describe() + ", expected F32[M,3] with M in [64, 65536]");
+        throw InputError(path + ": " + t->name + " is " + t->describe() + ", expected F32[M,3] with M in [64, 65536]");
     if (tp.shape != tn.shape)
-      throw Error(path + ": " + p + " is " + tp.describe() + " but " + n + " is " + tn.describe());
+      throw InputError(path + ": " + p + " is " + tp.describe() + " but " + n + " is " + tn.describe());
     names.insert(p), names.insert(n);
   }
   return names;
@@ -191,14 +191,14 @@ ModelWeights ModelWeights::load(const std::string& path) {
   w.file_ = TensorFile::open(path);
   const TensorFile& f = *w.file_;
   if (f.metadata("vkpose.format") != "1")
-    throw Error(path + ": weights format version '" + f.metadata("vkpose.format") + "' is not supported (expected 1)");
+    throw InputError(path + ": weights format version '" + f.metadata("vkpose.format") + "' is not supported (expected 1)");
   w.config_ = parse_model_config(f.metadata("vkpose.config"), path + " vkpose.config");
   const ModelConfig& c = w.config_;
 
   const Json names = Json::parse(f.metadata("vkpose.class_names"), path + " vkpose.class_names");
   for (const Json& n : names.array(path + " vkpose.class_names")) w.class_names_.push_back(n.string());
   if (int(w.class_names_.size()) != c.n_classes)
-    throw Error(path + ": " + std::to_string(w.class_names_.size()) + " class names for a " + std::to_string(c.n_classes) +
+    throw InputError(path + ": " + std::to_string(w.class_names_.size()) + " class names for a " + std::to_string(c.n_classes) +
                 "-class model");
   const Json objects = Json::parse(f.metadata("vkpose.objects"), path + " vkpose.objects");
   for (const Json& o : objects.array(path + " vkpose.objects")) {
@@ -209,11 +209,11 @@ ModelWeights ModelWeights::load(const std::string& path) {
     info.class_index = int32(o.at("class_index", what), what + " class_index");
     for (const Json& k : o.at("keypoints", what).array(what)) {
       auto p = k.numbers(what);
-      if (p.size() != 3) throw Error(what + ": keypoint of object '" + info.name + "' is not 3-D");
+      if (p.size() != 3) throw InputError(what + ": keypoint of object '" + info.name + "' is not 3-D");
       info.keypoints.push_back({p[0], p[1], p[2]});
     }
     auto ctr = o.at("center", what).numbers(what);
-    if (ctr.size() != 3) throw Error(what + ": centre of object '" + info.name + "' is not 3-D");
+    if (ctr.size() != 3) throw InputError(what + ": centre of object '" + info.name + "' is not 3-D");
     info.center = {ctr[0], ctr[1], ctr[2]};
     info.diameter = o.at("diameter", what).number(what);
     info.symmetric = o.at("symmetric", what).boolean(what);
@@ -247,7 +247,7 @@ ModelWeights ModelWeights::load(const std::string& path) {
       ++n_problems;
     }
   if (n_problems)
-    throw Error(path + ": " + std::to_string(n_problems) + " tensor(s) do not match the '" + c.name +
+    throw InputError(path + ": " + std::to_string(n_problems) + " tensor(s) do not match the '" + c.name +
                 "' configuration (" + std::to_string(c.n_classes) + " classes):" + problems);
   f.check_finite();
   return w;

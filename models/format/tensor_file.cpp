@@ -11,10 +11,10 @@
 #include <sys/stat.h>
 #include <unistd.h>
 
-#include "engine/error.h"
+#include "core/error.h"
 #include "engine/half.h"
-#include "models/format/input_file.h"
-#include "models/format/json.h"
+#include "core/input_file.h"
+#include "core/json.h"
 #include "models/format/sha256.h"
 
 namespace vkpose {
@@ -90,9 +90,9 @@ std::vector<int32_t> FileTensor::to_i32() const {
       case FileDType::U32: v = load<uint32_t>(data, i); break;
       case FileDType::U16: v = load<uint16_t>(data, i); break;
       case FileDType::U8: case FileDType::BOOL: v = data[i]; break;
-      default: throw Error(file + ": tensor '" + name + "' is " + describe() + ", not an integer tensor");
+      default: throw InputError(file + ": tensor '" + name + "' is " + describe() + ", not an integer tensor");
     }
-    if (v < INT32_MIN || v > INT32_MAX) throw Error(file + ": tensor '" + name + "' has a value outside int32");
+    if (v < INT32_MIN || v > INT32_MAX) throw InputError(file + ": tensor '" + name + "' has a value outside int32");
     out[i] = int32_t(v);
   }
   return out;
@@ -100,13 +100,13 @@ std::vector<int32_t> FileTensor::to_i32() const {
 
 void FileTensor::expect(FileDType want, const Shape& want_shape) const {
   if (dtype != want || shape != want_shape)
-    throw Error(file + ": tensor '" + name + "' is " + describe() + ", expected " + file_dtype_name(want) +
+    throw InputError(file + ": tensor '" + name + "' is " + describe() + ", expected " + file_dtype_name(want) +
                 shape_str(want_shape));
 }
 
 void FileTensor::expect_shape(const Shape& want_shape) const {
   if (shape != want_shape)
-    throw Error(file + ": tensor '" + name + "' has shape " + shape_str(shape) + ", expected " + shape_str(want_shape));
+    throw InputError(file + ": tensor '" + name + "' has shape " + shape_str(shape) + ", expected " + shape_str(want_shape));
 }
 
 std::shared_ptr<const TensorFile> TensorFile::open(const std::string& path) {
@@ -114,34 +114,34 @@ std::shared_ptr<const TensorFile> TensorFile::open(const std::string& path) {
   f->path_ = path;
   require_regular_file(path, "weights/tensor file");
   int fd = ::open(path.c_str(), O_RDONLY);
-  if (fd < 0) throw Error(path + ": cannot open file (" + std::strerror(errno) + ")");
+  if (fd < 0) throw InputError(path + ": cannot open file (" + std::strerror(errno) + ")");
   struct stat st;
   if (fstat(fd, &st) != 0 || !S_ISREG(st.st_mode)) {
     ::close(fd);
-    throw Error(path + ": not a regular file");
+    throw InputError(path + ": not a regular file");
   }
   f->map_bytes_ = size_t(st.st_size);
   if (f->map_bytes_ < 8) {
     ::close(fd);
-    throw Error(path + ": truncated file (" + std::to_string(f->map_bytes_) + " bytes; not a weights/tensor file)");
+    throw InputError(path + ": truncated file (" + std::to_string(f->map_bytes_) + " bytes; not a weights/tensor file)");
   }
   f->map_ = mmap(nullptr, f->map_bytes_, PROT_READ, MAP_PRIVATE, fd, 0);
   ::close(fd);
   if (f->map_ == MAP_FAILED) {
     f->map_ = nullptr;
-    throw Error(path + ": cannot map file");
+    throw InputError(path + ": cannot map file");
   }
   const uint8_t* base = static_cast<const uint8_t*>(f->map_);
   uint64_t header_len;
   std::memcpy(&header_len, base, 8);
   if (header_len > kMaxHeader || 8 + header_len > f->map_bytes_)
-    throw Error(path + ": header length " + std::to_string(header_len) + " does not fit the " +
+    throw InputError(path + ": header length " + std::to_string(header_len) + " does not fit the " +
                 std::to_string(f->map_bytes_) + "-byte file (truncated or not a safetensors/.vkpw file)");
   if ((8 + header_len) % kAlign)
-    throw Error(path + ": header of " + std::to_string(header_len) + " bytes is not padded to a 64-byte boundary (8 + length)");
+    throw InputError(path + ": header of " + std::to_string(header_len) + " bytes is not padded to a 64-byte boundary (8 + length)");
   const std::string header(reinterpret_cast<const char*>(base + 8), size_t(header_len));
   Json j = Json::parse(header, path + " header");
-  if (!j.is_object()) throw Error(path + ": header is not a JSON object");
+  if (!j.is_object()) throw InputError(path + ": header is not a JSON object");
   const uint8_t* blob = base + 8 + header_len;
   const uint64_t blob_bytes = f->map_bytes_ - 8 - header_len;
   for (const auto& [name, entry] : j.object()) {
@@ -155,27 +155,27 @@ std::shared_ptr<const TensorFile> TensorFile::open(const std::string& path) {
     t.file = path;
     const std::string& dt = entry.at("dtype", what).string(what + " dtype");
     auto d = std::find_if(std::begin(kDTypes), std::end(kDTypes), [&](const DTypeInfo& i) { return dt == i.name; });
-    if (d == std::end(kDTypes)) throw Error(what + ": unknown dtype '" + dt + "'");
+    if (d == std::end(kDTypes)) throw InputError(what + ": unknown dtype '" + dt + "'");
     t.dtype = d->type;
     uint64_t count = 1;
     for (const Json& s : entry.at("shape", what).array(what + " shape")) {
       int64_t v = s.integer(what + " shape");
-      if (v < 0) throw Error(what + ": negative dimension");
+      if (v < 0) throw InputError(what + ": negative dimension");
       if (__builtin_mul_overflow(count, uint64_t(v), &count) || count > (uint64_t(1) << 48))
-        throw Error(what + ": shape has more elements than any file can hold");
+        throw InputError(what + ": shape has more elements than any file can hold");
       t.shape.push_back(v);
     }
     const Json& offs = entry.at("data_offsets", what);
-    if (offs.size() != 2) throw Error(what + ": data_offsets must be [begin, end]");
+    if (offs.size() != 2) throw InputError(what + ": data_offsets must be [begin, end]");
     const int64_t b = offs[0].integer(what + " data_offsets"), e = offs[1].integer(what + " data_offsets");
     if (b < 0 || e < b || uint64_t(e) > blob_bytes)
-      throw Error(what + ": byte range [" + std::to_string(b) + ", " + std::to_string(e) + ") lies outside the " +
+      throw InputError(what + ": byte range [" + std::to_string(b) + ", " + std::to_string(e) + ") lies outside the " +
                   std::to_string(blob_bytes) + "-byte data section (truncated file?)");
     const uint64_t want = count * d->size;  // count <= 2^48, so this cannot overflow
     if (uint64_t(e - b) != want)
-      throw Error(what + ": " + t.describe() + " needs " + std::to_string(want) + " bytes, its range holds " +
+      throw InputError(what + ": " + t.describe() + " needs " + std::to_string(want) + " bytes, its range holds " +
                   std::to_string(e - b));
-    if (b % kAlign) throw Error(what + ": data offset " + std::to_string(b) + " is not 64-byte aligned");
+    if (b % kAlign) throw InputError(what + ": data offset " + std::to_string(b) + " is not 64-byte aligned");
     t.data = blob + b;
     t.bytes = size_t(e - b);
     f->tensors_.push_back(std::move(t));
@@ -193,17 +193,17 @@ std::shared_ptr<const TensorFile> TensorFile::open(const std::string& path) {
   for (size_t i : order) {
     const FileTensor& q = f->tensors_[i];
     const uint64_t begin = uint64_t(q.data - blob), aligned = (end + kAlign - 1) / kAlign * kAlign;
-    if (begin < end) throw Error(path + ": tensors '" + previous->name + "' and '" + q.name + "' overlap");
+    if (begin < end) throw InputError(path + ": tensors '" + previous->name + "' and '" + q.name + "' overlap");
     if (begin != aligned)
-      throw Error(path + ": " + std::to_string(begin - end) + " bytes between tensor '" + (previous ? previous->name : "") +
+      throw InputError(path + ": " + std::to_string(begin - end) + " bytes between tensor '" + (previous ? previous->name : "") +
                   "' and tensor '" + q.name + "' (padding must end at the next 64-byte boundary)");
     for (uint64_t p = end; p < begin; ++p)
-      if (blob[p]) throw Error(path + ": non-zero padding before tensor '" + q.name + "'");
+      if (blob[p]) throw InputError(path + ": non-zero padding before tensor '" + q.name + "'");
     end = begin + q.bytes;
     previous = &q;
   }
   if (end != blob_bytes)
-    throw Error(path + ": " + std::to_string(blob_bytes - end) + " bytes after the last tensor (data section of " +
+    throw InputError(path + ": " + std::to_string(blob_bytes - end) + " bytes after the last tensor (data section of " +
                 std::to_string(blob_bytes) + " bytes)");
   f->blob_ = blob;
   f->blob_bytes_ = size_t(blob_bytes);
@@ -221,23 +221,23 @@ void TensorFile::release_pages() const {
 
 const FileTensor& TensorFile::get(const std::string& name) const {
   auto it = index_.find(name);
-  if (it == index_.end()) throw Error(path_ + ": no tensor named '" + name + "'");
+  if (it == index_.end()) throw InputError(path_ + ": no tensor named '" + name + "'");
   return tensors_[it->second];
 }
 
 const std::string& TensorFile::metadata(const std::string& key) const {
   auto it = metadata_.find(key);
-  if (it == metadata_.end()) throw Error(path_ + ": metadata has no '" + key + "' (not a vkpose file?)");
+  if (it == metadata_.end()) throw InputError(path_ + ": metadata has no '" + key + "' (not a vkpose file?)");
   return it->second;
 }
 
 void TensorFile::verify_data_checksum() const {
   auto it = metadata_.find("vkpose.data_sha256");
   if (it == metadata_.end())
-    throw Error(path_ + ": no data checksum recorded (metadata vkpose.data_sha256; convert.py records it), nothing to verify");
+    throw InputError(path_ + ": no data checksum recorded (metadata vkpose.data_sha256; convert.py records it), nothing to verify");
   const std::string actual = sha256_hex(blob_, blob_bytes_);
   if (actual != it->second)
-    throw Error(path_ + ": data checksum mismatch: recorded " + it->second + ", the data hashes to " + actual + " (corrupt file)");
+    throw InputError(path_ + ": data checksum mismatch: recorded " + it->second + ", the data hashes to " + actual + " (corrupt file)");
 }
 
 void TensorFile::check_finite() const {
@@ -246,7 +246,7 @@ void TensorFile::check_finite() const {
     const std::vector<float> v = t.to_f32();
     for (size_t i = 0; i < v.size(); ++i)
       if (!std::isfinite(v[i]))
-        throw Error(path_ + ": tensor '" + t.name + "' holds " + (std::isnan(v[i]) ? "NaN" : "Inf") + " at element " +
+        throw InputError(path_ + ": tensor '" + t.name + "' holds " + (std::isnan(v[i]) ? "NaN" : "Inf") + " at element " +
                     std::to_string(i));
   }
 }
@@ -282,7 +282,7 @@ void write_tensor_file(const std::string& path, const std::vector<TensorBlob>& t
   uint64_t offset = 0;
   for (const TensorBlob& t : tensors) {
     if (t.bytes.size() != uint64_t(numel(t.shape)) * file_dtype_size(t.dtype))
-      throw Error(path + ": tensor '" + t.name + "' has " + std::to_string(t.bytes.size()) + " bytes for " +
+      throw InputError(path + ": tensor '" + t.name + "' has " + std::to_string(t.bytes.size()) + " bytes for " +
                   file_dtype_name(t.dtype) + shape_str(t.shape));
     offset = (offset + 63) / 64 * 64;
     header += std::string(header.size() > 1 ? "," : "") + json_quote(t.name) + ":{\"dtype\":\"" + file_dtype_name(t.dtype) +
@@ -296,7 +296,7 @@ void write_tensor_file(const std::string& path, const std::vector<TensorBlob>& t
   const std::string tmp = path + ".partial";
   {
     std::ofstream f(tmp, std::ios::binary | std::ios::trunc);
-    if (!f) throw Error(path + ": cannot write");
+    if (!f) throw InputError(path + ": cannot write");
     const uint64_t n = header.size();
     f.write(reinterpret_cast<const char*>(&n), 8);
     f.write(header.data(), std::streamsize(header.size()));
@@ -311,12 +311,12 @@ void write_tensor_file(const std::string& path, const std::vector<TensorBlob>& t
     f.close();  // the last buffered bytes are written here: a full disk shows now
     if (!f) {
       std::remove(tmp.c_str());
-      throw Error(path + ": write failed");
+      throw InputError(path + ": write failed");
     }
   }
   if (std::rename(tmp.c_str(), path.c_str()) != 0) {
     std::remove(tmp.c_str());
-    throw Error(path + ": cannot write (rename failed)");
+    throw InputError(path + ": cannot write (rename failed)");
   }
 }
 

@@ -3,7 +3,7 @@
 #include <cmath>
 #include <memory>
 
-#include "engine/error.h"
+#include "core/error.h"
 #include "engine/ops/knn.h"
 #include "models/preprocess/preprocess_ops.h"
 

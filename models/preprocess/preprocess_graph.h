@@ -21,7 +21,7 @@
 
 #include "engine/graph.h"
 #include "models/point_levels.h"
-#include "models/format/model_weights.h"
+#include "core/model_config.h"
 
 namespace vkpose {
 

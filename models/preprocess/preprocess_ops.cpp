@@ -1,7 +1,7 @@
 #include "models/preprocess/preprocess_ops.h"
 
 #include "engine/device.h"
-#include "engine/error.h"
+#include "core/error.h"
 #include "engine/ops/grid.h"
 #include "engine/ops/read_path.h"
 
@@ -57,7 +57,7 @@ std::vector<TensorDesc> DepthNormals::infer(const std::vector<TensorDesc>& in) c
 
 void DepthNormals::record(RecordContext& ctx) const {
   const int64_t h = ctx.in_desc[0].dim(0), w = ctx.in_desc[0].dim(1);
-  const ReadOperand depth{ctx.in[0], VK_FORMAT_R32_SFLOAT};
+  const ReadOperand depth = float_operand(ctx.in[0], DType::F32, 1);
   const ReadPath path = choose_read_path(ctx.context.caps(), {depth});
   const BindingType S = BindingType::Storage;
   const Pipeline& pipe = ctx.pipeline({kernel_variant("preprocess_depth_normals", path), {read_binding_type(path), S, S},
@@ -77,11 +77,11 @@ std::vector<TensorDesc> NormalAngles::infer(const std::vector<TensorDesc>& in) c
 void NormalAngles::record(RecordContext& ctx) const {
   const int64_t h = ctx.in_desc[0].dim(0), w = ctx.in_desc[0].dim(1);
   const DeviceCaps& caps = ctx.context.caps();
-  const ReadOperand raw{ctx.in[0], VK_FORMAT_R32G32B32A32_SFLOAT};
+  const ReadOperand raw = float_operand(ctx.in[0], DType::F32, 4);
   const ReadPath path = choose_read_path(caps, {raw});
   // The min-max reduces per subgroup where the device has subgroup arithmetic, else per
   // workgroup in shared memory.
-  const bool subgroups = has_subgroup_ops(caps, VK_SUBGROUP_FEATURE_BASIC_BIT | VK_SUBGROUP_FEATURE_ARITHMETIC_BIT);
+  const bool subgroups = has_subgroup_arithmetic(caps);
   const BindingType S = BindingType::Storage;
   const Pipeline& pipe = ctx.pipeline({kernel_variant("preprocess_normal_angles", path, subgroups),
                                        {read_binding_type(path), S, S, S}, sizeof(ImagePush), {kLocal}});

@@ -1,7 +1,6 @@
 // vkpose::bop::evaluate: the Estimator over a BOP dataset's target images (and its frames
 // without the object), scored for each step of the estimator.
 #include <algorithm>
-#include <chrono>
 #include <cmath>
 #include <cstdio>
 #include <fstream>
@@ -12,8 +11,9 @@
 
 #include <vkpose/io.h>
 
-#include "engine/error.h"
-#include "models/format/json.h"
+#include "core/clock.h"
+#include "core/error.h"
+#include "core/json.h"
 #include "src/api/bop_internal.h"
 #include "src/io/bop_results.h"
 
@@ -112,11 +112,11 @@ Run evaluate(Estimator& est, const Dataset& data, const std::string& results_csv
     if (est.model().color_input) color = io::read_color_png(image_path(data, scene, "rgb", im));
     const BopCamera& bc = d.scenes.at(scene).camera.at(im);
     const Intrinsics camera{bc.K(0, 0), bc.K(1, 1), bc.K(0, 2), bc.K(1, 2)};
-    const auto start = std::chrono::steady_clock::now();
+    const auto start = Clock::now();
     try {
       const ColorRgb8 rgb = color ? color->view() : ColorRgb8{};
       std::vector<Pose> poses = est.estimate(depth.view(bc.depth_scale), camera, color ? &rgb : nullptr);
-      *ms = std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - start).count();
+      *ms = ms_since(start);
       return poses;
     } catch (const std::exception& e) {
       throw Error(path + ": " + e.what());

@@ -3,7 +3,7 @@
 
 #include "engine/device.h"
 #include "engine/device_profiles.h"
-#include "engine/error.h"
+#include "core/error.h"
 #include "engine/ops/gemm.h"
 #include "engine/pipeline.h"
 #include "models/format/model_weights.h"

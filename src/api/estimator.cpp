@@ -7,8 +7,8 @@
 
 #include <sys/resource.h>
 
-#include "src/pipeline/stopwatch.h"
-#include "engine/error.h"
+#include "core/clock.h"
+#include "core/error.h"
 #include "src/api/estimator_impl.h"
 
 namespace vkpose {

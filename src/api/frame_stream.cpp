@@ -6,8 +6,8 @@
 #include <functional>
 #include <future>
 
-#include "src/pipeline/stopwatch.h"
-#include "engine/error.h"
+#include "core/clock.h"
+#include "core/error.h"
 #include "src/api/estimator_impl.h"
 
 namespace vkpose {

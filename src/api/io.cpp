@@ -3,7 +3,7 @@
 
 #include <sstream>
 
-#include "engine/error.h"
+#include "core/error.h"
 #include "src/api/estimator_impl.h"
 #include "src/io/bop_dataset.h"
 #include "src/io/camera.h"
@@ -11,7 +11,7 @@
 #include "src/io/depth_image.h"
 #include "src/io/overlay.h"
 #include "src/io/ply_mesh.h"
-#include "models/format/json.h"
+#include "core/json.h"
 
 namespace vkpose::io {
 namespace {

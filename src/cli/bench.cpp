@@ -3,7 +3,6 @@
 // (Estimator::estimate_stream), in the same run; the per-stage and per-op times of one frame;
 // with --compare-pytorch, the PyTorch reference's forward pass on the same frame, before and after
 // vkpose's frames, and the ratio.
-#include <chrono>
 #include <cstdio>
 #include <optional>
 #include <string>
@@ -11,15 +10,14 @@
 #include <vkpose/io.h>
 #include <vkpose/vkpose.h>
 
+#include "core/clock.h"
+#include "core/numbers.h"
 #include "src/cli/child_process.h"
 #include "src/cli/commands.h"
 #include "src/cli/depth_frames.h"
 
 namespace vkpose {
 namespace {
-
-using Clock = std::chrono::steady_clock;
-double ms_since(Clock::time_point t) { return std::chrono::duration<double, std::milli>(Clock::now() - t).count(); }
 
 struct PytorchRun {
   std::string table;  // the reference's per-stage table
@@ -40,7 +38,7 @@ PytorchRun pytorch_forward(const Options& o, const ModelSummary& model, const io
       {"OPENBLAS_CORETYPE", "OPENBLAS_L2_SIZE"});
   const size_t last = out.rfind("forward_ms ");
   PytorchRun r;
-  if (last == std::string::npos || !io::parse_decimal(out.substr(last + 11, out.find('\n', last) - last - 11), &r.forward_ms))
+  if (last == std::string::npos || !parse_decimal(out.substr(last + 11, out.find('\n', last) - last - 11), &r.forward_ms))
     throw std::runtime_error("--compare-pytorch: the reference printed no 'forward_ms' line:\n" + out);
   r.table = out.substr(0, last);
   return r;

@@ -7,7 +7,7 @@
 #include <filesystem>
 #include <stdexcept>
 
-#include <vkpose/io.h>
+#include "core/numbers.h"
 
 namespace vkpose {
 
@@ -57,8 +57,8 @@ EstimatorSettings estimator_settings(const Options& o, bool profile) {
     const std::string v = o.get("--crop");
     const size_t comma = v.find(',');
     int64_t x, y;
-    if (comma == std::string::npos || !io::parse_integer(v.substr(0, comma), 0, 100000, &x) ||
-        !io::parse_integer(v.substr(comma + 1), 0, 100000, &y))
+    if (comma == std::string::npos || !parse_integer(v.substr(0, comma), 0, 100000, &x) ||
+        !parse_integer(v.substr(comma + 1), 0, 100000, &y))
       throw std::runtime_error("--crop '" + v + "': expected X,Y (pixels, integers in [0, 100000])");
     s.crop_x = int(x), s.crop_y = int(y);
   }

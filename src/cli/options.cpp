@@ -3,7 +3,7 @@
 #include <filesystem>
 #include <stdexcept>
 
-#include <vkpose/io.h>
+#include "core/numbers.h"
 
 namespace vkpose {
 
@@ -44,7 +44,7 @@ double Options::number(const std::string& name, double fallback) const {
   auto it = values_.find(name);
   if (it == values_.end()) return fallback;
   double v;
-  if (!io::parse_decimal(it->second, &v))
+  if (!parse_decimal(it->second, &v))
     throw std::runtime_error("option " + name + " expects a finite decimal number, got '" + it->second + "'");
   return v;
 }
@@ -53,7 +53,7 @@ int64_t Options::integer(const std::string& name, int64_t fallback, int64_t min,
   auto it = values_.find(name);
   if (it == values_.end()) return fallback;
   int64_t v;
-  if (!io::parse_integer(it->second, min, max, &v))
+  if (!parse_integer(it->second, min, max, &v))
     throw std::runtime_error("option " + name + " expects an integer in [" + std::to_string(min) + ", " + std::to_string(max) +
                 "], got '" + it->second + "'");
   return v;

@@ -1,6 +1,6 @@
 // Command-line options of the vkpose subcommands: "--name value" pairs and "--flag"s. Unknown
 // options, repeated options, missing values and missing required options are one-line errors;
-// numbers parse strictly (vkpose/io.h) and integers are range-checked.
+// numbers parse strictly (core/numbers.h) and integers are range-checked.
 #pragma once
 #include <cstdint>
 #include <map>

@@ -2,8 +2,8 @@
 
 #include <cstdlib>
 
-#include "engine/error.h"
-#include "models/format/json.h"
+#include "core/error.h"
+#include "core/json.h"
 
 namespace vkpose {
 namespace {
@@ -11,13 +11,13 @@ namespace {
 int parse_int_key(const std::string& key, const std::string& path) {
   char* end = nullptr;
   const long v = std::strtol(key.c_str(), &end, 10);
-  if (key.empty() || *end != 0) throw Error(path + ": key '" + key + "' is not an integer id");
+  if (key.empty() || *end != 0) throw InputError(path + ": key '" + key + "' is not an integer id");
   return int(v);
 }
 
 Eigen::Matrix3d matrix3(const Json& j, const std::string& what) {
   auto v = j.numbers(what);
-  if (v.size() != 9) throw Error(what + ": expected 9 numbers (row-major 3x3), got " + std::to_string(v.size()));
+  if (v.size() != 9) throw InputError(what + ": expected 9 numbers (row-major 3x3), got " + std::to_string(v.size()));
   Eigen::Matrix3d m;
   for (int r = 0; r < 3; ++r)
     for (int c = 0; c < 3; ++c) m(r, c) = v[r * 3 + c];
@@ -26,7 +26,7 @@ Eigen::Matrix3d matrix3(const Json& j, const std::string& what) {
 
 Eigen::Vector3d vector3(const Json& j, const std::string& what) {
   auto v = j.numbers(what);
-  if (v.size() != 3) throw Error(what + ": expected 3 numbers, got " + std::to_string(v.size()));
+  if (v.size() != 3) throw InputError(what + ": expected 3 numbers, got " + std::to_string(v.size()));
   return {v[0], v[1], v[2]};
 }
 
@@ -82,7 +82,7 @@ std::map<int, BopModelInfo> read_models_info(const std::string& path) {
     if (m.has("symmetries_discrete"))
       for (const Json& s : m.at("symmetries_discrete", what).array(what)) {
         auto v = s.numbers(what + " symmetries_discrete");
-        if (v.size() != 16) throw Error(what + ": a discrete symmetry must be 16 numbers (4x4 row-major)");
+        if (v.size() != 16) throw InputError(what + ": a discrete symmetry must be 16 numbers (4x4 row-major)");
         BopSymmetry sym;
         for (int r = 0; r < 3; ++r) {
           for (int c = 0; c < 3; ++c) sym.R(r, c) = v[r * 4 + c];

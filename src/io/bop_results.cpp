@@ -5,9 +5,9 @@
 #include <fstream>
 #include <sstream>
 
-#include "engine/error.h"
-#include "models/format/input_file.h"
-#include "models/format/numbers.h"
+#include "core/error.h"
+#include "core/input_file.h"
+#include "core/numbers.h"
 
 namespace vkpose {
 namespace {
@@ -17,20 +17,20 @@ std::vector<double> numbers(const std::string& field, size_t n, const std::strin
   std::vector<double> v;
   double x;
   for (std::string item; s >> item; v.push_back(x))
-    if (!parse_decimal(item, &x)) throw Error(what + ": '" + item + "' is not a finite decimal number");
-  if (v.size() != n) throw Error(what + ": expected " + std::to_string(n) + " space-separated numbers in '" + field + "'");
+    if (!parse_decimal(item, &x)) throw InputError(what + ": '" + item + "' is not a finite decimal number");
+  if (v.size() != n) throw InputError(what + ": expected " + std::to_string(n) + " space-separated numbers in '" + field + "'");
   return v;
 }
 
 int integer_field(const std::string& field, const char* name, const std::string& what) {
   int64_t v;
-  if (!parse_integer(field, INT32_MIN, INT32_MAX, &v)) throw Error(what + ": " + name + " '" + field + "' is not an integer");
+  if (!parse_integer(field, INT32_MIN, INT32_MAX, &v)) throw InputError(what + ": " + name + " '" + field + "' is not an integer");
   return int(v);
 }
 
 double number_field(const std::string& field, const char* name, const std::string& what) {
   double v;
-  if (!parse_decimal(field, &v)) throw Error(what + ": " + name + " '" + field + "' is not a finite decimal number");
+  if (!parse_decimal(field, &v)) throw InputError(what + ": " + name + " '" + field + "' is not a finite decimal number");
   return v;
 }
 
@@ -39,7 +39,7 @@ double number_field(const std::string& field, const char* name, const std::strin
 std::vector<BopEstimate> read_bop_results(const std::string& path) {
   require_regular_file(path, "results file");
   std::ifstream in(path);
-  if (!in) throw Error(path + ": cannot open results file");
+  if (!in) throw InputError(path + ": cannot open results file");
   std::vector<BopEstimate> out;
   std::string line;
   for (int line_no = 1; std::getline(in, line); ++line_no) {
@@ -51,7 +51,7 @@ std::vector<BopEstimate> read_bop_results(const std::string& path) {
     std::stringstream ss(line);
     for (std::string item; std::getline(ss, item, ',');) f.push_back(item);
     if (line.back() == ',') f.push_back("");  // getline drops a trailing empty field
-    if (f.size() != 7) throw Error(what + ": a line must have 7 comma-separated fields, this has " + std::to_string(f.size()));
+    if (f.size() != 7) throw InputError(what + ": a line must have 7 comma-separated fields, this has " + std::to_string(f.size()));
     BopEstimate e;
     e.scene_id = integer_field(f[0], "scene_id", what);
     e.im_id = integer_field(f[1], "im_id", what);
@@ -72,7 +72,7 @@ void write_bop_results(const std::string& path, const std::vector<BopEstimate>& 
   const std::string tmp = path + ".tmp";
   {
     std::ofstream out(tmp);
-    if (!out) throw Error(path + ": cannot write results file");
+    if (!out) throw InputError(path + ": cannot write results file");
     out.precision(17);
     out << "scene_id,im_id,obj_id,score,R,t,time\n";
     for (const BopEstimate& e : estimates) {
@@ -83,7 +83,7 @@ void write_bop_results(const std::string& path, const std::vector<BopEstimate>& 
     out.close();  // flushes: a full disk shows here
     if (!out) {
       std::remove(tmp.c_str());
-      throw Error(path + ": write failed");
+      throw InputError(path + ": write failed");
     }
   }
   std::filesystem::rename(tmp, path);

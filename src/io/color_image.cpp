@@ -3,17 +3,17 @@
 #include <filesystem>
 #include <opencv2/imgcodecs.hpp>
 
-#include "engine/error.h"
+#include "core/error.h"
 
 namespace vkpose {
 
 ColorImage read_color_png(const std::string& path) {
-  if (!std::filesystem::is_regular_file(path)) throw Error(path + ": colour image not found (or not a regular file)");
+  if (!std::filesystem::is_regular_file(path)) throw InputError(path + ": colour image not found (or not a regular file)");
   const cv::Mat m = cv::imread(path, cv::IMREAD_UNCHANGED);
-  if (m.empty()) throw Error(path + ": cannot decode the colour image");
-  if (m.depth() != CV_8U) throw Error(path + ": colour image is not 8-bit (an 8-bit RGB PNG is expected)");
+  if (m.empty()) throw InputError(path + ": cannot decode the colour image");
+  if (m.depth() != CV_8U) throw InputError(path + ": colour image is not 8-bit (an 8-bit RGB PNG is expected)");
   if (m.channels() != 3 && m.channels() != 4)
-    throw Error(path + ": colour image has " + std::to_string(m.channels()) + " channel(s), expected 3 (RGB)");
+    throw InputError(path + ": colour image has " + std::to_string(m.channels()) + " channel(s), expected 3 (RGB)");
   ColorImage c;
   c.width = m.cols;
   c.height = m.rows;

@@ -9,7 +9,7 @@
 
 #include "src/io/camera.h"
 #include "src/io/depth_image.h"
-#include "models/format/model_weights.h"
+#include "core/model_config.h"
 #include "src/pose/pose_recovery.h"
 
 namespace vkpose {

@@ -6,8 +6,8 @@
 #include <fstream>
 #include <sstream>
 
-#include "engine/error.h"
-#include "models/format/input_file.h"
+#include "core/error.h"
+#include "core/input_file.h"
 
 namespace vkpose {
 namespace {
@@ -23,7 +23,7 @@ PlyType parse_type(const std::string& s, const std::string& path) {
   if (s == "uint" || s == "uint32") return PlyType::U32;
   if (s == "float" || s == "float32") return PlyType::F32;
   if (s == "double" || s == "float64") return PlyType::F64;
-  throw Error(path + ": unknown PLY property type '" + s + "'");
+  throw InputError(path + ": unknown PLY property type '" + s + "'");
 }
 
 size_t type_size(PlyType t) {
@@ -56,12 +56,12 @@ class ValueReader {
   double read(PlyType t) {
     if (!binary_) {
       double v;
-      if (!(in_ >> v)) throw Error(path_ + ": truncated or malformed PLY data");
+      if (!(in_ >> v)) throw InputError(path_ + ": truncated or malformed PLY data");
       return v;
     }
     unsigned char b[8];
     if (!in_.read(reinterpret_cast<char*>(b), std::streamsize(type_size(t))))
-      throw Error(path_ + ": truncated PLY data");
+      throw InputError(path_ + ": truncated PLY data");
     switch (t) {
       case PlyType::I8: return double(int8_t(b[0]));
       case PlyType::U8: return double(b[0]);
@@ -86,14 +86,14 @@ class ValueReader {
 Mesh read_ply(const std::string& path) {
   require_regular_file(path, "PLY file");
   std::ifstream in(path, std::ios::binary);
-  if (!in) throw Error(path + ": cannot open PLY file");
+  if (!in) throw InputError(path + ": cannot open PLY file");
   std::string line;
   std::getline(in, line);
-  if (line.rfind("ply", 0) != 0) throw Error(path + ": not a PLY file (no 'ply' magic)");
+  if (line.rfind("ply", 0) != 0) throw InputError(path + ": not a PLY file (no 'ply' magic)");
   bool binary = false;
   std::vector<Element> elements;
   while (true) {
-    if (!std::getline(in, line)) throw Error(path + ": PLY header has no end_header");
+    if (!std::getline(in, line)) throw InputError(path + ": PLY header has no end_header");
     if (!line.empty() && line.back() == '\r') line.pop_back();
     std::istringstream ls(line);
     std::string kw;
@@ -103,14 +103,14 @@ Mesh read_ply(const std::string& path) {
       std::string fmt;
       ls >> fmt;
       if (fmt == "binary_little_endian") binary = true;
-      else if (fmt != "ascii") throw Error(path + ": unsupported PLY format '" + fmt + "'");
+      else if (fmt != "ascii") throw InputError(path + ": unsupported PLY format '" + fmt + "'");
     } else if (kw == "element") {
       Element e;
       if (!(ls >> e.name >> e.count) || e.count > 100000000)  // also "-1", which wraps to a huge count
-        throw Error(path + ": PLY element '" + e.name + "' has no count of at most 100000000");
+        throw InputError(path + ": PLY element '" + e.name + "' has no count of at most 100000000");
       elements.push_back(e);
     } else if (kw == "property") {
-      if (elements.empty()) throw Error(path + ": PLY property before any element");
+      if (elements.empty()) throw InputError(path + ": PLY property before any element");
       Property p;
       std::string t;
       ls >> t;
@@ -139,7 +139,7 @@ Mesh read_ply(const std::string& path) {
       if (n == "z") iz = int(k);
       if (e.props[k].is_list && (n == "vertex_indices" || n == "vertex_index")) iface = int(k);
     }
-    if (e.name == "vertex" && (ix < 0 || iy < 0 || iz < 0)) throw Error(path + ": PLY vertices lack x, y or z");
+    if (e.name == "vertex" && (ix < 0 || iy < 0 || iz < 0)) throw InputError(path + ": PLY vertices lack x, y or z");
     std::vector<double> values(e.props.size());
     std::vector<int> poly;
     for (size_t i = 0; i < e.count; ++i) {
@@ -150,14 +150,14 @@ Mesh read_ply(const std::string& path) {
           continue;
         }
         const double n = reader.read(p.count_type);
-        if (!(n >= 0 && n <= 1e6)) throw Error(path + ": PLY list of bad length in element '" + e.name + "'");
+        if (!(n >= 0 && n <= 1e6)) throw InputError(path + ": PLY list of bad length in element '" + e.name + "'");
         const bool faces = int(k) == iface && e.name == "face";
         poly.resize(size_t(n));
         for (int& v : poly) {
           const double value = reader.read(p.type);  // any numeric type: a face index is checked before the cast
           if (!faces) continue;
           if (!(value >= 0 && value <= INT32_MAX) || value != std::floor(value))
-            throw Error(path + ": PLY face index " + std::to_string(value) + " is not a vertex index");
+            throw InputError(path + ": PLY face index " + std::to_string(value) + " is not a vertex index");
           v = int(value);
         }
         if (!faces) continue;
@@ -166,11 +166,11 @@ Mesh read_ply(const std::string& path) {
       if (e.name == "vertex") mesh.vertices.emplace_back(values[ix], values[iy], values[iz]);
     }
   }
-  if (mesh.vertices.empty()) throw Error(path + ": PLY file has no vertices");
+  if (mesh.vertices.empty()) throw InputError(path + ": PLY file has no vertices");
   for (const auto& t : mesh.triangles)
     for (int v : t)
       if (v < 0 || v >= int(mesh.vertices.size()))
-        throw Error(path + ": PLY face index " + std::to_string(v) + " out of range (" +
+        throw InputError(path + ": PLY face index " + std::to_string(v) + " out of range (" +
                     std::to_string(mesh.vertices.size()) + " vertices)");
   return mesh;
 }

@@ -6,9 +6,9 @@
 #include <limits>
 #include <set>
 
-#include "engine/error.h"
+#include "core/error.h"
 #include "src/io/ply_mesh.h"
-#include "models/format/json.h"
+#include "core/json.h"
 #include "src/metrics/numpy_sum.h"
 
 namespace vkpose {
@@ -38,7 +38,7 @@ const char* bop_error_name(BopErrorType t) {
 BopErrorType parse_bop_error(const std::string& name) {
   for (BopErrorType t : {BopErrorType::MSSD, BopErrorType::MSPD, BopErrorType::ADD, BopErrorType::ADI, BopErrorType::AD})
     if (name == bop_error_name(t)) return t;
-  throw Error("unknown BOP error type '" + name + "' (mssd, mspd, add, adi, ad)");
+  throw InputError("unknown BOP error type '" + name + "' (mssd, mspd, add, adi, ad)");
 }
 
 std::vector<double> bop_thresholds(BopErrorType t) {
@@ -55,7 +55,7 @@ std::vector<double> bop_thresholds(BopErrorType t) {
 
 BopDataset load_bop_dataset(const std::string& dir, const BopDatasetOptions& o) {
   namespace fs = std::filesystem;
-  if (!fs::is_directory(dir)) throw Error(dir + ": BOP dataset folder not found");
+  if (!fs::is_directory(dir)) throw InputError(dir + ": BOP dataset folder not found");
   BopDataset d;
   d.targets = read_targets((fs::path(dir) / o.targets).string());
   const fs::path models = fs::path(dir) / o.models;
@@ -82,11 +82,11 @@ BopDataset load_bop_dataset(const std::string& dir, const BopDatasetOptions& o) 
   for (const BopTarget& t : d.targets) {
     const BopScene& sc = d.scenes.at(t.scene_id);
     if (!sc.gt.count(t.im_id) || !sc.camera.count(t.im_id) || !sc.visib_fract.count(t.im_id))
-      throw Error(dir + ": target scene " + std::to_string(t.scene_id) + " image " + std::to_string(t.im_id) +
+      throw InputError(dir + ": target scene " + std::to_string(t.scene_id) + " image " + std::to_string(t.im_id) +
                   " is missing from scene_gt, scene_gt_info or scene_camera");
     if (sc.visib_fract.at(t.im_id).size() != sc.gt.at(t.im_id).size())
-      throw Error(dir + ": scene_gt_info and scene_gt disagree on image " + std::to_string(t.im_id));
-    if (!d.models.count(t.obj_id)) throw Error(dir + ": no model for target object " + std::to_string(t.obj_id));
+      throw InputError(dir + ": scene_gt_info and scene_gt disagree on image " + std::to_string(t.im_id));
+    if (!d.models.count(t.obj_id)) throw InputError(dir + ": no model for target object " + std::to_string(t.obj_id));
   }
   return d;
 }

@@ -4,7 +4,7 @@
 #include <cmath>
 #include <limits>
 
-#include "engine/error.h"
+#include "core/error.h"
 #include "src/metrics/numpy_sum.h"
 #include "src/metrics/pose_errors.h"
 

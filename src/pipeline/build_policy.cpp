@@ -1,6 +1,6 @@
 #include "src/pipeline/build_policy.h"
 
-#include "engine/error.h"
+#include "core/error.h"
 
 namespace vkpose {
 

@@ -4,7 +4,7 @@
 #include <cmath>
 #include <sstream>
 
-#include "engine/error.h"
+#include "core/error.h"
 
 namespace vkpose {
 namespace {

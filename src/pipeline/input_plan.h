@@ -10,7 +10,7 @@
 // A mapping that would show the network a focal length more than kMaxFocalFactor away from the
 // one it was trained at is refused, naming both; so is a rescale beyond kMaxUpscale.
 #pragma once
-#include "models/format/model_weights.h"
+#include "core/model_config.h"
 #include "src/io/camera.h"
 #include "src/preprocess/camera_mapping.h"
 

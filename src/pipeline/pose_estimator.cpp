@@ -1,4 +1,4 @@
-#include "src/pipeline/stopwatch.h"
+#include "core/clock.h"
 #include "src/pipeline/pose_estimator.h"
 
 #include <chrono>
@@ -7,7 +7,7 @@
 #include <functional>
 #include <sstream>
 
-#include "engine/error.h"
+#include "core/error.h"
 #include "models/swindepose.h"
 #include "src/preprocess/back_projection.h"
 #include "src/preprocess/depth_fill.h"
@@ -91,9 +91,9 @@ struct PoseEstimator::Impl {
         break;
       } catch (const OutOfDeviceMemory& e) {
         if (i + 1 == builds.size())
-          throw Error("the model " + w.path() + " does not fit the device's memory budget in " +
-                      (builds[i].storage == DType::F16 ? "fp16" : "fp32") + ", even without Winograd convolutions: " +
-                      e.what());
+          throw OutOfDeviceMemory(e.vk_result(), "the model " + w.path() + " does not fit the device's memory budget in " +
+                                      (builds[i].storage == DType::F16 ? "fp16" : "fp32") +
+                                      ", even without Winograd convolutions: " + e.what());
       }
     }
   }

@@ -1,4 +1,4 @@
-#include "src/pipeline/stopwatch.h"
+#include "core/clock.h"
 #include "src/pipeline/pose_search.h"
 
 #include <algorithm>
@@ -7,7 +7,7 @@
 #include <optional>
 #include <cmath>
 
-#include "engine/error.h"
+#include "core/error.h"
 #include "src/pipeline/object_points.h"
 #include "src/pipeline/pose_hypotheses.h"
 

@@ -4,7 +4,7 @@
 #include <Eigen/SVD>
 #include <string>
 
-#include "engine/error.h"
+#include "core/error.h"
 
 namespace vkpose {
 

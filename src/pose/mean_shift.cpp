@@ -7,7 +7,7 @@
 #include <cstring>
 #include <string>
 
-#include "engine/error.h"
+#include "core/error.h"
 
 namespace vkpose {
 namespace {

@@ -1,14 +1,14 @@
 #include "src/pose/pose_recovery.h"
 
 #include <algorithm>
-#include <chrono>
 #include <cmath>
 #include <future>
 #include <map>
 #include <set>
 #include <thread>
 
-#include "engine/error.h"
+#include "core/clock.h"
+#include "core/error.h"
 #include "src/pose/kabsch.h"
 #include "src/pose/mean_shift.h"
 
@@ -74,14 +74,14 @@ ObjectPose vote_object(const HeadOutputs& h, const std::vector<Eigen::Vector3f>&
   for (int w = 1; w < workers; ++w) others.push_back(std::async(std::launch::async, vote_keypoints, w));
   vote_keypoints(0);
   for (auto& f : others) f.get();
-  const auto fit_start = std::chrono::steady_clock::now();
+  const auto fit_start = Clock::now();
   std::vector<Eigen::Vector3d> model, voted;
   for (int k = 0; k < h.n_kps; ++k) model.emplace_back(obj.keypoints[k][0], obj.keypoints[k][1], obj.keypoints[k][2]);
   model.emplace_back(obj.center[0], obj.center[1], obj.center[2]);
   for (const auto& v : p.keypoints) voted.push_back(v.cast<double>());
   const RigidTransform T = fit_rigid_transform(model, voted);
   if (o.timings)
-    o.timings->fit_ms += std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - fit_start).count();
+    o.timings->fit_ms += ms_since(fit_start);
   bool finite = T.R.allFinite() && T.t.allFinite();
   for (const auto& v : p.keypoints) finite = finite && v.allFinite();
   if (!finite) {
@@ -222,11 +222,11 @@ std::vector<ObjectPose> recover_poses_untimed(const HeadOutputs& h, const std::v
 
 std::vector<ObjectPose> recover_poses(const HeadOutputs& h, const std::vector<ObjectInfo>& objects,
                                       const PoseOptions& o) {
-  const auto start = std::chrono::steady_clock::now();
+  const auto start = Clock::now();
   const double fit_before = o.timings ? o.timings->fit_ms : 0;
   std::vector<ObjectPose> poses = recover_poses_untimed(h, objects, o);
   if (o.timings) {
-    const double total = std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - start).count();
+    const double total = ms_since(start);
     o.timings->voting_ms += total - (o.timings->fit_ms - fit_before);
   }
   return poses;

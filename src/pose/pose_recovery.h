@@ -20,7 +20,7 @@
 #include <string>
 #include <vector>
 
-#include "models/format/model_weights.h"
+#include "core/model_config.h"
 
 namespace vkpose {
 

@@ -2,7 +2,7 @@
 
 #include <sstream>
 
-#include "engine/error.h"
+#include "core/error.h"
 
 namespace vkpose {
 namespace {

@@ -5,7 +5,7 @@
 #include <cstdint>
 #include <vector>
 
-#include "models/format/model_weights.h"
+#include "core/model_config.h"
 
 namespace vkpose {
 

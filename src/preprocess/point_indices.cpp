@@ -1,6 +1,6 @@
 #include "src/preprocess/point_indices.h"
 
-#include "engine/error.h"
+#include "core/error.h"
 #include "models/preprocess/preprocess_graph.h"
 #include "models/format/tensor_file.h"
 

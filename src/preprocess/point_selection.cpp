@@ -3,8 +3,8 @@
 #include <fstream>
 #include <iterator>
 
-#include "engine/error.h"
-#include "models/format/input_file.h"
+#include "core/error.h"
+#include "core/input_file.h"
 
 namespace vkpose {
 

@@ -5,7 +5,7 @@
 #include <numbers>
 #include <string>
 
-#include "engine/error.h"
+#include "core/error.h"
 #include "src/proposals/mean_shift.h"
 #include "src/proposals/voxel_components.h"
 

@@ -1,6 +1,6 @@
 #include "src/scene/metric_depth.h"
 
-#include "engine/error.h"
+#include "core/error.h"
 
 namespace vkpose {
 

@@ -31,8 +31,8 @@ for d in "${want[@]}"; do
 done
 [ "$(dpkg-deb -f "$deb" Recommends)" = mesa-vulkan-drivers ] || fail "Recommends is not mesa-vulkan-drivers"
 contents=$(dpkg-deb -c "$deb" | awk '{print $6}')
-for f in ./usr/bin/vkpose ./usr/lib/libvkpose.a ./usr/lib/libvkpose_core.a ./usr/lib/libvkpose_engine.a \
-         ./usr/include/vkpose/vkpose.h ./usr/include/vkpose/version.h ./usr/lib/cmake/vkpose/vkposeConfig.cmake \
+for f in ./usr/bin/vkpose ./usr/lib/libvkpose.a ./usr/lib/libvkpose_pipeline.a ./usr/lib/libvkpose_models.a ./usr/lib/libvkpose_engine.a ./usr/lib/libvkpose_base.a \
+         ./usr/include/vkpose/vkpose.h ./usr/include/vkpose/error.h ./usr/include/vkpose/version.h ./usr/lib/cmake/vkpose/vkposeConfig.cmake \
          ./usr/lib/cmake/vkpose/vkposeTargets.cmake ./usr/share/doc/vkpose/copyright; do
   echo "$contents" | grep -qx "$f" || fail "the package lacks $f"
 done

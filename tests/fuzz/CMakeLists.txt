@@ -15,7 +15,6 @@ if(NOT CMAKE_BUILD_TYPE)
 endif()
 get_filename_component(VKPOSE_ROOT ${CMAKE_CURRENT_SOURCE_DIR}/../.. ABSOLUTE)
 
-find_package(Vulkan REQUIRED)  # headers only: engine/error.h names VkResult
 find_package(Eigen3 3.3 REQUIRED NO_MODULE)
 find_package(GTest REQUIRED)
 find_package(OpenCV REQUIRED COMPONENTS core imgproc imgcodecs)
@@ -24,19 +23,21 @@ set(VKPOSE_SAN -fsanitize=address,undefined -fno-sanitize-recover=all -fno-omit-
 add_compile_options(-Wall -Wno-unknown-warning-option -Wno-unused-parameter ${VKPOSE_SAN})
 add_link_options(${VKPOSE_SAN})
 
-# Everything in src/ that runs on the CPU (no engine graph, no Vulkan device).
+# Everything that runs on the CPU (no engine graph, no Vulkan device): core/, the model-file
+# reader, the CPU parts of src/.
 file(GLOB VKPOSE_CPU_SOURCES CONFIGURE_DEPENDS
-     ${VKPOSE_ROOT}/models/format/*.cpp ${VKPOSE_ROOT}/src/io/*.cpp ${VKPOSE_ROOT}/src/pose/*.cpp ${VKPOSE_ROOT}/src/metrics/*.cpp
+     ${VKPOSE_ROOT}/core/*.cpp ${VKPOSE_ROOT}/models/format/*.cpp ${VKPOSE_ROOT}/src/io/*.cpp ${VKPOSE_ROOT}/src/pose/*.cpp ${VKPOSE_ROOT}/src/metrics/*.cpp
      ${VKPOSE_ROOT}/src/scene/*.cpp ${VKPOSE_ROOT}/src/proposals/*.cpp ${VKPOSE_ROOT}/src/refine/*.cpp ${VKPOSE_ROOT}/src/verify/*.cpp)
 list(APPEND VKPOSE_CPU_SOURCES ${VKPOSE_ROOT}/src/preprocess/depth_fill.cpp ${VKPOSE_ROOT}/src/preprocess/point_selection.cpp
-     ${VKPOSE_ROOT}/src/cli/options.cpp ${VKPOSE_ROOT}/src/cli/score.cpp ${VKPOSE_ROOT}/engine/error.cpp ${VKPOSE_ROOT}/engine/half.cpp ${VKPOSE_ROOT}/engine/tensor.cpp
-     ${VKPOSE_ROOT}/src/api/bop_score.cpp ${VKPOSE_ROOT}/src/api/numbers.cpp)  # what the two commands use of the API
+     ${VKPOSE_ROOT}/src/cli/options.cpp ${VKPOSE_ROOT}/src/cli/score.cpp ${VKPOSE_ROOT}/engine/half.cpp ${VKPOSE_ROOT}/engine/tensor.cpp
+     ${VKPOSE_ROOT}/src/api/bop_score.cpp)  # what the two commands use of the API
 list(FILTER VKPOSE_CPU_SOURCES EXCLUDE REGEX ".*/src/main\\.cpp$")
 add_library(vkpose_cpu STATIC ${VKPOSE_CPU_SOURCES})
 target_compile_options(vkpose_cpu PRIVATE -fsanitize=fuzzer-no-link)  # coverage for the fuzzers
 configure_file(${VKPOSE_ROOT}/src/api/version.h.in ${CMAKE_BINARY_DIR}/generated/include/vkpose/version.h @ONLY)
+file(CONFIGURE OUTPUT ${CMAKE_BINARY_DIR}/generated/include/vkpose/error.h CONTENT "#include \"core/error.h\"\n")  # as cmake/library.cmake
 target_include_directories(vkpose_cpu PUBLIC ${VKPOSE_ROOT} ${VKPOSE_ROOT}/src/api/include ${CMAKE_BINARY_DIR}/generated/include
-                           ${OpenCV_INCLUDE_DIRS} ${Vulkan_INCLUDE_DIRS})
+                           ${OpenCV_INCLUDE_DIRS})
 target_link_libraries(vkpose_cpu PUBLIC Eigen3::Eigen ${OpenCV_LIBS})
 
 # The unit tests of those parts.

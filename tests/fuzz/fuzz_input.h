@@ -8,7 +8,7 @@
 #include <string>
 #include <unistd.h>
 
-#include "engine/error.h"
+#include "core/error.h"
 
 namespace vkpose::fuzz {
 

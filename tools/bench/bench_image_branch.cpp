@@ -14,7 +14,7 @@
 #include "engine/device.h"
 #include "engine/graph.h"
 #include "models/image_branch.h"
-#include "models/format/json.h"
+#include "core/json.h"
 
 namespace {
 

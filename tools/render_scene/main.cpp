@@ -15,7 +15,7 @@
 #include <string>
 #include <vector>
 
-#include "engine/error.h"
+#include "core/error.h"
 #include "src/io/camera.h"
 #include "src/io/depth_image.h"
 #include "src/io/depth_render.h"

@@ -47,10 +47,4 @@ void write_overlay(const std::string& path, const Estimator& estimator, const De
                    const Intrinsics& camera, const std::vector<Pose>& poses, const std::string& mesh_ply = "",
                    const std::string& scene_gt = "");
 
-// The strict number syntax of every vkpose reader: plain decimal notation (optional '-', digits,
-// optional fraction and exponent), the whole text; no hex, "inf", "nan", '+' or blanks. False
-// instead of an exception, so that the caller names the option or field in its message.
-bool parse_decimal(const std::string& text, double* out);                            // finite
-bool parse_integer(const std::string& text, int64_t min, int64_t max, int64_t* out);  // in [min, max]
-
 }  // namespace vkpose::io

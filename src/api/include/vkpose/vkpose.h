@@ -5,8 +5,10 @@
 //   std::vector<vkpose::Pose> poses =
 //       est.estimate(vkpose::DepthU16{pixels, width, height, 1.0}, {fx, fy, cx, cy});
 //
-// Errors: every function throws std::runtime_error (vkpose's own error type derives from it)
-// with a one-line message naming the file, parameter or size at fault.
+// Errors (<vkpose/error.h>): every function throws vkpose::Error (a std::runtime_error) with a
+// one-line message naming the file, parameter or size at fault: vkpose::InputError where a file
+// or argument is bad (the same input fails again), vkpose::DeviceError where the Vulkan device
+// failed (OutOfDeviceMemory, DeviceLost; vk_result() is the VkResult).
 //
 // Threads: an Estimator is NOT safe to share between threads (estimate() reuses one recorded
 // command buffer and its input/output buffers); use it from one thread at a time. Estimators
@@ -21,6 +23,7 @@
 #include <string>
 #include <vector>
 
+#include <vkpose/error.h>
 #include <vkpose/version.h>
 
 namespace vkpose {
