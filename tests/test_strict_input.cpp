@@ -1,4 +1,4 @@
-// Strict numbers (models/format/numbers.h), the option parser's rules, JSON strings and keys, SHA-256.
+// Strict numbers (core/numbers.h), the option parser's rules, JSON strings and keys, SHA-256.
 #include <gtest/gtest.h>
 
 #include "core/error.h"
