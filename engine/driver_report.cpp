@@ -2,7 +2,7 @@
 
 #include <cstdio>
 
-#include "engine/device.h"
+#include "engine/device_caps.h"
 #include "engine/vector_width.h"
 
 namespace vkpose {

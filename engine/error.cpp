@@ -2,9 +2,6 @@
 
 namespace vkpose {
 
-VulkanError::VulkanError(VkResult result, const std::string& what)
-    : Error(what + " (" + vk_result_name(result) + ")"), result_(result), context_(what) {}
-
 const char* vk_result_name(VkResult result) {
   switch (result) {
 #define VKPOSE_CASE(x) \
@@ -34,24 +31,31 @@ const char* vk_result_name(VkResult result) {
   }
 }
 
-void vk_check(VkResult result, const std::string& context) {
-  if (result == VK_SUCCESS) return;
+void throw_vk_error(VkResult result, const std::string& context) {
+  const std::string what = context + " (" + vk_result_name(result) + ")";
   switch (result) {
     case VK_ERROR_OUT_OF_DEVICE_MEMORY:
     case VK_ERROR_OUT_OF_HOST_MEMORY:
-      throw OutOfDeviceMemory(result, context);
+      throw OutOfDeviceMemory(result, what);
     case VK_ERROR_DEVICE_LOST:
-      throw DeviceLost(result, context);
+      throw DeviceLost(result, what);
     case VK_TIMEOUT:
-      throw DeviceTimeout(result, context);
+      throw DeviceTimeout(result, what);
     default:
-      throw VulkanError(result, context);
+      throw DeviceError(result, what);
   }
 }
 
-void rethrow_prefixed(const VulkanError& e, const std::string& prefix) {
-  vk_check(e.result(), prefix + e.context());
-  throw VulkanError(e.result(), prefix + e.context());  // (a VulkanError always holds a failure)
+void vk_check(VkResult result, const std::string& context) {
+  if (result != VK_SUCCESS) throw_vk_error(result, context);
+}
+
+void rethrow_prefixed(const DeviceError& e, const std::string& prefix) {
+  const std::string what = prefix + e.what();
+  if (dynamic_cast<const DeviceLost*>(&e)) throw DeviceLost(e.vk_result(), what);
+  if (dynamic_cast<const DeviceTimeout*>(&e)) throw DeviceTimeout(e.vk_result(), what);
+  if (dynamic_cast<const OutOfDeviceMemory*>(&e)) throw OutOfDeviceMemory(e.vk_result(), what);
+  throw DeviceError(e.vk_result(), what);
 }
 
 }  // namespace vkpose

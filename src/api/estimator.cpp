@@ -7,7 +7,8 @@
 
 #include <sys/resource.h>
 
-#include "src/pipeline/stopwatch.h"
+#include "core/clock.h"
+#include "core/error.h"
 #include "engine/driver_report.h"
 #include "engine/error.h"
 #include "src/api/estimator_impl.h"
@@ -155,13 +156,13 @@ Estimator::Impl::Impl(const std::string& model_path, const EstimatorSettings& s)
 
 void Estimator::Impl::run_network(FramePlan& frame, std::vector<HeadOutputs>& outputs, double* gpu_ms) {
   if (device_failure_result != VK_SUCCESS)
-    vk_check(device_failure_result, "this estimator's device failed at an earlier frame (" + device_failure +
-                                        "); create a new Estimator");
+    throw_vk_error(device_failure_result, "this estimator's device failed at an earlier frame (" + device_failure +
+                                              "); create a new Estimator");
   try {
     search->run(*estimator, frame, outputs, gpu_ms);
-  } catch (const VulkanError& e) {
+  } catch (const DeviceError& e) {
     if (dynamic_cast<const DeviceLost*>(&e) || dynamic_cast<const DeviceTimeout*>(&e))
-      device_failure = e.context(), device_failure_result = e.result();
+      device_failure = e.what(), device_failure_result = VkResult(e.vk_result());
     throw;
   }
 }

@@ -6,7 +6,8 @@
 #include <functional>
 #include <future>
 
-#include "src/pipeline/stopwatch.h"
+#include "core/clock.h"
+#include "core/error.h"
 #include "engine/error.h"
 #include "src/api/estimator_impl.h"
 
@@ -58,7 +59,7 @@ void Estimator::estimate_stream(size_t count, const FrameLoader& load, const Fra
   auto gpu = [&](InFlight& f) {
     try {
       m.run_network(f.plan, f.heads, &f.stats.gpu_ms);
-    } catch (const VulkanError& e) {  // the same error, naming the frame
+    } catch (const DeviceError& e) {  // the same error, naming the frame
       rethrow_prefixed(e, "frame " + std::to_string(f.index) + ": ");
     }
   };

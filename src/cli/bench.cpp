@@ -12,6 +12,8 @@
 #include <vkpose/io.h>
 #include <vkpose/vkpose.h>
 
+#include "core/clock.h"
+#include "core/numbers.h"
 #include "src/cli/child_process.h"
 #include "src/cli/commands.h"
 #include "src/cli/depth_frames.h"
@@ -19,9 +21,6 @@
 
 namespace vkpose {
 namespace {
-
-using Clock = std::chrono::steady_clock;
-double ms_since(Clock::time_point t) { return std::chrono::duration<double, std::milli>(Clock::now() - t).count(); }
 
 struct PytorchRun {
   std::string table;  // the reference's per-stage table
@@ -42,7 +41,7 @@ PytorchRun pytorch_forward(const Options& o, const ModelSummary& model, const io
       {"OPENBLAS_CORETYPE", "OPENBLAS_L2_SIZE"});
   const size_t last = out.rfind("forward_ms ");
   PytorchRun r;
-  if (last == std::string::npos || !io::parse_decimal(out.substr(last + 11, out.find('\n', last) - last - 11), &r.forward_ms))
+  if (last == std::string::npos || !parse_decimal(out.substr(last + 11, out.find('\n', last) - last - 11), &r.forward_ms))
     throw std::runtime_error("--compare-pytorch: the reference printed no 'forward_ms' line:\n" + out);
   r.table = out.substr(0, last);
   return r;
