@@ -9,7 +9,6 @@
 #include <utility>
 
 #include "engine/device_profiles.h"
-#include "engine/driver_report.h"
 #include "engine/error.h"
 #include "engine/fault_injection.h"
 #include "engine/memory.h"

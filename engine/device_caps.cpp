@@ -1,8 +1,9 @@
 #include "engine/device_caps.h"
 
+#include <cstdio>
 #include <sstream>
 
-#include "engine/driver_report.h"
+#include "engine/vector_width.h"
 
 namespace vkpose {
 
@@ -30,7 +31,7 @@ std::string DeviceCaps::summary() const {
     s << "  emulating device profile '" << profile << "': limits, features and budgets below are its\n";
   s << "  Vulkan " << api_version_string() << ", driver " << driver_name << " " << driver_info
     << " (id " << int(driver_id) << ")\n"
-    << "  driver: " << driver_description(*this) << "\n"
+    << "  driver: " << driver_description() << "\n"
     << "  device-local memory: " << (device_local_bytes >> 20) << " MiB\n"
     << "  max storage buffer range: " << (max_storage_buffer_range >> 20) << " MiB, max texel buffer elements: "
     << max_texel_buffer_elements << "\n"
@@ -86,6 +87,29 @@ bool DeviceCaps::within(const DeviceCaps& d) const {
   for (int i = 0; i < 3; ++i)
     ok = ok && max_workgroup_count[i] <= d.max_workgroup_count[i] && max_workgroup_size[i] <= d.max_workgroup_size[i];
   return ok;
+}
+
+std::string DeviceCaps::driver_version_string() const {
+  const uint32_t v = driver_version;
+  char text[64];
+  if (driver_id == VK_DRIVER_ID_NVIDIA_PROPRIETARY) {
+    // NVIDIA: 10 bits major, 8 minor, 8 secondary, 6 tertiary (535.104.05 = 535, 104, 5, 0).
+    std::snprintf(text, sizeof text, "%u.%u.%02u", v >> 22, (v >> 14) & 0xff, (v >> 6) & 0xff);
+    return text;
+  }
+  // Mesa's drivers say "Mesa X.Y.Z[-devel] [(LLVM ...)]" in driverInfo; their driverVersion does
+  // not always carry it (lavapipe 22.3 reports 0.0.1).
+  if (driver_info.rfind("Mesa ", 0) == 0) return driver_info.substr(0, driver_info.find(' ', 5));
+  std::snprintf(text, sizeof text, "%u.%u.%u", VK_VERSION_MAJOR(v), VK_VERSION_MINOR(v), VK_VERSION_PATCH(v));
+  return text;
+}
+
+std::string DeviceCaps::driver_description() const {
+  std::string out = (driver_name.empty() ? std::string("unnamed driver") : driver_name) + ", " +
+                    driver_version_string();
+  if (const int bits = lavapipe_vector_width(name))
+    out += ", " + std::to_string(bits) + "-bit vectors (" + vector_width_origin() + ")";
+  return out;
 }
 
 }  // namespace vkpose

@@ -72,7 +72,14 @@ struct DeviceCaps {
 
   const char* type_name() const;
   std::string api_version_string() const;
-  std::string summary() const;  // the multi-line description printed by `vkpose info`
+  std::string summary() const;
+  // "Mesa 22.3.6" (Mesa's drivers, from driverInfo), "535.104.05" (NVIDIA's driverVersion),
+  // "M.m.p" (drivers that use Vulkan's version packing).
+  std::string driver_version_string() const;
+  // "<driver name>, <version>": "NVIDIA, 535.104.05"; on lavapipe with the vector width its shaders
+  // run at: "llvmpipe, Mesa 22.3.6, 512-bit vectors (LP_NATIVE_VECTOR_WIDTH=512 set by vkpose
+  // (AVX-512 host))". What `vkpose info` and `vkpose bench` print.
+  std::string driver_description() const;  // the multi-line description printed by `vkpose info`
   // Whether these capabilities are no more than `device`'s: limits no larger, features and
   // subgroup operations a subset, API version no later (what narrowing may produce).
   bool within(const DeviceCaps& device) const;

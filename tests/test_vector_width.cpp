@@ -1,10 +1,10 @@
 // lavapipe's vector width (engine/vector_width.*): the AVX-512 decision on given CPUID/XGETBV
 // registers, the rule that a user's LP_NATIVE_VECTOR_WIDTH wins, the width read back from the
-// device name; and the driver versions reports print (engine/driver_report.*).
+// device name; and the driver versions reports print (engine/device_caps.*).
 #include <gtest/gtest.h>
 
 #include "engine/device.h"
-#include "engine/driver_report.h"
+#include "engine/device_caps.h"
 #include "engine/vector_width.h"
 
 namespace vkpose {
@@ -66,10 +66,10 @@ TEST(DriverReport, DecodesEachVendorsVersionPacking) {
   mesa.driver_id = VK_DRIVER_ID_MESA_LLVMPIPE;
   mesa.driver_version = 1;  // what lavapipe 22.3 reports: the version is in driverInfo
   mesa.name = "llvmpipe (LLVM 15.0.6, 256 bits)";
-  EXPECT_EQ(driver_version_string(mesa), "Mesa 22.3.6");
-  EXPECT_EQ(driver_description(mesa).rfind("llvmpipe, Mesa 22.3.6, 256-bit vectors (", 0), 0u) << driver_description(mesa);
+  EXPECT_EQ(mesa.driver_version_string(), "Mesa 22.3.6");
+  EXPECT_EQ(mesa.driver_description().rfind("llvmpipe, Mesa 22.3.6, 256-bit vectors (", 0), 0u) << mesa.driver_description();
   mesa.driver_info = "Mesa 25.1.0-devel (git-0123abc)";
-  EXPECT_EQ(driver_version_string(mesa), "Mesa 25.1.0-devel");
+  EXPECT_EQ(mesa.driver_version_string(), "Mesa 25.1.0-devel");
 
   DeviceCaps nvidia;
   nvidia.driver_name = "NVIDIA";
@@ -77,15 +77,15 @@ TEST(DriverReport, DecodesEachVendorsVersionPacking) {
   nvidia.driver_id = VK_DRIVER_ID_NVIDIA_PROPRIETARY;
   nvidia.driver_version = (535u << 22) | (104u << 14) | (5u << 6);
   nvidia.name = "NVIDIA H100 80GB HBM3";
-  EXPECT_EQ(driver_version_string(nvidia), "535.104.05");
-  EXPECT_EQ(driver_description(nvidia), "NVIDIA, 535.104.05");  // no vector width off lavapipe
+  EXPECT_EQ(nvidia.driver_version_string(), "535.104.05");
+  EXPECT_EQ(nvidia.driver_description(), "NVIDIA, 535.104.05");  // no vector width off lavapipe
 
   DeviceCaps other;
   other.driver_name = "SwiftShader driver";
   other.driver_info = "";
   other.driver_id = VK_DRIVER_ID_GOOGLE_SWIFTSHADER;
   other.driver_version = VK_MAKE_VERSION(5, 0, 0);
-  EXPECT_EQ(driver_version_string(other), "5.0.0");
+  EXPECT_EQ(other.driver_version_string(), "5.0.0");
 }
 
 }  // namespace

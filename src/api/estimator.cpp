@@ -9,7 +9,6 @@
 
 #include "core/clock.h"
 #include "core/error.h"
-#include "engine/driver_report.h"
 #include "engine/error.h"
 #include "src/api/estimator_impl.h"
 
@@ -259,7 +258,7 @@ ModelInput Estimator::model_input(const DepthU16& depth, const Intrinsics& k, co
 
 const ModelSummary& Estimator::model() const { return impl_->summary; }
 std::string Estimator::device_name() const { return impl_->context->caps().name; }
-std::string Estimator::driver_description() const { return vkpose::driver_description(impl_->context->caps()); }
+std::string Estimator::driver_description() const { return impl_->context->caps().driver_description(); }
 const FrameStats& Estimator::last_frame() const { return impl_->last; }
 
 std::string Estimator::timings_report() const {

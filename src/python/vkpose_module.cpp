@@ -13,6 +13,7 @@
 #include <tuple>
 
 #include <vkpose/diagnostics.h>
+#include <vkpose/error.h>
 #include <vkpose/vkpose.h>
 
 namespace py = pybind11;
@@ -117,6 +118,15 @@ py::tuple model_input(PyEstimator& self, const py::array& depth, std::tuple<doub
 PYBIND11_MODULE(vkpose, m) {
   m.doc() = "vkpose: 6D object poses from depth images on any Vulkan device";
   m.attr("__version__") = VKPOSE_VERSION_STRING;
+  // vkpose's errors as exception classes (<vkpose/error.h>), all RuntimeErrors: a bad file or
+  // argument (InputError) apart from a failing device (DeviceError and its kinds). Registered
+  // base first: pybind11 tries the translators last-registered first.
+  auto error = py::register_exception<vkpose::Error>(m, "Error", PyExc_RuntimeError);
+  py::register_exception<vkpose::InputError>(m, "InputError", error.ptr());
+  auto device_error = py::register_exception<vkpose::DeviceError>(m, "DeviceError", error.ptr());
+  py::register_exception<vkpose::OutOfDeviceMemory>(m, "OutOfDeviceMemory", device_error.ptr());
+  py::register_exception<vkpose::DeviceLost>(m, "DeviceLost", device_error.ptr());
+  py::register_exception<vkpose::DeviceTimeout>(m, "DeviceTimeout", device_error.ptr());
   m.def("live_devices", &vkpose::live_device_count,
         "Vulkan devices this process holds now: one per Estimator not yet collected");
 

@@ -5,6 +5,7 @@ import json
 import os
 import pathlib
 import subprocess
+import sys
 import threading
 
 import cv2
@@ -150,3 +151,42 @@ def test_four_estimators_in_four_threads(estimator, depth):
         for a, b in zip(got, want):
             np.testing.assert_array_equal(a.R, b.R)
             np.testing.assert_array_equal(a.t, b.t)
+
+
+@pytest.mark.parametrize("fault, error, says", [
+    ("submit:2", "DeviceLost", "VK_ERROR_DEVICE_LOST"),
+    ("wait:2", "DeviceTimeout", "did not finish within"),
+    ("alloc:1", "OutOfDeviceMemory", "does not fit the device's memory budget"),
+])
+def test_device_faults_are_their_own_exceptions(fault, error, says):
+    # A fresh interpreter: $VKPOSE_INJECT_FAULT is read once per process. The 1st submission and
+    # wait are the weight upload's, the 2nd the first frame's.
+    script = f"""
+import cv2, vkpose
+depth = cv2.imread({str(EXAMPLE / 'depth.png')!r}, cv2.IMREAD_UNCHANGED)
+try:
+    est = vkpose.Estimator({str(EXAMPLE / 'model.vkpw')!r})
+    est.estimate(depth, {camera()!r})
+except vkpose.{error} as e:
+    assert isinstance(e, vkpose.DeviceError) and isinstance(e, RuntimeError)
+    assert {says!r} in str(e), str(e)
+    if "{error}" != "OutOfDeviceMemory":  # the estimator refuses every later frame
+        try:
+            est.estimate(depth, {camera()!r})
+        except vkpose.{error} as again:
+            assert "failed at an earlier frame" in str(again), str(again)
+        else:
+            raise SystemExit("a later frame ran")
+    print("raised", type(e).__name__)
+else:
+    raise SystemExit("no {error}")
+"""
+    env = dict(os.environ, VKPOSE_INJECT_FAULT=fault)
+    r = subprocess.run([sys.executable, "-c", script], env=env, capture_output=True, text=True)
+    assert r.returncode == 0, r.stdout + r.stderr
+    assert "raised " + error in r.stdout
+
+
+def test_a_bad_model_file_is_an_input_error():
+    with pytest.raises(vkpose.InputError, match="README.md"):
+        vkpose.Estimator(str(REPO / "README.md"))
