@@ -240,6 +240,8 @@ foreach(mode list unknown)
            $<TARGET_FILE:vkpose> ${mode})
 endforeach()
 
+include(cmake/mesa25.cmake)  # a stated subset on Mesa 25.0.7's lavapipe (tools/fetch_lavapipe.sh)
+
 # The command-line tests run under the validation layer too: vkpose fails (exit 3) when the
 # layer reported anything.
 get_property(vkpose_all_tests DIRECTORY PROPERTY TESTS)

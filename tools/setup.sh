@@ -16,6 +16,8 @@ packages=(
   libopenblas0-pthread
 )
 tools/install_packages.sh "${packages[@]}"
+# The second lavapipe the tests also run on (cmake/mesa25.cmake): Mesa 25.0.7, unpacked into build/.
+tools/fetch_lavapipe.sh build
 
 cmake -S . -B build -G Ninja -DCMAKE_BUILD_TYPE=Release "$@"
 cmake --build build -j"$(nproc)"
