@@ -50,9 +50,12 @@ layout(constant_id = 31) const int F16_BINDINGS = 0;
 #define iload4(name, i) name##_4[i]
 #define iload1(name, i) name##_1[i]
 #else
-#define READ_F32(b, name) layout(binding = b) uniform samplerBuffer name
-#define READ_I32(b, name) layout(binding = b) uniform isamplerBuffer name
-#define READ_U32(b, name) layout(binding = b) uniform usamplerBuffer name
+// Image types without a sampler (GL_EXT_samplerless_texture_functions): a sampled image of a
+// buffer is deprecated SPIR-V, which Mesa 25 reports as a warning on every module.
+#extension GL_EXT_samplerless_texture_functions : require
+#define READ_F32(b, name) layout(binding = b) uniform textureBuffer name
+#define READ_I32(b, name) layout(binding = b) uniform itextureBuffer name
+#define READ_U32(b, name) layout(binding = b) uniform utextureBuffer name
 #define load4(name, i) texelFetch(name, i)
 #define load1(name, i) texelFetch(name, i).r
 #define iload4(name, i) texelFetch(name, i)
