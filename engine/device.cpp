@@ -90,18 +90,6 @@ VkInstance create_instance(bool validation, void* user) {
   return instance;
 }
 
-Quirks quirks_for(const DeviceCaps& c) {
-  Quirks q;
-  q.cpu_device = c.type == VK_PHYSICAL_DEVICE_TYPE_CPU;
-  if (c.driver_id == VK_DRIVER_ID_MESA_LLVMPIPE) {
-    // Measured on Mesa 22.3 (docs: lavapipe-performance): SSBO and shared-memory accesses are
-    // per-lane scalar loops, subgroupBroadcast loops over lanes, and ffma is not contracted.
-    q.shared_memory_slow = q.ssbo_loads_slow = q.subgroup_broadcast_slow = true;
-    q.no_fma_contraction = true;
-  }
-  return q;
-}
-
 DeviceCaps read_caps(VkPhysicalDevice pd, uint32_t index) {
   DeviceCaps c;
   c.index = index;
@@ -198,7 +186,7 @@ DeviceCaps read_caps(VkPhysicalDevice pd, uint32_t index) {
       break;
     }
   c.timestamps = c.timestamp_valid_bits > 0 && l.timestampPeriod > 0;
-  c.quirks = quirks_for(c);
+  c.preferences = kernel_preferences_for(c);
   if (c.type != VK_PHYSICAL_DEVICE_TYPE_CPU) {
     // An unprofiled GPU: a 2 s desktop watchdog with margin, and rates below any GPU we target,
     // so long work is split rather than killed. CPU drivers have no watchdog.
@@ -311,12 +299,7 @@ std::string DeviceCaps::summary() const {
     << "\n"
     << "  timestamps: " << yes(timestamps);
   if (timestamps) s << " (period " << timestamp_period_ns << " ns, " << timestamp_valid_bits << " bits)";
-  s << "\n  quirks:";
-  if (quirks.cpu_device) s << " cpu_device";
-  if (quirks.shared_memory_slow) s << " shared_memory_slow";
-  if (quirks.ssbo_loads_slow) s << " ssbo_loads_slow";
-  if (quirks.subgroup_broadcast_slow) s << " subgroup_broadcast_slow";
-  if (quirks.no_fma_contraction) s << " no_fma_contraction";
+  s << "\n  kernel preferences " << preferences.summary();
   s << "\n";
   return s.str();
 }

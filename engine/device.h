@@ -8,21 +8,13 @@
 
 #include <vulkan/vulkan.h>
 
+#include "engine/kernel_preferences.h"
 #include "engine/startup_trace.h"
 
 namespace vkpose {
 
 class Allocator;
 class PipelineStore;
-
-// Named driver behaviours that change how kernels are chosen. Set from the driver id once.
-struct Quirks {
-  bool cpu_device = false;              // a software implementation (lavapipe, SwiftShader)
-  bool shared_memory_slow = false;      // per-lane loops for shared memory: avoid tiling through it
-  bool ssbo_loads_slow = false;         // prefer uniform texel buffers for GEMM operands
-  bool subgroup_broadcast_slow = false; // broadcast is a loop over lanes
-  bool no_fma_contraction = false;      // fma() becomes mul + add
-};
 
 struct DeviceCaps {
   uint32_t index = 0;  // position in vkEnumeratePhysicalDevices
@@ -67,7 +59,8 @@ struct DeviceCaps {
   float timestamp_period_ns = 0.f;
   uint32_t timestamp_valid_bits = 0;
 
-  Quirks quirks;
+  // Which kernel configurations to prefer: the record of the device class (lavapipe, the profile).
+  KernelPreferences preferences;
 
   // Set by a device profile (engine/device_profiles.h), empty/zero otherwise.
   std::string profile;               // the emulated device's name

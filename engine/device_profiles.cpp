@@ -284,8 +284,8 @@ DeviceCaps apply_device_profile(const DeviceCaps& real, const DeviceProfile& p) 
   c.submission_budget_ms = p.submission_budget_ms;
   c.work_gflops = p.work_gflops;
   c.work_gbytes_per_s = p.work_gbytes_per_s;
-  // None of the emulated drivers has lavapipe's quirks: take the GPU paths they would take.
-  c.quirks = Quirks{};
+  // The profile's own record: the kernel paths the emulated driver would take, not lavapipe's.
+  c.preferences = kernel_preferences_for(c);
   return c;
 }
 

@@ -1,6 +1,6 @@
 // Device profiles: the limits and features of named real devices. With VKPOSE_DEVICE_PROFILE=NAME
 // the Context clamps the capability record it read to the profile (limits = min, feature bits
-// and subgroup operations AND-ed, API version = min, quirks = the emulated driver's), so every
+// and subgroup operations AND-ed, API version = min, kernel preferences = the profile's record), so every
 // choice the engine makes from DeviceCaps is the one it would make on that device, and the
 // recorder rejects what that device would reject. Timing and the subgroup size stay lavapipe's.
 #pragma once

@@ -63,7 +63,8 @@ TEST(DeviceProfiles, ClampsLimitsAndAndsFeatures) {
   big.subgroup_ops = ~0u;
   big.subgroup_stages = ~0u;
   big.storage_buffer_16bit = big.shader_float16 = true;
-  big.quirks.ssbo_loads_slow = big.quirks.cpu_device = true;
+  big.driver_id = VK_DRIVER_ID_MESA_LLVMPIPE;
+  big.preferences = kernel_preferences_for(big);
   const DeviceProfile& rpi4 = find_device_profile("rpi4");
   DeviceCaps c = apply_device_profile(big, rpi4);
   EXPECT_EQ(c.profile, "rpi4");
@@ -75,7 +76,7 @@ TEST(DeviceProfiles, ClampsLimitsAndAndsFeatures) {
   EXPECT_EQ(c.subgroup_ops, VkSubgroupFeatureFlags(VK_SUBGROUP_FEATURE_BASIC_BIT));
   EXPECT_TRUE(c.storage_buffer_16bit);
   EXPECT_FALSE(c.shader_float16);
-  EXPECT_FALSE(c.quirks.ssbo_loads_slow);  // the emulated driver's paths, not lavapipe's
+  EXPECT_EQ(c.preferences.device_class, "rpi4");  // the emulated driver's paths, not lavapipe's
   EXPECT_DOUBLE_EQ(c.submission_budget_ms, rpi4.submission_budget_ms);
 
   DeviceCaps small = big;  // a real device below the profile keeps its own limits

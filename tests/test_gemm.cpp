@@ -163,7 +163,7 @@ TEST_F(VkTest, GemmSmallProblemsGetSeveralWorkgroups) {
 // On lavapipe a GEMM's workgroups cover 96 or 128 columns, whichever leaves fewer lanes idle.
 TEST_F(VkTest, GemmCpuTileFitsTheColumns) {
   if (std::getenv("VKPOSE_GEMM_TILE")) GTEST_SKIP() << "VKPOSE_GEMM_TILE forces the tile";
-  if (!ctx().caps().quirks.ssbo_loads_slow) GTEST_SKIP() << "the column rule is lavapipe's";
+  if (ctx().caps().preferences.gemm_tile_rule != GemmTileRule::Cpu) GTEST_SKIP() << "the column rule is lavapipe's";
   for (auto [n, want_cols] : {std::pair{96, 96}, {288, 96}, {192, 96}, {128, 128}, {256, 128}, {384, 128}, {768, 128}}) {
     const GemmTiling t = GemmTiling::for_problem(ctx().caps(), {19200, n, 384});
     EXPECT_EQ(t.cols(), want_cols) << n << " columns: " << t.str();

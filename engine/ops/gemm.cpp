@@ -110,7 +110,9 @@ GemmTiling GemmTiling::for_device(const DeviceCaps& caps) { return for_problem(c
 
 GemmTiling GemmTiling::for_problem(const DeviceCaps& caps, const GemmShape& s) {
   if (std::optional<GemmTiling> o = tile_override()) return *o;
-  return caps.quirks.ssbo_loads_slow ? cpu_tile(s) : gpu_tile(s);
+  const KernelPreferences& k = caps.preferences;
+  if (auto it = k.gemm_tiles.find(s); it != k.gemm_tiles.end()) return it->second;
+  return k.gemm_tile_rule == GemmTileRule::Cpu ? cpu_tile(s) : gpu_tile(s);
 }
 
 std::string GemmTiling::str() const {

@@ -2,11 +2,10 @@
 #pragma once
 #include <string>
 
+#include "engine/kernel_preferences.h"
 #include "engine/op.h"
 
 namespace vkpose {
-
-struct DeviceCaps;
 
 enum class Activation : int { None = 0, Relu = 1, LeakyRelu = 2, Gelu = 3 };
 const char* activation_name(Activation a);
@@ -14,28 +13,6 @@ const char* activation_name(Activation a);
 struct Epilogue {
   Activation act = Activation::None;
   float alpha = 0.2f;  // LeakyReLU slope
-};
-
-// The problem a GEMM tile is chosen for: per batch entry C[M, N] over K = taps * channels.
-struct GemmShape {
-  int64_t M = 0, N = 0, K = 0;
-  int64_t taps = 1;   // kh * kw of an implicit convolution, 1 for a dense GEMM
-  int64_t batch = 1;  // independent problems of one dispatch
-};
-
-// Register tile of the GEMM kernel: each invocation owns TM rows x TN4 vec4 columns, XC
-// invocations along N and LOCAL / XC along M form a workgroup, UNROLL k-steps per loop trip.
-// Chosen per device and problem (engine/ops/gemm.cpp has the measurements): on lavapipe big
-// unrolled tiles read through texel buffers win by 10x (docs/lavapipe-performance.md), on GPUs
-// smaller tiles keep occupancy; on both, narrow problems get tiles no wider than N.
-// VKPOSE_GEMM_TILE=TMxTN4xXCxLOCALxUNROLL overrides every choice (for tuning with tools/bench).
-struct GemmTiling {
-  int tm = 16, tn4 = 4, xc = 8, local = 64, unroll = 2;
-  static GemmTiling for_device(const DeviceCaps& caps);  // the tile of large square problems
-  static GemmTiling for_problem(const DeviceCaps& caps, const GemmShape& shape);
-  int64_t rows() const { return int64_t(local / xc) * tm; }  // of C per workgroup
-  int64_t cols() const { return int64_t(xc) * tn4 * 4; }
-  std::string str() const;
 };
 
 // out[M, N] = act(A[M, K] * B[K, N] + bias[N]) + residual[M, N]. A may have any rank >= 2

@@ -29,7 +29,7 @@ uint32_t f16_bindings(const std::vector<std::pair<uint32_t, DType>>& bindings) {
 }
 
 ReadPath choose_read_path(const DeviceCaps& caps, const std::vector<ReadOperand>& operands) {
-  if (!caps.uniform_texel_formats) return ReadPath::Storage;
+  if (caps.preferences.read_path == ReadPath::Storage || !caps.uniform_texel_formats) return ReadPath::Storage;
   for (const ReadOperand& o : operands) {
     if (is_half_format(o.format) && !caps.uniform_texel_formats_f16) return ReadPath::Storage;
     const uint64_t tb = texel_bytes(o.format);

@@ -15,14 +15,13 @@
 #include <vulkan/vulkan.h>
 
 #include "engine/command.h"
+#include "engine/kernel_preferences.h"
 #include "engine/pipeline.h"
 #include "engine/tensor.h"
 
 namespace vkpose {
 
 struct DeviceCaps;
-
-enum class ReadPath { Texel, Storage };
 
 // A read-only operand and the texel format of its view on the texel path (R32F, RGBA32F, R16F,
 // RGBA16F, R32I, RGBA32UI), which sets how many texels it spans.
@@ -36,8 +35,8 @@ VkFormat float_texel_format(DType dtype, int lanes);
 // A float operand's read: its region and the view format its dtype gives.
 ReadOperand float_operand(const BufferRegion& region, DType dtype, int lanes);
 
-// Texel when the device has the texel formats (the fp16 ones for fp16 operands) and every operand
-// fits maxTexelBufferElements.
+// Texel when the device's kernel preferences say so, it has the texel formats (the fp16 ones for
+// fp16 operands) and every operand fits maxTexelBufferElements.
 ReadPath choose_read_path(const DeviceCaps& caps, const std::vector<ReadOperand>& operands);
 
 // The kernels' F16_BINDINGS for (binding, dtype) pairs: bit b where binding b holds fp16.

@@ -15,9 +15,10 @@ struct WindowAttentionPush {
   float scale, mask_value;
 };
 
-// Queries per invocation: on lavapipe k/v fetches dominate, so share them across a window row;
-// GPUs want more, lighter invocations.
-int queries_per_invocation(const DeviceCaps& caps, int ws) { return caps.quirks.ssbo_loads_slow ? ws : 1; }
+// Queries per invocation (engine/kernel_preferences.h): a window row shares each k/v fetch.
+int queries_per_invocation(const DeviceCaps& caps, int ws) {
+  return caps.preferences.attention_queries == AttentionQueries::WindowRow ? ws : 1;
+}
 }  // namespace
 
 std::vector<TensorDesc> WindowAttention::infer(const std::vector<TensorDesc>& in) const {

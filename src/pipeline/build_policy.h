@@ -11,8 +11,9 @@
 namespace vkpose {
 
 // How the network stores its activations and conv/linear weights (arithmetic is fp32 either way).
-// Auto: fp16 on GPUs with 16-bit storage, fp32 on CPU devices (lavapipe, where fp16 measured
-// slower); then whichever of fp32 with Winograd, fp32 without, fp16 fits the device's memory budget.
+// Auto: fp16 first on devices with 16-bit storage whose kernel preferences say so (GPUs), fp32
+// first otherwise (lavapipe, where fp16 measured slower); then whichever of fp32 with Winograd
+// (where preferred), fp32 without, fp16 fits the device's memory budget.
 enum class NetworkPrecision { Auto, F32, F16 };
 const char* precision_name(NetworkPrecision p);  // "auto", "fp32", "fp16"
 

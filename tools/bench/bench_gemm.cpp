@@ -37,7 +37,9 @@ std::vector<float> random_floats(size_t n, uint32_t seed) {
 enum class Tile { PerProblem, Device };
 
 // The tile every GEMM got before tiling depended on the problem.
-const char* fixed_device_tile() { return context().caps().quirks.ssbo_loads_slow ? "16x4x8x64x2" : "8x2x16x128x1"; }
+const char* fixed_device_tile() {
+  return context().caps().preferences.gemm_tile_rule == GemmTileRule::Cpu ? "16x4x8x64x2" : "8x2x16x128x1";
+}
 
 // Compiles `build`'s graph; with Tile::Device, under the old fixed tile (the override is read
 // while the graph records its commands).

@@ -1,0 +1,68 @@
+// Which kernel configurations to prefer on a class of device: one record per device class
+// (lavapipe by Mesa release, each device profile, and a default for GPUs without a record),
+// chosen once from the capability record (engine/device.h). Ops and the build policy read their
+// choices here and nowhere test the device's type or driver. The rules give every shape a
+// configuration; `gemm_tiles` holds per-shape choices that replace the rule for those shapes
+// (where measured winners go).
+#pragma once
+#include <compare>
+#include <cstdint>
+#include <map>
+#include <string>
+
+namespace vkpose {
+
+struct DeviceCaps;
+
+// The problem a GEMM tile is chosen for: per batch entry C[M, N] over K = taps * channels.
+struct GemmShape {
+  int64_t M = 0, N = 0, K = 0;
+  int64_t taps = 1;   // kh * kw of an implicit convolution, 1 for a dense GEMM
+  int64_t batch = 1;  // independent problems of one dispatch
+  auto operator<=>(const GemmShape&) const = default;
+};
+
+// Register tile of the GEMM kernel: each invocation owns TM rows x TN4 vec4 columns, XC
+// invocations along N and LOCAL / XC along M form a workgroup, UNROLL k-steps per loop trip.
+// Chosen per device class and problem (engine/ops/gemm.cpp has the rules and measurements).
+// VKPOSE_GEMM_TILE=TMxTN4xXCxLOCALxUNROLL overrides every choice (for tuning with tools/bench).
+struct GemmTiling {
+  int tm = 16, tn4 = 4, xc = 8, local = 64, unroll = 2;
+  static GemmTiling for_device(const DeviceCaps& caps);  // the tile of large square problems
+  static GemmTiling for_problem(const DeviceCaps& caps, const GemmShape& shape);
+  int64_t rows() const { return int64_t(local / xc) * tm; }  // of C per workgroup
+  int64_t cols() const { return int64_t(xc) * tn4 * 4; }
+  std::string str() const;
+  bool operator==(const GemmTiling&) const = default;
+};
+
+// How kernels read their read-only operands (engine/ops/read_path.h): uniform texel buffers or
+// storage buffers. A preference: a device without the texel formats, or an operand larger than
+// maxTexelBufferElements, takes storage buffers whatever is preferred.
+enum class ReadPath { Texel, Storage };
+
+// The rule that picks a GEMM tile for a shape (engine/ops/gemm.cpp): `Cpu` big register tiles
+// sized to the host's threads (lavapipe), `Gpu` 64x128 workgroup tiles of 128 invocations.
+enum class GemmTileRule { Cpu, Gpu };
+
+// Window attention (engine/ops/window_attention.cpp): one invocation per query, or one per window
+// row of queries sharing each key/value fetch.
+enum class AttentionQueries { One, WindowRow };
+
+struct KernelPreferences {
+  std::string device_class;  // "lavapipe", "rpi5", "gpu", ...
+  GemmTileRule gemm_tile_rule = GemmTileRule::Gpu;
+  ReadPath read_path = ReadPath::Texel;
+  AttentionQueries attention_queries = AttentionQueries::One;
+  bool winograd_3x3 = true;    // UPerHead's 3x3 convolutions by Winograd, where memory allows
+  bool fp16_storage = true;    // precision auto tries fp16 storage first (on 16-bit storage devices)
+  std::map<GemmShape, GemmTiling> gemm_tiles;  // per-shape tiles that replace the rule
+
+  std::string summary() const;  // one line for `vkpose info`
+};
+
+// The record of `caps`'s device class: its profile's when it emulates one, lavapipe's (by Mesa
+// release) on lavapipe, the GPU default otherwise.
+KernelPreferences kernel_preferences_for(const DeviceCaps& caps);
+
+}  // namespace vkpose

@@ -1,0 +1,87 @@
+// Device policy as data (engine/kernel_preferences.*): which record lavapipe, each device profile
+// and an unknown GPU get, and per-shape GEMM tiles replacing the rule.
+#include <cstdlib>
+
+#include "engine/device.h"
+#include "engine/device_profiles.h"
+#include "engine/ops/gemm.h"
+#include "engine/ops/read_path.h"
+#include "tests/vk_test.h"
+
+namespace vkpose::test {
+namespace {
+
+DeviceCaps caps_of(VkDriverId driver) {
+  DeviceCaps c;
+  c.driver_id = driver;
+  c.preferences = kernel_preferences_for(c);
+  return c;
+}
+
+TEST(KernelPreferences, LavapipeGetsItsRecord) {
+  const KernelPreferences k = caps_of(VK_DRIVER_ID_MESA_LLVMPIPE).preferences;
+  EXPECT_EQ(k.device_class, "lavapipe");
+  EXPECT_EQ(k.gemm_tile_rule, GemmTileRule::Cpu);
+  EXPECT_EQ(k.read_path, ReadPath::Texel);
+  EXPECT_EQ(k.attention_queries, AttentionQueries::WindowRow);
+  EXPECT_TRUE(k.winograd_3x3);
+  EXPECT_FALSE(k.fp16_storage);
+  EXPECT_TRUE(k.gemm_tiles.empty());
+}
+
+TEST(KernelPreferences, UnknownGpusGetTheDefault) {
+  for (VkDriverId d : {VK_DRIVER_ID_NVIDIA_PROPRIETARY, VK_DRIVER_ID_MESA_RADV, VkDriverId(0)}) {
+    const KernelPreferences k = caps_of(d).preferences;
+    EXPECT_EQ(k.device_class, "gpu") << d;
+    EXPECT_EQ(k.gemm_tile_rule, GemmTileRule::Gpu);
+    EXPECT_EQ(k.attention_queries, AttentionQueries::One);
+    EXPECT_TRUE(k.fp16_storage);
+  }
+}
+
+// A profile emulated on lavapipe takes the profile's record, not lavapipe's.
+TEST(KernelPreferences, EachProfileGetsItsOwnRecord) {
+  const DeviceCaps lavapipe = caps_of(VK_DRIVER_ID_MESA_LLVMPIPE);
+  for (const DeviceProfile& p : device_profiles()) {
+    const KernelPreferences k = apply_device_profile(lavapipe, p).preferences;
+    EXPECT_EQ(k.device_class, p.name);
+    EXPECT_EQ(k.gemm_tile_rule, GemmTileRule::Gpu) << p.name;
+    EXPECT_EQ(k.attention_queries, AttentionQueries::One) << p.name;
+    EXPECT_FALSE(k.fp16_storage) << p.name;  // emulated on lavapipe: its fp32-first choice
+  }
+}
+
+TEST(KernelPreferences, SummaryNamesTheClassAndEveryChoice) {
+  KernelPreferences k = caps_of(VK_DRIVER_ID_MESA_LLVMPIPE).preferences;
+  k.gemm_tiles[{1200, 384, 1536}] = {8, 2, 1, 64, 1};
+  EXPECT_EQ(k.summary(), "'lavapipe': GEMM tiles cpu (+1 per-shape), reads texel buffers, attention queries per "
+                         "invocation a window row, 3x3 convolutions Winograd, auto precision fp32 first");
+}
+
+TEST(KernelPreferences, PerShapeGemmTileReplacesTheRule) {
+  if (std::getenv("VKPOSE_GEMM_TILE")) GTEST_SKIP() << "VKPOSE_GEMM_TILE forces the tile";
+  for (VkDriverId d : {VK_DRIVER_ID_MESA_LLVMPIPE, VK_DRIVER_ID_NVIDIA_PROPRIETARY}) {
+    DeviceCaps c = caps_of(d);
+    const GemmShape tuned{1200, 384, 1536}, other{1200, 384, 768};
+    const GemmTiling rule = GemmTiling::for_problem(c, tuned), chosen{4, 1, 2, 32, 3};
+    ASSERT_FALSE(rule == chosen);
+    c.preferences.gemm_tiles[tuned] = chosen;
+    EXPECT_EQ(GemmTiling::for_problem(c, tuned), chosen);
+    EXPECT_EQ(GemmTiling::for_problem(c, other), GemmTiling::for_problem(caps_of(d), other));
+  }
+}
+
+// The Context's record is its device class's, and a storage-buffer preference takes the
+// storage-buffer path even where texel buffers would fit.
+TEST_F(VkTest, ContextCarriesItsDeviceClassRecord) {
+  const DeviceCaps& c = ctx().caps();
+  EXPECT_EQ(c.preferences.device_class, kernel_preferences_for(c).device_class);
+  const std::vector<ReadOperand> small = {{BufferRegion{}, VK_FORMAT_R32G32B32A32_SFLOAT}};
+  DeviceCaps storage = c;
+  storage.preferences.read_path = ReadPath::Storage;
+  if (c.uniform_texel_formats) EXPECT_EQ(choose_read_path(c, small), ReadPath::Texel);
+  EXPECT_EQ(choose_read_path(storage, small), ReadPath::Storage);
+}
+
+}  // namespace
+}  // namespace vkpose::test
