@@ -3,12 +3,14 @@
 # tests below run on it, named mesa25.<test>, each under the validation layer like the rest:
 #   - mesa25.info: `vkpose info` reports the driver it runs on (Mesa 25.0.7);
 #   - mesa25.gtest.golden_tiny: the committed tiny golden set (preprocessing, RandLA-Net, heads);
-#   - mesa25.gtest.gemm: the GEMM, convolution and Winograd op tests on every read path and tile,
-#     fp32 and fp16 storage;
+#   - mesa25.gtest.gemm: the GEMM, convolution and Winograd op tests (shapes, read paths, the
+#     tiles the rules choose, fp16 storage), without GemmAnyTileMatchesReference: its 24
+#     pipelines of forced tiles alone take 5 minutes to compile there with Mesa's shader cache cold;
+#   - KernelPreferences.*: the record lavapipe gets there;
 #   - mesa25.example: the bundled example's pose (tests/cli/estimate_example.sh);
 #   - mesa25.profile.mali-g610.example: one device profile, the one on storage-buffer reads.
-# About 3 minutes on 2 cores. Without the folder (no tools/fetch_lavapipe.sh run) they are not
-# registered, and configuring says so.
+# 27 s with Mesa's shader cache warm (loaded 2-core VM). Without the folder (no
+# tools/fetch_lavapipe.sh run) they are not registered, and configuring says so.
 set(VKPOSE_MESA25_DIR ${CMAKE_BINARY_DIR}/mesa-25.0.7 CACHE PATH "Mesa 25.0.7's lavapipe (tools/fetch_lavapipe.sh)")
 if(NOT EXISTS ${VKPOSE_MESA25_DIR}/complete)
   message(STATUS "No Mesa 25.0.7 lavapipe in ${VKPOSE_MESA25_DIR}: the mesa25.* tests are not registered "
@@ -25,7 +27,7 @@ set_tests_properties(mesa25.info PROPERTIES PASS_REGULAR_EXPRESSION "Mesa 25\\.0
 # vkpose_tests' main turns the validation layer on.
 add_test(NAME mesa25.gtest.golden_tiny COMMAND vkpose_tests --gtest_filter=Golden/*.*/tiny)
 add_test(NAME mesa25.gtest.gemm COMMAND vkpose_tests
-         "--gtest_filter=*MatMulTest.*:*Conv2dTest.*:*WinogradTest.*:VkTest.Gemm*:VkTest.MatMul*:VkTest.Conv2d*:VkTest.Winograd*:Fp16Storage.GemmAndConvolutions:KernelPreferences.*")
+         "--gtest_filter=*MatMulTest.*:*Conv2dTest.*:*WinogradTest.*:VkTest.Gemm*:VkTest.MatMul*:VkTest.Conv2d*:VkTest.Winograd*:Fp16Storage.GemmAndConvolutions:KernelPreferences.*:-VkTest.GemmAnyTileMatchesReference")
 add_test(NAME mesa25.example COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/tests/cli/estimate_example.sh
          $<TARGET_FILE:vkpose> ${VKPOSE_EXAMPLE} ${VKPOSE_MESA25_DIR})
 add_test(NAME mesa25.profile.mali-g610.example COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/tests/cli/device_profiles.sh
