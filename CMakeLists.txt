@@ -260,6 +260,7 @@ foreach(mode list unknown)
 endforeach()
 
 include(cmake/device_tests.cmake)  # lavapipe at 256 and 512 bits, the device bundle
+include(cmake/mesa25.cmake)  # a stated subset on Mesa 25.0.7's lavapipe (tools/fetch_lavapipe.sh)
 
 # The command-line tests run under the validation layer too: vkpose fails (exit 3) when the
 # layer reported anything.

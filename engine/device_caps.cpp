@@ -60,12 +60,7 @@ std::string DeviceCaps::summary() const {
     << "\n"
     << "  timestamps: " << yes(timestamps);
   if (timestamps) s << " (period " << timestamp_period_ns << " ns, " << timestamp_valid_bits << " bits)";
-  s << "\n  quirks:";
-  if (quirks.cpu_device) s << " cpu_device";
-  if (quirks.shared_memory_slow) s << " shared_memory_slow";
-  if (quirks.ssbo_loads_slow) s << " ssbo_loads_slow";
-  if (quirks.subgroup_broadcast_slow) s << " subgroup_broadcast_slow";
-  if (quirks.no_fma_contraction) s << " no_fma_contraction";
+  s << "\n  kernel preferences " << preferences.summary();
   s << "\n";
   return s.str();
 }
