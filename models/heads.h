@@ -1,4 +1,4 @@
-// The fusion of image and point features and the three SwinDePose heads (spec §6) as engine
+// The fusion of image and point features and the three SwinDePose heads (official swin_de_pose/models/SwinDePose.py: SwinDePose.__init__'s rgbd_seg_layer, ctr_ofst_layer, kp_ofst_layer and SwinDePose.forward) as engine
 // graphs over channels-last point features [N, C].
 #pragma once
 #include "engine/graph.h"

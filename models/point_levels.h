@@ -1,4 +1,4 @@
-// The point hierarchy RandLA-Net works on (spec §3.4): level i has N_i points, the first N_i of
+// The point hierarchy RandLA-Net works on (official swin_de_pose/datasets/linemod/linemod_dataset.py Dataset.get_item, its DataProcessing.knn_search loop): level i has N_i points, the first N_i of
 // level 0 (levels are nested prefixes of the shuffled cloud), with its neighbourhoods.
 #pragma once
 #include "engine/graph.h"

@@ -1,4 +1,4 @@
-// RandLA-Net, the point branch of SwinDePose (spec §4; weights_converter/reference/model.py),
+// RandLA-Net, the point branch of SwinDePose (official swin_de_pose/models/RandLA/RandLANet.py Network, as SwinDePose.forward uses it; weights_converter/reference/model.py),
 // as an engine graph over channels-last point features [points, channels]:
 //
 //   fc0 -> 4 x { dilated residual block (local spatial encoding + 2 attentive poolings over the

@@ -1,4 +1,4 @@
-// Plain scalar reference of the blurring mean shift (spec §7.4), written straight from the
+// Plain scalar reference of the blurring mean shift (official swin_de_pose/utils/meanshift_pytorch.py MeanShiftTorch.fit), written straight from the
 // formulas in double precision: no symmetry, no vectorisation, std::exp.
 #pragma once
 #include <Eigen/Core>

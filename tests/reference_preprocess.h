@@ -1,4 +1,4 @@
-// Plain C++ references for the preprocessing kernels (spec §2.3–§3.4), the exact float64 KNN
+// Plain C++ references for the preprocessing kernels (weights_converter/reference/preprocess.py; official swin_de_pose/datasets/linemod/linemod_dataset.py Dataset.get_item), the exact float64 KNN
 // of the Python reference, and a runner that executes add_preprocessing for the tests.
 #pragma once
 #include <cstdint>

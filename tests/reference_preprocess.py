@@ -30,11 +30,11 @@ a = ap.parse_args()
 raw = cv2.imread(a.depth, cv2.IMREAD_UNCHANGED)
 if raw is None or raw.dtype != np.uint16:
     sys.exit("%s: not a 16-bit PNG" % a.depth)
-if a.unit == "mm":                      # linemod path (spec §2.1)
+if a.unit == "mm":                      # linemod path (official linemod/linemod_dataset.py Dataset.get_item: fill_missing, uint16)
     filled = PP.fill_missing(raw, 1000.0).astype(np.uint16)
     depth_mm, out = filled, filled.astype(np.float32)
     dpt_m = filled.astype(np.float32) / 1000.0
-elif a.unit == "0.1mm":                 # ycb path (spec §1.3)
+elif a.unit == "0.1mm":                 # ycb path (official ycb/ycb_dataset.py Dataset.get_item: cam_scale = factor_depth)
     filled = PP.fill_missing(raw, np.float32(10000))
     depth_mm, out = (filled / 10).astype(np.uint16), filled
     dpt_m = filled.astype(np.float32) / np.float32(10000)

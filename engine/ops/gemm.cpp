@@ -38,7 +38,7 @@ std::optional<GemmTiling> tile_override() {
   return o;
 }
 
-// lavapipe (docs/lavapipe-performance.md): GFLOP/s of tools/bench gemm shapes, one tile forced
+// lavapipe (docs/LAVAPIPE.md): GFLOP/s of tools/bench gemm shapes, one tile forced
 // at a time, on the 2-core machine while others used it (so only the ranking is meaningful):
 //   tile TMxTN4xXCxLxU     16x4x8x64x2  32x4x8x64x1  32x2x1x64x1  16x4x1x64x2  16x2x2x64x2
 //   307200x8x10 (RandLA)       0.16         -            4.7          0.75         1.0

@@ -1,4 +1,4 @@
-// The graph nodes of SwinDePose's depth preprocessing (spec §2.3–§3.3). Each runs one or two
+// The graph nodes of SwinDePose's depth preprocessing (official swin_de_pose/datasets/linemod/linemod_dataset.py Dataset.get_item; weights_converter/reference/preprocess.py). Each runs one or two
 // compute shaders of shaders/preprocess/; preprocess_graph.h wires them together.
 #pragma once
 #include "engine/op.h"

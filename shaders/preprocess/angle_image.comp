@@ -1,5 +1,5 @@
 #version 450
-// scale_pseudo + uint8 cast (spec §2.5), per image and channel: a = 255 where a == 360; valid
+// scale_pseudo + uint8 cast (official swin_de_pose/datasets/linemod/linemod_dataset.py Dataset.scale_pseudo, Dataset.get_item), per image and channel: a = 255 where a == 360; valid
 // a < 255 maps to uint8((a − lo) · float32(254 / (hi − lo))), anything else to uint8(a) (255, or
 // numpy's int32-then-low-byte cast for the practically unseen a > 255). Output: the codes as
 // floats, [H, W, 3] channels-last — the Swin input.

@@ -1,6 +1,6 @@
 #version 450
 // vkpose-variants: ssbo
-// normalSpeed depthNormals before its median (spec §2.3): per pixel, an integer least-squares
+// normalSpeed depthNormals before its median (normalSpeed's depth_normal, github.com/hfutcgncas/normalSpeed, as Dataset.get_item of the official swin_de_pose/datasets/linemod/linemod_dataset.py calls it; weights_converter/reference/preprocess.py depth_normal): per pixel, an integer least-squares
 // plane fit over the 8 neighbours at offset R whose depth differs by less than DIFF mm, then
 // n = (fx·ddx, fy·ddy, −det·d) / |n|. Pixels with d >= DIST mm, a singular fit and the border
 // (R px top/left, R+1 px bottom/right) are 0. All sums fit in 32 bits: |Δ| < DIFF ≤ 2^10,

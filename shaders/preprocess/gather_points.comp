@@ -1,5 +1,5 @@
 #version 450
-// The 9 point channels at the chosen pixels (spec §3.1, §3.3), [N, 9] channels-last: xyz (m,
+// The 9 point channels at the chosen pixels (official swin_de_pose/datasets/linemod/linemod_dataset.py Dataset.dpt_2_pcld and get_item's cld_angle_nrm), [N, 9] channels-last: xyz (m,
 // back-projected on the host in float64 exactly as the official code, back_projection.h), the
 // image codes (angle codes 0..255, or RGB for colour models) and the median-blurred normal.
 // xyz is also written alone as [N, 3] (level 0 of the point branch) and as [N, 4].

@@ -1,7 +1,7 @@
 #version 450
 // vkpose-variants: ssbo nosubgroup
-// The per-channel 3x3 median that ends normalSpeed (replicate border, spec §2.3), then the
-// normal-angle degrees of create_angle_npy.py::pseudo_nrm_angle (spec §2.4):
+// The per-channel 3x3 median that ends normalSpeed (replicate border; normalSpeed depth_normal, github.com/hfutcgncas/normalSpeed), then the
+// normal-angle degrees of swin_de_pose/datasets/linemod/create_angle_npy.py::pseudo_nrm_angle (official):
 //   invalid = n0 + n1 + n2 == 0;  v = n (+1 if invalid) clamped to ±1 within 1e-6;
 //   a = acos(v) · 180 / π (+360 if invalid)
 // and, for the per-image scaling, each channel's min and max over its valid pixels (a < 255

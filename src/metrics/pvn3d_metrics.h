@@ -1,4 +1,4 @@
-// The accuracy metrics of the SwinDePose/PVN3D/FFB6D papers (spec §8):
+// The accuracy metrics of the SwinDePose/PVN3D/FFB6D papers (official swin_de_pose/utils/basic_utils.py Basic_Utils.cal_add_cuda, cal_adds_cuda, cal_auc and VOCap):
 //   ADD(S) accuracy: 100 · fraction of targets with ADD (ADD-S for symmetric objects) < 0.1·d
 //   AUC: PVN3D's VOCap area under the accuracy-threshold curve up to 0.1 m, ×100, where the
 //        accuracy values are float32 (np.cumsum(..., dtype=float32) / n) like the original.

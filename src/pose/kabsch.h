@@ -1,5 +1,5 @@
 // Least-squares rigid transform (Kabsch/Arun, unweighted, with the reflection fix) as the
-// official best_fit_transform (spec §7.5): the [R|t] minimising Σ ||R a_i + t − b_i||².
+// official best_fit_transform (swin_de_pose/utils/pvn3d_eval_utils_kpls.py): the [R|t] minimising Σ ||R a_i + t − b_i||².
 #pragma once
 #include <Eigen/Core>
 #include <vector>

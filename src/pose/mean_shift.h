@@ -1,4 +1,4 @@
-// The blurring mean shift of SwinDePose/FFB6D (utils/meanshift_pytorch.py, spec §7.4), exactly:
+// The blurring mean shift of SwinDePose/FFB6D (official swin_de_pose/utils/meanshift_pytorch.py MeanShiftTorch.fit), exactly:
 // every point is a seed and moves; each iteration replaces every point by the Gaussian-weighted
 // mean (bandwidth bw, no truncation) of all current points; it stops when the largest move is
 // below bw·1e-3 or after max_iter + 1 iterations. The mode is the converged point with the most

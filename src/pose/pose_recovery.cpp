@@ -33,7 +33,7 @@ std::vector<Eigen::Vector3f> centre_votes(const HeadOutputs& h) {
   return v;
 }
 
-// §7.3 + §7.5 for one class given its member points.
+// Keypoint and centre voting, then best_fit_transform, for one class given its member points (official cal_frame_poses).
 ObjectPose vote_object(const HeadOutputs& h, const std::vector<Eigen::Vector3f>& ctr_votes,
                        const std::vector<int>& members, const ObjectInfo& obj, const PoseOptions& o) {
   ObjectPose p;

@@ -1,5 +1,5 @@
-// From the three network heads to one pose per object (spec §7; official
-// pvn3d_eval_utils_kpls.py::cal_frame_poses_lm and ::cal_frame_poses):
+// From the three network heads to one pose per object (official
+// swin_de_pose/utils/pvn3d_eval_utils_kpls.py::cal_frame_poses_lm and ::cal_frame_poses):
 //   label   = argmax of the segmentation logits (first class on ties)
 //   votes   = point − predicted offset (the heads predict point − centre / point − keypoint)
 //   centre  = MeanShift mode of the object's centre votes; its inliers select the points whose
@@ -68,7 +68,7 @@ struct ObjectPose {
 
 // Per-point class labels (argmax over the logits).
 std::vector<int> segment_labels(const HeadOutputs& heads);
-// YCB centre-cluster refinement of `labels` (spec §7.6); returns the labels unchanged when a
+// YCB centre-cluster refinement of `labels` (official swin_de_pose/utils/pvn3d_eval_utils_kpls.py cal_frame_poses, use_ctr_clus_flter); returns the labels unchanged when a
 // predicted class has no object or no positive radius (the official try/except fallback).
 std::vector<int> refine_labels_by_centre_clusters(const HeadOutputs& heads, const std::vector<int>& labels,
                                                   const std::vector<ObjectInfo>& objects, const PoseOptions& options);

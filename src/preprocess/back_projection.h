@@ -1,4 +1,4 @@
-// Back-projection of the chosen pixels exactly as the official dpt_2_pcld computes it (spec §3.1):
+// Back-projection of the chosen pixels exactly as the official Dataset.dpt_2_pcld computes it (swin_de_pose/datasets/linemod/linemod_dataset.py):
 //   z = float32(depth_raw / raw_per_m)          (float32 division, as numpy on the float32 depth)
 //   x = float32(((u − cx) · z) / fx),  y = float32(((v − cy) · z) / fy)   in float64, then cast
 //   (x, y, z) = 0 where z <= 1e-8; a coordinate whose float64 value is not finite is 0.

@@ -1,5 +1,5 @@
 // Hole filling of the raw depth image: ip_basic `fill_in_multiscale` as SwinDePose calls it
-// (spec §2.2), on the CPU with OpenCV — the same library and calls as the reference's
+// (official swin_de_pose/utils/ip_basic/ip_basic/depth_map_utils_ycb.py fill_in_multiscale, through swin_de_pose/utils/basic_utils.py Basic_Utils.fill_missing), on the CPU with OpenCV — the same library and calls as the reference's
 // python3-opencv, so the result is bit-identical on this machine.
 #pragma once
 #include <cstdint>
@@ -14,7 +14,7 @@ namespace vkpose {
 // depths beyond max_depth come back negative (the official inversion is not undone there).
 std::vector<float> fill_in_multiscale(const std::vector<float>& depth_m, int h, int w, float max_depth);
 
-// Basic_Utils.fill_missing plus the dataset's cast (spec §2.1, §1.3), raw uint16 depth in the
+// Basic_Utils.fill_missing plus the dataset's cast (official swin_de_pose/utils/basic_utils.py; the uint16 cast in linemod/linemod_dataset.py and ycb/ycb_dataset.py Dataset.get_item), raw uint16 depth in the
 // dataset's unit (linemod: mm, ycb: 0.1 mm, i.e. 1 / config.depth_to_m per metre) in, the filled
 // depth in the same unit out, as float:
 //   linemod: the uint16-truncated values (what normals, xyz and the valid mask use);

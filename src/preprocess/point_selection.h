@@ -1,4 +1,4 @@
-// The official choice of the N sampled pixels (spec §3.2), replayed exactly: numpy's legacy
+// The official choice of the N sampled pixels (official swin_de_pose/datasets/linemod/linemod_dataset.py Dataset.get_item: c_mask, np.random.shuffle), replayed exactly: numpy's legacy
 // RandomState(seed) (MT19937 + its `shuffle`) is reimplemented, so a seed gives the same pixels
 // as the Python reference and the golden data (`pre.choose`).
 #pragma once

@@ -9,7 +9,7 @@
 
 --input: what the checkpoint's image branch was trained on: the normal-angle image made
 from depth ("angles", the LineMod loader) or the colour image ("rgb", what the released
-YCB-Video loader feeds, spec §10 #1). Required for YCB-Video checkpoints, whose modality
+YCB-Video loader feeds: swin_de_pose/datasets/ycb/ycb_dataset.py Dataset.get_item; weights_converter/README.md, "The official code: findings"). Required for YCB-Video checkpoints, whose modality
 the checkpoint cannot tell; LineMod-style checkpoints default to angles.
 
 --input-camera: the camera the model was trained for, stored as the config's input_camera:

@@ -2,7 +2,7 @@
 
 A config is a plain dict (JSON-serialisable); it is stored verbatim in the
 `vkpose.config` metadata of a .vkpw file.  `lm` and `ycb` are the official
-networks (swindepose-spec.md §1, §4-§6); `tiny` is a miniature with the same
+networks (official swin_de_pose/config/common.py Config, ConfigRandLA; swin_de_pose/models/SwinDePose.py); `tiny` is a miniature with the same
 topology used for the committed golden data; `small` is the trained bundled example.
 Each registry entry has an `input_camera` (see below).
 """
@@ -15,7 +15,7 @@ _BASE = {
     "img_h": 480,
     "img_w": 640,
     "in_chans": 3,
-    # Swin (mmseg 0.29.1 SwinTransformer defaults, spec §5.1)
+    # Swin (mmseg 0.29.1 SwinTransformer defaults, swin_de_pose/mmsegmentation/mmseg/models/backbones/swin.py SwinTransformer)
     "embed_dim": 96,
     "depths": [2, 2, 6, 2],
     "num_heads": [3, 6, 12, 24],
@@ -25,11 +25,11 @@ _BASE = {
     "qkv_bias": True,
     "ln_eps": 1e-5,
     "shift_mask_value": -100.0,
-    # UPerHead (spec §5.3)
+    # UPerHead (swin_de_pose/mmsegmentation/mmseg/models/decode_heads/uper_head.py, as SwinDePose.__init__ builds it)
     "uper_channels": 256,
     "uper_pool_scales": [1, 2, 3, 6],
     "uper_num_classes": 2,          # conv_seg (unused, dropped by the converter)
-    # RandLA-Net (spec §4)
+    # RandLA-Net (swin_de_pose/config/common.py ConfigRandLA; models/RandLA/RandLANet.py)
     "randla_in_c": 9,
     "randla_fc0_out": 8,
     "randla_d_out": [32, 64, 128, 256],
@@ -37,15 +37,15 @@ _BASE = {
     "randla_sub_ratio": [4, 4, 4, 4],
     "randla_bn_eps": 1e-6,
     "randla_leaky_slope": 0.2,
-    # heads (spec §6)
+    # heads (swin_de_pose/models/SwinDePose.py SwinDePose.__init__)
     "head_hidden": 128,
     "head_bn_eps": 1e-5,
     # sizes
     "n_points": 19200,
     "n_kps": 8,
     "n_classes": 2,
-    # pre/post-processing (spec §2, §3, §7)
-    "dataset": "linemod",           # linemod | ycb  (depth units / xyz rules, §1.3)
+    # pre/post-processing (linemod_dataset.py Dataset.get_item; utils/pvn3d_eval_utils_kpls.py cal_frame_poses)
+    "dataset": "linemod",           # linemod | ycb  (depth units / xyz rules: the linemod and ycb Dataset.get_item)
     "depth_to_m": 0.001,
     "fill_max_depth": 3.0,
     "normal_kernel": 5,

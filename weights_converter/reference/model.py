@@ -2,7 +2,7 @@
 
 Module names reproduce the official state_dict keys exactly (mmseg 0.29.1 /
 mmcv 1.7 naming, registration order = state_dict order).  The forward pass
-follows swindepose-spec.md §4-§6 including the oddities of §10: zero padding
+follows the official swin_de_pose/models/SwinDePose.py (mmseg's swin.py and uper_head.py, RandLA/RandLANet.py) including its oddities (weights_converter/README.md, "The official code: findings"): zero padding
 after LayerNorm with unmasked pad tokens, the -100 shift mask, mmseg's Unfold
 PatchMerging order, UPerHead without BatchNorm, RandLA BN eps 1e-6 +
 LeakyReLU(0.2) vs head BN eps 1e-5 + ReLU, no decoder_0, bilinear with
@@ -31,14 +31,14 @@ def rel_position_index(ws):
 
 
 def rel_position_index_closed_form(ws):
-    """index[a,b] = (ra-rb+ws-1)*(2ws-1) + (ca-cb+ws-1) (spec §5.2)."""
+    """index[a,b] = (ra-rb+ws-1)*(2ws-1) + (ca-cb+ws-1) (mmseg swin.py WindowMSA.double_step_seq)."""
     r = torch.arange(ws).repeat_interleave(ws)
     c = torch.arange(ws).repeat(ws)
     return (r[:, None] - r[None, :] + ws - 1) * (2 * ws - 1) + (c[:, None] - c[None, :] + ws - 1)
 
 
 def shift_attn_mask(hp, wp, ws, shift, value=-100.0, device=None):
-    """[nW, ws*ws, ws*ws] mask on the padded, shifted grid (spec §5.2), built on `device`."""
+    """[nW, ws*ws, ws*ws] mask on the padded, shifted grid (mmseg swin.py ShiftWindowMSA.forward), built on `device`."""
     def lab(n):
         i = torch.arange(n, device=device)
         return torch.where(i < n - ws, 0, torch.where(i < n - shift, 1, 2))

@@ -1,4 +1,4 @@
-"""Reference post-processing (swindepose-spec.md §7): votes, blurring mean shift
+"""Reference post-processing (official swin_de_pose/utils/pvn3d_eval_utils_kpls.py cal_frame_poses_lm / cal_frame_poses, utils/meanshift_pytorch.py): votes, blurring mean shift
 (bw 0.04 m), centre-inlier filter, Kabsch with reflection fix, and the YCB
 centre-cluster mask refinement.  torch float32 on CPU like the official
 (CUDA) code; fully deterministic (ties in argmax -> lowest index, which is

@@ -1,4 +1,4 @@
-"""Reference pre-processing (swindepose-spec.md §2-§3), numpy + OpenCV, seeded.
+"""Reference pre-processing (official swin_de_pose/datasets/linemod/linemod_dataset.py Dataset.get_item), numpy + OpenCV, seeded.
 
 depth (uint16) -> ip_basic multiscale fill -> normalSpeed normals -> angle image
 (per-image min-max) -> back-projection -> sampling (wrap padding) -> shuffle ->
@@ -25,7 +25,7 @@ def _cross(n):
 CROSS_KERNEL_3, CROSS_KERNEL_5, CROSS_KERNEL_7 = _cross(3), _cross(5), _cross(7)
 
 
-# --------------------------------------------------------------------------- §2.2 ip_basic
+# --------------------------------------------------------------------------- ip_basic (swin_de_pose/utils/ip_basic/ip_basic/depth_map_utils_ycb.py)
 
 def _top_mask(img):
     """top_mask[r,c] = r >= first row with img>0.01 (argmax semantics: 0 if none)."""
@@ -83,7 +83,7 @@ def fill_missing(depth_raw, cam_scale, max_depth=3.0):
     return fill_in_multiscale(depth_raw / cam_scale, max_depth) * cam_scale
 
 
-# --------------------------------------------------------------------------- §2.3 normalSpeed
+# --------------------------------------------------------------------------- normalSpeed (github.com/hfutcgncas/normalSpeed depth_normal)
 
 def depth_normal(depth_u16, fx, fy, k=5, dist_thr=2000, diff_thr=20):
     """normalSpeed.depth_normal(depth_mm_u16, fx, fy, k, dist, diff, False) -> HxWx3 f32."""
@@ -117,7 +117,7 @@ def depth_normal(depth_u16, fx, fy, k=5, dist_thr=2000, diff_thr=20):
     return np.ascontiguousarray(out.transpose(1, 2, 0))
 
 
-# --------------------------------------------------------------------------- §2.4-2.5 angles
+# --------------------------------------------------------------------------- angles (create_angle_npy.py pseudo_nrm_angle, linemod_dataset.py Dataset.scale_pseudo)
 
 def pseudo_nrm_angle(nrm):
     """create_angle_npy.py::pseudo_nrm_angle (float32). HxWx3 degrees, 360 = invalid."""
@@ -147,7 +147,7 @@ def scale_pseudo(angles):
         return a.astype(np.uint8)
 
 
-# --------------------------------------------------------------------------- §3
+# --------------------------------------------------------------------------- points (linemod_dataset.py Dataset.dpt_2_pcld, Dataset.get_item)
 
 def dpt_2_pcld(dpt_m, K):
     """float64 back-projection (official dpt_2_pcld), zero where z <= 1e-8."""

@@ -10,7 +10,7 @@ Writes to DIR:
   color.png           (colour configs only) a synthetic RGB image of the same scene
   camera.json         fx, fy, cx, cy, width, height, depth unit
   choose.bin          the sampled pixel indices, int32 little-endian, N values
-  golden.safetensors  inputs, intermediates (spec §13) and poses; names in ../README.md
+  golden.safetensors  inputs, intermediates and poses; names in ../README.md, "Tensor names in golden.safetensors"
 
 Weights: Swin/UPerHead/RandLA/heads drawn from a seeded generator; BatchNorm
 running statistics are first set to the batch statistics of this very frame
