@@ -107,4 +107,10 @@ std::string DeviceCaps::driver_description() const {
   return out;
 }
 
+KernelPreferences kernel_preferences_for(const DeviceCaps& caps) {
+  if (!caps.profile.empty()) return kernel_preferences_of_class(caps.profile);
+  if (caps.driver_id == VK_DRIVER_ID_MESA_LLVMPIPE) return kernel_preferences_of_class("lavapipe");
+  return kernel_preferences_of_class("gpu");
+}
+
 }  // namespace vkpose

@@ -79,4 +79,8 @@ struct DeviceCaps {
   bool within(const DeviceCaps& device) const;
 };
 
+// The record of `caps`'s device class: its profile's when it emulates one, lavapipe's on lavapipe,
+// the GPU default otherwise.
+KernelPreferences kernel_preferences_for(const DeviceCaps& caps);
+
 }  // namespace vkpose

@@ -2,7 +2,6 @@
 
 #include <sstream>
 
-#include "engine/device.h"
 
 namespace vkpose {
 namespace {
@@ -30,17 +29,17 @@ const KernelPreferences kClasses[] = {
     {"gpu",                Gpu,        Texel,  One,       true,     true},  // any other device
 };
 
-const KernelPreferences& find_class(const std::string& name) {
-  for (const KernelPreferences& k : kClasses)
-    if (k.device_class == name) return k;
-  return kClasses[std::size(kClasses) - 1];
-}
-
 const char* name(GemmTileRule r) { return r == Cpu ? "cpu" : "gpu"; }
 const char* name(ReadPath p) { return p == Texel ? "texel buffers" : "storage buffers"; }
 const char* name(AttentionQueries q) { return q == One ? "one" : "a window row"; }
 
 }  // namespace
+
+const KernelPreferences& kernel_preferences_of_class(const std::string& name) {
+  for (const KernelPreferences& k : kClasses)
+    if (k.device_class == name) return k;
+  return kClasses[std::size(kClasses) - 1];
+}
 
 std::string KernelPreferences::summary() const {
   std::ostringstream s;
@@ -50,12 +49,6 @@ std::string KernelPreferences::summary() const {
     << ", 3x3 convolutions " << (winograd_3x3 ? "Winograd" : "direct") << ", auto precision "
     << (fp16_storage ? "fp16 first" : "fp32 first");
   return s.str();
-}
-
-KernelPreferences kernel_preferences_for(const DeviceCaps& caps) {
-  if (!caps.profile.empty()) return find_class(caps.profile);
-  if (caps.driver_id == VK_DRIVER_ID_MESA_LLVMPIPE) return find_class("lavapipe");
-  return find_class("gpu");
 }
 
 }  // namespace vkpose

@@ -61,8 +61,8 @@ struct KernelPreferences {
   std::string summary() const;  // one line for `vkpose info`
 };
 
-// The record of `caps`'s device class: its profile's when it emulates one, lavapipe's (by Mesa
-// release) on lavapipe, the GPU default otherwise.
-KernelPreferences kernel_preferences_for(const DeviceCaps& caps);
+// The record of a device class: "lavapipe", "gpu" (the default for GPUs) or a device profile's
+// name (engine/device_caps.h's kernel_preferences_for picks the class of a device).
+const KernelPreferences& kernel_preferences_of_class(const std::string& device_class);
 
 }  // namespace vkpose
