@@ -179,7 +179,7 @@ add_test(NAME cli.bench_color COMMAND $<TARGET_FILE:vkpose> bench --model ${VKPO
 set_tests_properties(cli.bench_color PROPERTIES PASS_REGULAR_EXPRESSION "one frame after another: [0-9.]+ frames/s.*overlapped.*: [0-9.]+ frames/s")
 set_tests_properties(cli.estimate_stream.color cli.bench_color PROPERTIES FIXTURES_REQUIRED golden_tiny_rgb)
 foreach(case color_missing color_not_used color_wrong_size color_not_colour indices_missing_tensor
-             indices_out_of_range indices_wrong_dtype)
+             indices_out_of_range indices_wrong_dtype angles_wrong_dtype angles_colour_model)
   add_test(NAME cli.input_error.${case} COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/tests/cli/expect_input_error.sh
            $<TARGET_FILE:vkpose> ${VKPOSE_EXAMPLE} ${VKPOSE_GOLDEN_RGB_DIR} ${case})
   set_tests_properties(cli.input_error.${case} PROPERTIES FIXTURES_REQUIRED golden_tiny_rgb)

@@ -66,6 +66,21 @@ const Graph::TensorInfo& Graph::info(Tensor t) const {
 
 const TensorDesc& Graph::desc(Tensor t) const { return info(t).desc; }
 
+Graph::ScopeGuard Graph::scope(const std::string& name) {
+  const std::string& outer = scope_path(current_scope_);
+  scopes_.push_back({outer.empty() || name.empty() ? outer + name : outer + "." + name, current_scope_});
+  const int saved = current_scope_;
+  current_scope_ = int(scopes_.size() - 1);
+  return ScopeGuard(*this, Scope{uint32_t(current_scope_)}, saved);
+}
+
+Graph::ScopeGuard::~ScopeGuard() { g_.current_scope_ = saved_; }
+
+const std::string& Graph::scope_path(int scope) const {
+  static const std::string none;
+  return scope < 0 ? none : scopes_[size_t(scope)].path;
+}
+
 Tensor Graph::input(const std::string& name, const TensorDesc& desc) {
   for (const auto& t : tensors_)
     if (t.kind == Kind::Input && t.name == name) throw Error("graph '" + name_ + "': duplicate input '" + name + "'");
@@ -90,7 +105,7 @@ Tensor Graph::constant(const std::string& name, const Shape& shape, const std::v
 std::vector<Tensor> Graph::add(std::unique_ptr<Op> op, const std::vector<Tensor>& inputs, const std::string& name) {
   Node node;
   node.label = op->kind() + (name.empty() ? "" : " '" + name + "'");
-  node.scope = scope_;
+  node.scope = current_scope_;
   std::vector<TensorDesc> in;
   for (Tensor t : inputs) {
     in.push_back(desc(t));
@@ -100,7 +115,8 @@ std::vector<Tensor> Graph::add(std::unique_ptr<Op> op, const std::vector<Tensor>
   try {
     out = op->infer(in);  // static shape inference: mismatches fail here, before any GPU work
   } catch (const Error& e) {
-    throw Error("graph '" + name_ + "'" + (scope_.empty() ? "" : " [" + scope_ + "]") + ", node " +
+    const std::string& scope = scope_path(current_scope_);
+    throw Error("graph '" + name_ + "'" + (scope.empty() ? "" : " [" + scope + "]") + ", node " +
                 std::to_string(nodes_.size()) + ": " + e.what());
   }
   if (float_storage_ != DType::F32 && op->writes_f16())
@@ -135,8 +151,10 @@ Tensor Graph::add1(std::unique_ptr<Op> op, const std::vector<Tensor>& inputs, co
 
 void Graph::output(const std::string& name, Tensor t) {
   info(t);
-  for (const auto& o : outputs_)
+  for (const auto& o : outputs_) {
+    if (o.second == t.id) return;
     if (o.first == name) throw Error("graph '" + name_ + "': duplicate output '" + name + "'");
+  }
   outputs_.push_back({name, t.id});
 }
 
@@ -283,22 +301,22 @@ std::unique_ptr<Program> Graph::compile(const CompileOptions& options) {
   // 4. Inputs and outputs: device buffers plus persistent host-visible staging.
   for (uint32_t t = 0; t < tensors_.size(); ++t)
     if (tensors_[t].kind == Kind::Input) {
-      Program::Io io{tensors_[t].desc,
+      Program::Io io{tensors_[t].name, tensors_[t].desc,
                      alloc.allocate(tensors_[t].desc.bytes(), MemoryKind::Device, "input '" + tensors_[t].name + "'"),
                      alloc.allocate(tensors_[t].desc.bytes(), MemoryKind::Staging, "input '" + tensors_[t].name + "'")};
       region[t] = io.device.region();
       prog->memory_.io_bytes += tensors_[t].desc.bytes();
-      prog->inputs_.emplace(tensors_[t].name, std::move(io));
+      prog->inputs_.emplace(t, std::move(io));
     }
   for (const auto& [name, t] : outputs_) {
-    Program::Io io{tensors_[t].desc, {},
+    Program::Io io{name, tensors_[t].desc, {},
                    alloc.allocate(tensors_[t].desc.bytes(), MemoryKind::Staging, "output '" + name + "'")};
     if (tensors_[t].kind == Kind::Intermediate) {
       io.device = alloc.allocate(tensors_[t].desc.bytes(), MemoryKind::Device, "output '" + name + "'");
       region[t] = io.device.region();
       prog->memory_.io_bytes += tensors_[t].desc.bytes();
     }
-    prog->outputs_.emplace(name, std::move(io));
+    prog->outputs_.emplace(t, std::move(io));
   }
   for (const auto& l : lifetimes) region[l.tensor] = prog->arena_.region().sub(l.offset, tensors_[l.tensor].desc.bytes());
 
@@ -310,7 +328,7 @@ std::unique_ptr<Program> Graph::compile(const CompileOptions& options) {
   prog->commands_ = std::make_unique<CommandList>(context_, name_, options.profile);
   CommandList& cmd = *prog->commands_;
   auto record_node = [&](const Node& node, std::vector<PipelineDesc>* planned) {
-    RecordContext rc{context_, cmd, node.label, node.op->kind(), node.scope, {}, {}, {}, {}};
+    RecordContext rc{context_, cmd, node.label, node.op->kind(), scope_path(node.scope), {}, {}, {}, {}};
     rc.planned = planned;
     for (uint32_t t : node.inputs) {
       rc.in_desc.push_back(tensors_[t].desc);
@@ -333,7 +351,8 @@ std::unique_ptr<Program> Graph::compile(const CompileOptions& options) {
     // The recording below throws it again, at the same node, after what comes before it.
   }
   context_.pipelines().prepare(planned);
-  for (auto& [name, io] : prog->inputs_) cmd.copy(io.staging.region(), io.device.region(), "input '" + name + "'");
+  for (auto& [t, io] : prog->inputs_) cmd.copy(io.staging.region(), io.device.region(), "input '" + io.name + "'");
+  for (const ScopeInfo& s : scopes_) prog->scope_parent_.push_back(s.parent);
   for (int n : order) {
     const Node& node = nodes_[n];
     try {
@@ -341,9 +360,10 @@ std::unique_ptr<Program> Graph::compile(const CompileOptions& options) {
     } catch (const Error& e) {
       throw Error("graph '" + name_ + "', " + node.label + ": " + e.what());
     }
+    prog->dispatch_scope_.resize(cmd.dispatch_count(), node.scope);
     prog->schedule_.push_back(node.label);
   }
-  for (const auto& [name, t] : outputs_) cmd.copy(region[t], prog->outputs_.at(name).staging.region(), "output '" + name + "'");
+  for (const auto& [name, t] : outputs_) cmd.copy(region[t], prog->outputs_.at(t).staging.region(), "output '" + name + "'");
   cmd.finish();
   prog->memory_.device_peak_bytes = alloc.stats(MemoryKind::Device).peak;
   prog->memory_.staging_peak_bytes = alloc.stats(MemoryKind::Staging).peak;
@@ -352,42 +372,75 @@ std::unique_ptr<Program> Graph::compile(const CompileOptions& options) {
 
 Program::~Program() = default;
 
-void Program::write_input(const std::string& name, const void* data, size_t bytes) {
-  auto it = inputs_.find(name);
-  if (it == inputs_.end()) throw Error("no graph input named '" + name + "'");
-  if (bytes != it->second.desc.bytes())
-    throw Error("input '" + name + "' expects " + it->second.desc.str() + " (" + std::to_string(it->second.desc.bytes()) +
+const Program::Io& Program::input_io(Tensor t) const {
+  auto it = inputs_.find(t.id);
+  if (it == inputs_.end()) throw Error("tensor " + std::to_string(t.id) + " is not an input of the graph");
+  return it->second;
+}
+
+const Program::Io& Program::output_io(Tensor t) const {
+  auto it = outputs_.find(t.id);
+  if (it == outputs_.end()) throw Error("tensor " + std::to_string(t.id) + " is not an output of the graph");
+  return it->second;
+}
+
+Tensor Program::input_named(const std::string& name) const {
+  for (const auto& [t, io] : inputs_)
+    if (io.name == name) return Tensor{t};
+  throw Error("no graph input named '" + name + "'");
+}
+
+Tensor Program::output_named(const std::string& name) const {
+  for (const auto& [t, io] : outputs_)
+    if (io.name == name) return Tensor{t};
+  throw Error("no graph output named '" + name + "'");
+}
+
+void Program::write_input(Tensor input, const void* data, size_t bytes) {
+  const Io& io = input_io(input);
+  if (bytes != io.desc.bytes())
+    throw Error("input '" + io.name + "' expects " + io.desc.str() + " (" + std::to_string(io.desc.bytes()) +
                 " bytes), got " + std::to_string(bytes) + " bytes");
-  std::memcpy(it->second.staging.mapped(), data, bytes);
+  std::memcpy(io.staging.mapped(), data, bytes);
 }
 
 void Program::run(uint64_t timeout_ns) { commands_->run(timeout_ns); }
 
-const TensorDesc& Program::output_desc(const std::string& name) const {
-  auto it = outputs_.find(name);
-  if (it == outputs_.end()) throw Error("no graph output named '" + name + "'");
-  return it->second.desc;
+const TensorDesc& Program::output_desc(Tensor output) const { return output_io(output).desc; }
+
+void Program::read_output(Tensor output, void* data, size_t bytes) const {
+  const Io& io = output_io(output);
+  if (bytes != io.desc.bytes())
+    throw Error("output '" + io.name + "' is " + io.desc.str() + " (" + std::to_string(io.desc.bytes()) +
+                " bytes), asked for " + std::to_string(bytes) + " bytes");
+  std::memcpy(data, io.staging.mapped(), bytes);
 }
 
-void Program::read_output(const std::string& name, void* data, size_t bytes) const {
-  const TensorDesc& d = output_desc(name);
-  if (bytes != d.bytes())
-    throw Error("output '" + name + "' is " + d.str() + " (" + std::to_string(d.bytes()) + " bytes), asked for " +
-                std::to_string(bytes) + " bytes");
-  std::memcpy(data, outputs_.at(name).staging.mapped(), bytes);
-}
-
-std::vector<float> Program::output_f32(const std::string& name) const {
-  const TensorDesc& d = output_desc(name);
+std::vector<float> Program::output_f32(Tensor output) const {
+  const Io& io = output_io(output);
+  const TensorDesc& d = io.desc;
   if (d.dtype == DType::F16) {
     std::vector<uint16_t> h(size_t(d.numel()));
-    read_output(name, h.data(), h.size() * 2);
+    read_output(output, h.data(), h.size() * 2);
     return from_half(h);
   }
-  if (d.dtype != DType::F32) throw Error("output '" + name + "' is " + d.str() + ", not f32 or f16");
+  if (d.dtype != DType::F32) throw Error("output '" + io.name + "' is " + d.str() + ", not f32 or f16");
   std::vector<float> v(size_t(d.numel()));
-  read_output(name, v.data(), v.size() * 4);
+  read_output(output, v.data(), v.size() * 4);
   return v;
+}
+
+double Program::scope_ms(Scope scope) const {
+  if (!scope.valid() || scope.id >= scope_parent_.size()) throw Error("scope " + std::to_string(scope.id) + " is not a scope of the graph");
+  const Profile p = profile();
+  double ms = 0;
+  for (size_t i = 0; i < p.dispatches.size() && i < dispatch_scope_.size(); ++i)
+    for (int s = dispatch_scope_[i]; s >= 0; s = scope_parent_[size_t(s)])
+      if (s == int(scope.id)) {
+        ms += p.dispatches[i].ms;
+        break;
+      }
+  return ms;
 }
 
 }  // namespace vkpose

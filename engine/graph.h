@@ -22,6 +22,15 @@ struct Tensor {
   bool valid() const { return id != UINT32_MAX; }
 };
 
+// A stage of a graph (e.g. "swin", and inside it "stage1"): the ops added while its
+// Graph::ScopeGuard lives belong to it and to the scopes around it. Program::scope_ms gives its
+// GPU time; the profile names it by its path, the names of it and of the scopes around it joined
+// by '.' ("swin.stage1"; a scope without a name adds none).
+struct Scope {
+  uint32_t id = UINT32_MAX;
+  bool valid() const { return id != UINT32_MAX; }
+};
+
 struct CompileOptions {
   bool profile = false;  // per-dispatch timestamps
 };
@@ -45,16 +54,35 @@ class Graph {
   Graph(Context& context, std::string name);
   ~Graph();
 
+  // Inputs and outputs are addressed by their handles (Program::write_input, read_output); their
+  // names label buffers and errors, and let small test graphs address them by name.
   Tensor input(const std::string& name, const TensorDesc& desc);
   // Copies `data` (desc.bytes() bytes).
   Tensor constant(const std::string& name, const TensorDesc& desc, const void* data);
   Tensor constant(const std::string& name, const Shape& shape, const std::vector<float>& data);
   std::vector<Tensor> add(std::unique_ptr<Op> op, const std::vector<Tensor>& inputs, const std::string& name = "");
   Tensor add1(std::unique_ptr<Op> op, const std::vector<Tensor>& inputs, const std::string& name = "");
+  // Makes `t` a graph output (a tensor made an output again keeps its first name).
   void output(const std::string& name, Tensor t);
 
   const TensorDesc& desc(Tensor t) const;
-  void set_scope(std::string scope) { scope_ = std::move(scope); }
+
+  // The scope `name` inside the current one, current until the guard is destroyed.
+  class ScopeGuard {
+   public:
+    ~ScopeGuard();
+    ScopeGuard(const ScopeGuard&) = delete;
+    ScopeGuard& operator=(const ScopeGuard&) = delete;
+    Scope scope() const { return scope_; }
+
+   private:
+    friend class Graph;
+    ScopeGuard(Graph& g, Scope scope, int saved) : g_(g), scope_(scope), saved_(saved) {}
+    Graph& g_;
+    Scope scope_;
+    int saved_;
+  };
+  [[nodiscard]] ScopeGuard scope(const std::string& name);
   // The dtype (F32 or F16) in which ops added from now on store their float outputs, where their
   // kernels can (Op::writes_f16; others keep f32). Inputs and constants keep their own dtype.
   void set_float_storage(DType dtype);
@@ -77,14 +105,22 @@ class Graph {
   };
   struct Node {
     std::unique_ptr<Op> op;
-    std::string label, scope;
+    std::string label;
+    int scope = -1;
     std::vector<uint32_t> inputs, outputs, scratch;
   };
   Tensor new_tensor(TensorInfo info);
   const TensorInfo& info(Tensor t) const;
+  const std::string& scope_path(int scope) const;
 
+  struct ScopeInfo {
+    std::string path;
+    int parent = -1;
+  };
   Context& context_;
-  std::string name_, scope_;
+  std::string name_;
+  std::vector<ScopeInfo> scopes_;
+  int current_scope_ = -1;
   DType float_storage_ = DType::F32;
   std::vector<TensorInfo> tensors_;
   std::vector<Node> nodes_;
@@ -105,18 +141,30 @@ class FloatStorageScope {
   DType saved_;
 };
 
+// A compiled graph, addressed by the graph's input and output handles (or, for small test
+// graphs, by their names: the same calls after a lookup).
 class Program {
  public:
   ~Program();
-  void write_input(const std::string& name, const void* data, size_t bytes);
+  void write_input(Tensor input, const void* data, size_t bytes);
   template <class T>
-  void write_input(const std::string& name, const std::vector<T>& v) { write_input(name, v.data(), v.size() * sizeof(T)); }
+  void write_input(Tensor input, const std::vector<T>& v) { write_input(input, v.data(), v.size() * sizeof(T)); }
   void run(uint64_t timeout_ns = CommandList::default_timeout_ns());
-  void read_output(const std::string& name, void* data, size_t bytes) const;
-  std::vector<float> output_f32(const std::string& name) const;  // f32 or f16 outputs, as f32
-  const TensorDesc& output_desc(const std::string& name) const;
+  void read_output(Tensor output, void* data, size_t bytes) const;
+  std::vector<float> output_f32(Tensor output) const;  // f32 or f16 outputs, as f32
+  const TensorDesc& output_desc(Tensor output) const;
+
+  void write_input(const std::string& name, const void* data, size_t bytes) { write_input(input_named(name), data, bytes); }
+  template <class T>
+  void write_input(const std::string& name, const std::vector<T>& v) { write_input(input_named(name), v); }
+  void read_output(const std::string& name, void* data, size_t bytes) const { read_output(output_named(name), data, bytes); }
+  std::vector<float> output_f32(const std::string& name) const { return output_f32(output_named(name)); }
+  const TensorDesc& output_desc(const std::string& name) const { return output_desc(output_named(name)); }
 
   Profile profile() const { return commands_->profile(); }
+  // The last run's GPU time of the dispatches of `scope` and the scopes inside it (profiling:
+  // CompileOptions::profile; 0 without).
+  double scope_ms(Scope scope) const;
   const MemoryPlanStats& memory() const { return memory_; }
   size_t dispatch_count() const { return commands_->dispatch_count(); }
   uint64_t barrier_count() const { return commands_->barrier_count(); }
@@ -128,13 +176,21 @@ class Program {
   friend class Graph;
   explicit Program(Context& context) : context_(context) {}
   struct Io {
+    std::string name;
     TensorDesc desc;
     Buffer device, staging;
   };
+  const Io& input_io(Tensor t) const;
+  const Io& output_io(Tensor t) const;
+  Tensor input_named(const std::string& name) const;
+  Tensor output_named(const std::string& name) const;
+
   Context& context_;
   std::vector<Buffer> constants_;
   Buffer arena_;
-  std::map<std::string, Io> inputs_, outputs_;
+  std::map<uint32_t, Io> inputs_, outputs_;  // by tensor id
+  std::vector<int> scope_parent_;            // the graph's scope tree
+  std::vector<int> dispatch_scope_;          // the scope of each recorded dispatch (-1: none)
   std::unique_ptr<CommandList> commands_;
   MemoryPlanStats memory_;
   std::vector<std::string> schedule_;

@@ -30,7 +30,7 @@ Tensor first_layers(Graph& g, const ModelWeights& w, Tensor fused) {
       for (int64_t j = 0; j < hidden; ++j) weight[size_t(i * heads * hidden + h * hidden + j)] = wh[size_t(i * hidden + j)];
     bias.insert(bias.end(), bh.begin(), bh.end());
   }
-  g.set_scope("head.first_layers");
+  const auto scope = g.scope("first_layers");
   return ops::matmul(g, fused, weight_constant(g, "heads.0.conv.weight", {in, heads * hidden}, weight),
                      g.constant("heads.0.conv.bias", {heads * hidden}, bias), {Activation::Relu});
 }
@@ -39,7 +39,7 @@ Tensor first_layers(Graph& g, const ModelWeights& w, Tensor fused) {
 Tensor head(Graph& g, const ModelWeights& w, Tensor first, int index) {
   const std::string name = kHeads[index];
   const WeightTensors weight(g, w);
-  g.set_scope("head." + name);
+  const auto scope = g.scope(name);
   Tensor x = ops::matmul_columns(g, first, index * w.config().head_hidden, weight(name + ".1.conv.weight"),
                                  weight(name + ".1.conv.bias"), {Activation::Relu});
   x = add_folded_conv(g, w, x, name + ".2.conv", {Activation::Relu});
@@ -55,18 +55,15 @@ Tensor add_fused_features(Graph& g, const ModelWeights& w, Tensor image, Tensor 
   const ModelConfig& c = w.config();
   expect_features(g, image, "add_fused_features: image", c.uper_channels, -1);
   expect_features(g, point, "add_fused_features: point", c.point_feature_dim(), g.desc(image).dim(0));
-  g.set_scope("fuse");
-  Tensor fused = ops::concat(g, {{image}, {point}}, "fuse.rgbd_emb");
-  g.set_scope("");
-  return fused;
+  const auto scope = g.scope("fuse");
+  return ops::concat(g, {{image}, {point}}, "fuse.rgbd_emb");
 }
 
 HeadTensors add_heads(Graph& g, const ModelWeights& w, Tensor fused) {
   expect_features(g, fused, "add_heads: fused", w.config().fused_dim(), -1);
+  const auto scope = g.scope("head");
   const Tensor first = first_layers(g, w, fused);
-  HeadTensors h{head(g, w, first, 0), head(g, w, first, 1), head(g, w, first, 2)};
-  g.set_scope("");
-  return h;
+  return {head(g, w, first, 0), head(g, w, first, 1), head(g, w, first, 2)};
 }
 
 }  // namespace vkpose

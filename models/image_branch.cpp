@@ -12,9 +12,8 @@ ImageBranch add_image_branch(const WeightTensors& w, Tensor angle_image, Tensor 
   // Upsample(size=[H, W], bilinear) then gather at `choose`, fused: the full-resolution map
   // (256 x H x W) is never built.
   const TensorDesc& image = g.desc(angle_image);
-  g.set_scope("image.sample");
+  const auto scope = g.scope("image.sample");
   b.point_features = ops::sample_at_pixels(g, b.uper.out, choose, image.dim(0), image.dim(1));
-  g.set_scope("");
   return b;
 }
 

@@ -97,14 +97,17 @@ RandlaTensors add_randla_net(Graph& g, const ModelWeights& w, Tensor cld, const 
   const size_t nl = levels.size();
   RandlaTensors t;
 
-  g.set_scope("randla.fc0");
-  t.fc0 = b.conv(cld, "rndla_pre_stages");
+  const auto randla = g.scope("randla");
+  {
+    const auto scope = g.scope("fc0");
+    t.fc0 = b.conv(cld, "rndla_pre_stages");
+  }
 
   // Encoder; skips = [enc0, pool0, pool1, ..., pool_{L-1}].
   std::vector<Tensor> skips;
   Tensor p = t.fc0;
   for (size_t i = 0; i < nl; ++i) {
-    g.set_scope("randla.enc" + std::to_string(i));
+    const auto scope = g.scope("enc" + std::to_string(i));
     const std::string name = "rndla_ds_stages." + std::to_string(i);
     t.enc.push_back(b.dilated_residual_block(p, levels[i], name));
     p = ops::gather_max(g, t.enc.back(), levels[i].sub, name + ".pool");
@@ -115,13 +118,12 @@ RandlaTensors add_randla_net(Graph& g, const ModelWeights& w, Tensor cld, const 
 
   // Decoder j: nearest interpolation from level L-j to level L-1-j, [skip, interpolated], conv.
   for (size_t j = 0; j < nl; ++j) {
-    g.set_scope("randla.dec" + std::to_string(j));
+    const auto scope = g.scope("dec" + std::to_string(j));
     const std::string name = "rndla_up_stages." + std::to_string(j);
     const Tensor skip = skips[skips.size() - j - 2];
     p = b.conv(ops::concat(g, {{skip}, {p, levels[nl - 1 - j].interp}}, name + ".cat"), name);
     t.dec.push_back(p);
   }
-  g.set_scope("");
   return t;
 }
 

@@ -45,21 +45,24 @@ SwinOutputs add_swin_transformer(const WeightTensors& w, Tensor image) {
   // the needed amount up to patch-1 gives the same ceil(H / patch) outputs and the same values.
   const int pad_h = int((c.patch_size - in.dim(0) % c.patch_size) % c.patch_size);
   const int pad_w = int((c.patch_size - in.dim(1) % c.patch_size) % c.patch_size);
-  g.set_scope("swin.patch_embed");
-  Tensor x = ops::conv2d(g, image, w("swin_ffb.patch_embed.projection.weight"), w("swin_ffb.patch_embed.projection.bias"),
-                         {c.patch_size, 0, std::max(pad_h, pad_w)});
-  x = layer_norm(w, x, "swin_ffb.patch_embed.norm");
+  const auto swin = g.scope("swin");
+  Tensor x;
+  {
+    const auto scope = g.scope("patch_embed");
+    x = ops::conv2d(g, image, w("swin_ffb.patch_embed.projection.weight"), w("swin_ffb.patch_embed.projection.bias"),
+                    {c.patch_size, 0, std::max(pad_h, pad_w)});
+    x = layer_norm(w, x, "swin_ffb.patch_embed.norm");
+  }
 
   SwinOutputs out{x, {}};
   for (int s = 0; s < c.stages(); ++s) {
-    g.set_scope("swin.stage" + std::to_string(s + 1));
+    const auto scope = g.scope("stage" + std::to_string(s + 1));
     const std::string stage = "swin_ffb.stages." + std::to_string(s) + ".";
     for (int b = 0; b < c.depths[s]; ++b)
       x = swin_block(w, x, stage + "blocks." + std::to_string(b) + ".", c.num_heads[s], b % 2 == 1);
     out.stages.push_back(layer_norm(w, x, "swin_ffb.norm" + std::to_string(s)));
     if (s + 1 < c.stages()) x = patch_merging(w, x, stage + "downsample.");
   }
-  g.set_scope("");
   return out;
 }
 

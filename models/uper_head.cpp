@@ -38,35 +38,44 @@ UperHeadOutputs add_uper_head(const WeightTensors& w, const std::vector<Tensor>&
   Graph& g = w.graph();
   const ModelConfig& c = w.weights().config();
   const size_t levels = x.size();
-  g.set_scope("uper.ppm");
+  const auto uper = g.scope("uper");
   // Pyramid pooling on the last stage: pool, 1x1 conv + ReLU, resize back, concatenate.
   const Tensor top = x.back();
   std::vector<ops::ConcatPart> ppm = {{top}};
-  for (size_t i = 0; i < c.uper_pool_scales.size(); ++i) {
-    const int s = c.uper_pool_scales[i];
-    Tensor pooled = ops::adaptive_avg_pool(g, top, s, s);
-    ppm.push_back({resize_to(g, conv_module(w, pooled, "psp_head.psp_modules." + std::to_string(i) + ".1", Conv::k1x1), top)});
-  }
   std::vector<Tensor> lateral(levels);
-  Tensor ppm_features = ops::concat(g, ppm);
-  g.set_scope("uper.psp_bottleneck");  // each 3x3 convolution gets a scope of its own in the profile
-  lateral[levels - 1] = conv_module(w, ppm_features, "psp_head.bottleneck", k3x3);
-
-  g.set_scope("uper.laterals");
-  for (size_t i = 0; i + 1 < levels; ++i)
-    lateral[i] = conv_module(w, x[i], "psp_head.lateral_convs." + std::to_string(i), Conv::k1x1);
-  for (size_t i = levels - 1; i > 0; --i)  // top-down: each level gets the updated coarser one
-    lateral[i - 1] = resize_to(g, lateral[i], lateral[i - 1], lateral[i - 1]);
+  Tensor ppm_features;
+  {
+    const auto scope = g.scope("ppm");
+    for (size_t i = 0; i < c.uper_pool_scales.size(); ++i) {
+      const int s = c.uper_pool_scales[i];
+      Tensor pooled = ops::adaptive_avg_pool(g, top, s, s);
+      ppm.push_back({resize_to(g, conv_module(w, pooled, "psp_head.psp_modules." + std::to_string(i) + ".1", Conv::k1x1), top)});
+    }
+    ppm_features = ops::concat(g, ppm);
+  }
+  {
+    const auto scope = g.scope("psp_bottleneck");  // each 3x3 convolution gets a scope of its own in the profile
+    lateral[levels - 1] = conv_module(w, ppm_features, "psp_head.bottleneck", k3x3);
+  }
+  {
+    const auto scope = g.scope("laterals");
+    for (size_t i = 0; i + 1 < levels; ++i)
+      lateral[i] = conv_module(w, x[i], "psp_head.lateral_convs." + std::to_string(i), Conv::k1x1);
+    for (size_t i = levels - 1; i > 0; --i)  // top-down: each level gets the updated coarser one
+      lateral[i - 1] = resize_to(g, lateral[i], lateral[i - 1], lateral[i - 1]);
+  }
   std::vector<ops::ConcatPart> fpn;
   for (size_t i = 0; i < levels; ++i) {
-    g.set_scope("uper.fpn_conv" + std::to_string(i));
-    Tensor f = i + 1 < levels ? conv_module(w, lateral[i], "psp_head.fpn_convs." + std::to_string(i), k3x3) : lateral[i];
-    g.set_scope("uper.fpn_resize");
+    Tensor f = lateral[i];
+    if (i + 1 < levels) {
+      const auto scope = g.scope("fpn_conv" + std::to_string(i));
+      f = conv_module(w, lateral[i], "psp_head.fpn_convs." + std::to_string(i), k3x3);
+    }
+    const auto scope = g.scope("fpn_resize");
     fpn.push_back({i == 0 ? f : resize_to(g, f, lateral[0])});
   }
-  g.set_scope("uper.fpn_bottleneck");
+  const auto scope = g.scope("fpn_bottleneck");
   Tensor out = conv_module(w, ops::concat(g, fpn), "psp_head.fpn_bottleneck", k3x3);
-  g.set_scope("");
   return {lateral[levels - 1], out};
 }
 

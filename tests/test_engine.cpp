@@ -256,15 +256,47 @@ TEST_F(VkTest, InputAndOutputSizesAreChecked) {
   EXPECT_THROW(prog->read_output("y", wrong.data(), 12), Error);
 }
 
+// A program is addressed by the graph's handles: a tensor that is not an input (or not an
+// output) is refused, and a tensor made an output twice is one output.
+TEST_F(VkTest, ProgramIsAddressedByHandles) {
+  Graph g(ctx(), "handles");
+  Tensor x = g.input("x", {DType::F32, {2, 3}});
+  Tensor y = ops::activate(g, x, {Activation::Relu});
+  Tensor unused = ops::activate(g, x, {Activation::Relu});
+  g.output("y", y);
+  g.output("y again", y);
+  auto prog = g.compile();
+  const std::vector<float> in = {-1, 2, -3, 4, -5, 6};
+  prog->write_input(x, in);
+  prog->run();
+  EXPECT_EQ(prog->output_f32(y), (std::vector<float>{0, 2, 0, 4, 0, 6}));
+  EXPECT_EQ(prog->output_f32("y"), prog->output_f32(y));
+  EXPECT_THROW(prog->output_f32("y again"), Error);  // the first name labels it
+  EXPECT_THROW(prog->write_input(y, in), Error);
+  EXPECT_THROW(prog->output_f32(unused), Error);
+  EXPECT_THROW(prog->output_f32(Tensor{}), Error);
+}
+
 TEST_F(VkTest, ProfilerAggregatesPerOp) {
   if (!ctx().caps().timestamps) GTEST_SKIP() << "device has no timestamps";
   Graph g(ctx(), "profiled");
   Tensor x = g.input("x", {DType::F32, {64, 32}});
   Tensor w = g.constant("w", {32, 16}, random_floats(512, 71));
-  g.set_scope("stage1");
-  Tensor y = ops::matmul(g, x, w);
-  g.set_scope("stage2");
-  g.output("y", ops::activate(g, ops::activate(g, y, {Activation::Relu}), {Activation::Relu}));
+  Tensor y;
+  Scope outer, stage1, stage2;
+  {
+    const auto o = g.scope("outer");
+    outer = o.scope();
+    {
+      const auto s1 = g.scope("stage1");
+      stage1 = s1.scope();
+      y = ops::matmul(g, x, w);
+    }
+    const auto s2 = g.scope("stage2");
+    stage2 = s2.scope();
+    y = ops::activate(g, y, {Activation::Relu});
+  }
+  g.output("y", ops::activate(g, y, {Activation::Relu}));  // outside every scope
   auto prog = g.compile({.profile = true});
   prog->write_input("x", random_floats(64 * 32, 72));
   prog->run();
@@ -275,7 +307,15 @@ TEST_F(VkTest, ProfilerAggregatesPerOp) {
   auto by_name = p.by_name();
   ASSERT_EQ(by_name.size(), 2u);
   auto by_scope = p.by_scope();
-  ASSERT_EQ(by_scope.size(), 2u);
+  ASSERT_EQ(by_scope.size(), 3u);
+  EXPECT_EQ(p.dispatches[0].scope, "outer.stage1");
+  EXPECT_EQ(p.dispatches[1].scope, "outer.stage2");
+  EXPECT_EQ(p.dispatches[2].scope, "");
+  // A scope's time is its dispatches' and those of the scopes inside it.
+  EXPECT_DOUBLE_EQ(prog->scope_ms(stage1), p.dispatches[0].ms);
+  EXPECT_DOUBLE_EQ(prog->scope_ms(stage2), p.dispatches[1].ms);
+  EXPECT_DOUBLE_EQ(prog->scope_ms(outer), p.dispatches[0].ms + p.dispatches[1].ms);
+  EXPECT_THROW(prog->scope_ms(Scope{}), Error);
   for (const auto& d : p.dispatches) EXPECT_GE(d.ms, 0.0);
   std::string table = p.table();
   EXPECT_NE(table.find("matmul"), std::string::npos);

@@ -85,4 +85,8 @@ PreprocessOutputs add_preprocessing(Graph& g, const ModelConfig& c, const Prepro
   return out;
 }
 
+Tensor add_point_cloud(Graph& g, const PreprocessInputs& in, Tensor image, Tensor normals) {
+  return g.add(std::make_unique<GatherPoints>(), {in.xyz, image, normals, in.choose}, "gather_points")[0];
+}
+
 }  // namespace vkpose

@@ -13,8 +13,8 @@
 //   PreprocessInputs in = add_preprocessing_inputs(g, c);
 //   PreprocessOutputs pre = add_preprocessing(g, c, in);
 //   ... pre.image -> Swin, pre.cld + pre.levels -> RandLA-Net ...
-//   prog->write_input("depth", filled); prog->write_input("camera", camera_f32(fx, fy, cx, cy));
-//   prog->write_input("choose", choose); prog->write_input("xyz", xyz);
+//   prog->write_input(in.depth, filled); prog->write_input(in.camera, camera_f32(fx, fy, cx, cy));
+//   prog->write_input(in.choose, choose); prog->write_input(in.xyz, xyz);
 #pragma once
 #include <array>
 #include <vector>
@@ -25,7 +25,7 @@
 
 namespace vkpose {
 
-// The graph inputs of one frame (their names in quotes).
+// The graph inputs of one frame (their names, for diagnostics, in quotes).
 struct PreprocessInputs {
   Tensor depth;   // "depth" f32 [H, W]: fill_depth's filled depth, raw units
   Tensor camera;  // "camera" f32 [4]: fx, fy, cx, cy float32-rounded, as normalSpeed receives them
@@ -48,6 +48,10 @@ struct PreprocessOutputs {
 
 // Adds the preprocessing nodes. Throws an Error naming the tensor on a shape mismatch.
 PreprocessOutputs add_preprocessing(Graph& g, const ModelConfig& config, const PreprocessInputs& in);
+
+// The point cloud PreprocessOutputs::cld gathered from another image of its shape (the
+// reference's angle codes, replayed by parity runs).
+Tensor add_point_cloud(Graph& g, const PreprocessInputs& in, Tensor image, Tensor normals);
 
 // Raw depth units per metre of the model's depth (LineMod 1000, YCB-Video 10000).
 double raw_units_per_metre(const ModelConfig& config);

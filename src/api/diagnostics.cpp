@@ -10,6 +10,7 @@
 #include "models/format/tensor_file.h"
 #include "src/api/estimator_impl.h"
 #include "src/pipeline/pose_estimator.h"
+#include "src/preprocess/angle_image_file.h"
 #include "src/preprocess/point_indices.h"
 #include "src/preprocess/point_selection.h"
 
@@ -53,12 +54,13 @@ void dump_intermediates(const std::string& model_path, const DepthU16& depth, co
   const auto weights = std::make_shared<const ModelWeights>(ModelWeights::load(model_path));
   const ModelConfig& config = weights->config();
   const DepthImage image{depth.width, depth.height, packed_depth(depth)};
-  ColorImage rgb;  // the pose estimator refuses a missing, unneeded or mismatched one
+  if (depth.width != config.img_w || depth.height != config.img_h)
+    throw Error("the depth image is " + std::to_string(depth.width) + "x" + std::to_string(depth.height) + ", the model '" +
+                config.name + "' takes " + std::to_string(config.img_w) + "x" + std::to_string(config.img_h) + " depth images");
+  ColorImage rgb;  // the pose estimator refuses a missing or unneeded one
   FrameInputs in;
   if (color) {
-    check_color_view(*color);
-    rgb.width = color->width, rgb.height = color->height;
-    rgb.rgb.assign(color->data, color->data + size_t(color->width) * color->height * 3);
+    rgb = color_image(*color, depth.width, depth.height);
     in.color = &rgb;
   }
   std::vector<int32_t> choose;
@@ -71,13 +73,19 @@ void dump_intermediates(const std::string& model_path, const DepthU16& depth, co
     indices = read_point_indices(settings.indices_file, config);
     in.indices = &indices;
   }
+  std::vector<float> angles;
+  if (!settings.angles_file.empty()) {
+    angles = read_angle_image(settings.angles_file, config);
+    in.angles = &angles;
+  }
   Context ctx(context_options({}));
   EstimatorOptions eo;
   eo.seed = settings.seed;
   eo.keep_intermediates = true;
   eo.replay_indices = in.indices != nullptr;
+  eo.replay_angles = in.angles != nullptr;
   eo.precision = network_precision(settings.precision);
-  PoseEstimator est(ctx, weights, depth.height, depth.width, eo);
+  PoseEstimator est(ctx, weights, eo);
   est.estimate(image, {k.fx, k.fy, k.cx, k.cy}, depth.scale_mm, in);
   write_tensor_file(out_path, est.intermediates(), {{"vkpose.dump", "1"}});
 }

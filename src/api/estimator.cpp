@@ -138,7 +138,6 @@ FrameFit frame_fit(CameraFit f) {
 Estimator::Impl::Impl(const std::string& model_path, const EstimatorSettings& s) : profile(s.profile) {
   weights = std::make_shared<const ModelWeights>(ModelWeights::load(model_path));
   context = std::make_unique<Context>(context_options(s));
-  const ModelConfig& c = weights->config();
   EstimatorOptions eo;
   eo.seed = s.seed;
   eo.profile = s.profile;
@@ -150,7 +149,7 @@ Estimator::Impl::Impl(const std::string& model_path, const EstimatorSettings& s)
   ss.max_windows = s.max_windows;
   ss.yaw_hypotheses = s.yaw_hypotheses;
   search = std::make_unique<PoseSearch>(*weights, ss);  // reads the surfaces before the network's build releases the file's pages
-  estimator = std::make_unique<PoseEstimator>(*context, weights, c.img_h, c.img_w, eo);
+  estimator = std::make_unique<PoseEstimator>(*context, weights, eo);
   summary = summary_of(*weights);
 }
 
@@ -162,7 +161,7 @@ void Estimator::Impl::check_color_given(bool given) const {
     throw Error("the model " + weights->path() + " sees the normal-angle image made from depth; it takes no colour image");
 }
 
-ColorImage Estimator::Impl::color_image(const ColorRgb8& rgb, int width, int height) {
+ColorImage color_image(const ColorRgb8& rgb, int width, int height) {
   check_color_view(rgb);
   if (rgb.width != width || rgb.height != height)
     throw Error("the colour image is " + std::to_string(rgb.width) + "x" + std::to_string(rgb.height) +
@@ -210,7 +209,7 @@ Estimator& Estimator::operator=(Estimator&&) noexcept = default;
 std::vector<Pose> Estimator::estimate(const DepthU16& depth, const Intrinsics& k, const ColorRgb8* color) {
   const auto start = Clock::now();
   const DepthImage input{depth.width, depth.height, packed_depth(depth)};
-  const ColorImage rgb = color ? Impl::color_image(*color, depth.width, depth.height) : ColorImage{};
+  const ColorImage rgb = color ? color_image(*color, depth.width, depth.height) : ColorImage{};
   return impl_->run(input, {k.fx, k.fy, k.cx, k.cy}, depth.scale_mm, color ? &rgb : nullptr, ms_since(start));
 }
 
@@ -229,13 +228,13 @@ std::vector<Pose> Estimator::estimate(const DepthMetres& depth, const Intrinsics
     }
   }
   const DepthImage input{depth.width, depth.height, std::move(units)};
-  const ColorImage rgb = color ? Impl::color_image(*color, depth.width, depth.height) : ColorImage{};
+  const ColorImage rgb = color ? color_image(*color, depth.width, depth.height) : ColorImage{};
   return impl_->run(input, {k.fx, k.fy, k.cx, k.cy}, unit_m * 1000.0, color ? &rgb : nullptr, ms_since(start));
 }
 
 ModelInput Estimator::model_input(const DepthU16& depth, const Intrinsics& k, const ColorRgb8* color) const {
   const DepthImage input{depth.width, depth.height, packed_depth(depth)};
-  const ColorImage rgb = color ? Impl::color_image(*color, depth.width, depth.height) : ColorImage{};
+  const ColorImage rgb = color ? color_image(*color, depth.width, depth.height) : ColorImage{};
   FramePlan plan;
   impl_->search->plan(*impl_->estimator, input, {k.fx, k.fy, k.cx, k.cy}, depth.scale_mm, color ? &rgb : nullptr, plan);
   if (plan.windows.empty()) throw Error("no window of the frame holds enough depth for the network");

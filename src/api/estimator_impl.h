@@ -28,8 +28,6 @@ struct Estimator::Impl {
 
   // Throws unless a colour image is given exactly when the model sees colour (image_modality rgb).
   void check_color_given(bool given) const;
-  // The caller's colour view (colour models: registered to the depth, of its size) as an image.
-  static ColorImage color_image(const ColorRgb8& rgb, int width, int height);
   // Estimates on a packed depth of any size (and colour of its size); `convert_ms`: the
   // caller's conversion into it.
   std::vector<Pose> run(const DepthImage& depth, const CameraIntrinsics& camera, double depth_scale_mm,
@@ -40,6 +38,9 @@ struct Estimator::Impl {
 std::vector<uint16_t> packed_depth(const DepthU16& depth);
 // Throws unless the colour view has pixel data of a positive size.
 void check_color_view(const ColorRgb8& color);
+// The caller's colour view (colour models: registered to the depth, of its size) as an image;
+// throws on another size. The one check of the colour image's size.
+ColorImage color_image(const ColorRgb8& rgb, int width, int height);
 // The engine's context options for these settings (the environment's, then the settings').
 ContextOptions context_options(const EstimatorSettings& settings);
 // The pose estimator's precision for the public one.

@@ -1,6 +1,6 @@
 // vkpose dump: one frame with every intermediate written for weights_converter/verify.py;
-// --choose and --indices replay the reference's point selection and point-level indices (the
-// dump's pre.cld_*_idx stay the engine's own KNN results).
+// --choose, --indices and --angles replay the reference's point selection, point-level indices
+// and normal-angle image (the dump's pre.* tensors stay the engine's own results).
 #include <optional>
 
 #include <vkpose/diagnostics.h>
@@ -12,9 +12,9 @@
 namespace vkpose {
 
 int cmd_dump(const std::vector<std::string>& args) {
-  Options o(args, {"--model", "--depth", "--camera", "--depth-scale", "--color", "--seed", "--choose", "--indices", "--out",
-                   "--precision"});
-  o.require_distinct("--out", {"--model", "--depth", "--camera", "--color", "--choose", "--indices"});
+  Options o(args, {"--model", "--depth", "--camera", "--depth-scale", "--color", "--seed", "--choose", "--indices", "--angles",
+                   "--out", "--precision"});
+  o.require_distinct("--out", {"--model", "--depth", "--camera", "--color", "--choose", "--indices", "--angles"});
   const std::string model = o.required("--model"), out = o.required("--out");
   const io::DepthFile depth = io::read_depth_png(o.required("--depth"));
   const io::Camera camera = io::read_camera(o.required("--camera"));
@@ -23,7 +23,7 @@ int cmd_dump(const std::vector<std::string>& args) {
   if (o.has("--color")) color = io::read_color_png(o.get("--color"));
   DumpSettings s;
   s.seed = uint32_t(o.integer("--seed", 0, 0, UINT32_MAX));
-  s.choose_file = o.get("--choose"), s.indices_file = o.get("--indices");
+  s.choose_file = o.get("--choose"), s.indices_file = o.get("--indices"), s.angles_file = o.get("--angles");
   s.precision = parse_precision(o.get("--precision", "fp32"), "--precision");
   const ModelSummary summary = model_summary(model);
   check_color_option(summary, color.has_value());

@@ -1,6 +1,6 @@
-// One depth frame to one pose per object: the CPU steps (hole filling, point selection), the
-// recorded SwinDePose graph on the GPU, then voting and the keypoint fit on the CPU. The graph
-// is compiled once for the frame size; every frame only writes its inputs and replays it.
+// One depth frame to one pose per object: the CPU steps before the network (frame_steps.h), the
+// recorded SwinDePose graph on the GPU, then voting and the keypoint fit on the CPU. The graph is
+// compiled once for the model's input size; every frame only writes its inputs and replays it.
 #pragma once
 #include <memory>
 #include <optional>
@@ -9,14 +9,16 @@
 
 #include "engine/device.h"
 #include "engine/graph.h"
+#include "models/format/model_weights.h"
+#include "models/format/tensor_file.h"
 #include "src/io/camera.h"
 #include "src/io/color_image.h"
 #include "src/io/depth_image.h"
-#include "models/format/model_weights.h"
+#include "src/pipeline/build_policy.h"
+#include "src/pipeline/frame_steps.h"
+#include "src/pipeline/stage_times.h"
 #include "src/pose/pose_recovery.h"
 #include "src/preprocess/point_indices.h"
-#include "models/format/tensor_file.h"
-#include "src/pipeline/build_policy.h"
 
 namespace vkpose {
 
@@ -25,26 +27,16 @@ struct EstimatorOptions {
   bool profile = false;     // per-dispatch GPU timestamps
   bool keep_intermediates = false;  // every stage readable afterwards (vkpose dump, verify.py)
   bool replay_indices = false;  // RandLA-Net uses FrameInputs::indices instead of the engine's KNN
+  bool replay_angles = false;   // the network uses FrameInputs::angles instead of the engine's angle image
   NetworkPrecision precision = NetworkPrecision::Auto;
 };
 
 // What a frame may bring besides the depth image.
 struct FrameInputs {
   const std::vector<int32_t>* choose = nullptr;  // replaces the seeded point selection (parity runs)
-  const ColorImage* color = nullptr;             // required by models whose image_modality is rgb
+  const ColorImage* color = nullptr;             // required by models whose image_modality is rgb, of the depth's size
   const PointIndices* indices = nullptr;         // required with EstimatorOptions::replay_indices
-};
-
-// Milliseconds per stage of the last frame. GPU stages come from timestamps (when profiling).
-struct StageTimes {
-  double fill_and_select = 0;  // CPU
-  double upload_run_readback = 0;  // wall clock around the GPU submission
-  double preprocess = 0, image_branch = 0, point_branch = 0, heads = 0;  // GPU
-  double voting = 0, fit = 0;  // CPU
-  double refine_verify = 0;    // CPU: hypotheses, ICP, verification
-  int windows = 1;             // network runs (the GPU stages are their sums)
-  double total = 0;
-  std::string table() const;
+  const std::vector<float>* angles = nullptr;    // required with EstimatorOptions::replay_angles: f32 [H, W, 3] codes
 };
 
 struct FrameResult {
@@ -53,30 +45,10 @@ struct FrameResult {
   StageTimes times;
 };
 
-// The CPU steps' result for one frame, ready for the network (owns its buffers, so that the
-// next frame can be prepared while the GPU runs this one; prepare() reuses them).
-struct PreparedFrame {
-  std::vector<float> filled;    // [H, W] filled depth, the model's unit
-  std::vector<int32_t> choose;  // [N] pixel indices
-  std::vector<float> xyz;       // [N, 3] metres
-  std::vector<uint16_t> rescaled;  // scratch: the raw depth in the model's unit, when it differs
-  CameraIntrinsics camera;
-  int valid_pixels = 0;
-  double ms = 0;
-};
-
-// At least min_valid_points raw pixels with a depth in (0, fill_max_depth], else an Error naming
-// the counts: a frame (or window) with less cannot be estimated.
-void check_depth_range(const DepthImage& depth, double depth_scale_mm, const ModelConfig& config);
-
-// How the model's configuration sets up voting (bandwidth, iterations, one pose per object or
-// per detected class).
-PoseOptions recovery_options(const ModelConfig& config);
-
 class PoseEstimator {
  public:
-  PoseEstimator(Context& context, std::shared_ptr<const ModelWeights> weights, int height, int width,
-                EstimatorOptions options = {});
+  // For the model's input size (ModelConfig::img_w x img_h).
+  PoseEstimator(Context& context, std::shared_ptr<const ModelWeights> weights, EstimatorOptions options = {});
   ~PoseEstimator();
 
   // `depth_scale_mm`: millimetres per unit of `depth`. Throws a clear Error on a depth image of
@@ -94,7 +66,7 @@ class PoseEstimator {
   std::vector<ObjectPose> recover(const HeadOutputs& heads, PoseTimings* timings = nullptr) const;
 
   // Every stage of the last frame under the reference's golden names and PyTorch layouts
-  // (weights_converter/NOTES.md); needs keep_intermediates.
+  // (models/swindepose_dump.h, weights_converter/NOTES.md); needs keep_intermediates.
   std::vector<TensorBlob> intermediates() const;
   Profile profile() const;
   // Adds the last run's GPU stage times (profiling: per-dispatch timestamps) to `times`.

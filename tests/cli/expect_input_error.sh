@@ -1,5 +1,5 @@
 #!/bin/bash
-# A missing or mismatched colour image or index file must give exit code 1 and a one-line
+# A missing or mismatched colour image, index file or angle image file must give exit code 1 and a one-line
 # error naming the problem.   usage: expect_input_error.sh VKPOSE EXAMPLE_DIR RGB_GOLDEN_DIR CASE
 # (EXAMPLE_DIR: a model on the normal-angle image; RGB_GOLDEN_DIR: make_golden.py --config tiny_rgb)
 set -u
@@ -15,6 +15,13 @@ T, _ = vkpw.load('$rgb/golden.safetensors')
 T = {n: v.astype(np.int32) for n, v in T.items() if '_idx' in n}
 $1
 vkpw.save('$tmp/idx.safetensors', T)"
+}
+angles() {  # angles PYTHON_STATEMENT: the golden's pre.nrm_angles, edited, to $tmp/angles.safetensors
+  $py -c "import sys; sys.path.insert(0, '$wc'); import numpy as np, vkpw
+T, _ = vkpw.load('$rgb/golden.safetensors')
+T = {'pre.nrm_angles': T['pre.nrm_angles']}
+$1
+vkpw.save('$tmp/angles.safetensors', T)"
 }
 case $case in
   color_missing) args=(estimate "${rgb_args[@]}"); want="--color" ;;
@@ -39,6 +46,14 @@ case $case in
     indices "T['pre.cld_sub_idx0'] = T['pre.cld_sub_idx0'].astype(np.int64)"
     args=(dump "${rgb_args[@]}" --color "$rgb/color.png" --indices "$tmp/idx.safetensors" --out "$tmp/dump.safetensors")
     want="pre.cld_sub_idx0" ;;
+  angles_wrong_dtype)
+    angles "T['pre.nrm_angles'] = T['pre.nrm_angles'].astype(np.int32)"
+    args=(dump "${rgb_args[@]}" --color "$rgb/color.png" --angles "$tmp/angles.safetensors" --out "$tmp/dump.safetensors")
+    want="pre.nrm_angles" ;;
+  angles_colour_model)  # the colour model's pre.nrm_angles holds its colour image: nothing to replay
+    angles ""
+    args=(dump "${rgb_args[@]}" --color "$rgb/color.png" --angles "$tmp/angles.safetensors" --out "$tmp/dump.safetensors")
+    want="no angle image to replay" ;;
   *) echo "unknown case $case"; exit 2 ;;
 esac
 out=$("$vkpose" "${args[@]}" 2>&1)

@@ -35,6 +35,8 @@ struct DumpSettings {
   uint32_t seed = 0;          // the point selection's seed
   std::string choose_file;    // the reference's point selection (int32 pixel indices) instead
   std::string indices_file;   // the reference's KNN indices (safetensors) instead of the engine's
+  std::string angles_file;    // the reference's normal-angle image (safetensors pre.nrm_angles) fed
+                              // to the network instead of the engine's (the dump's pre.* stay its own)
   Precision precision = Precision::FP32;  // the network's storage (verify.py --precision)
 };
 // Runs one frame of the depth's own size (no camera mapping) with every intermediate kept and
