@@ -193,20 +193,32 @@ set(VKPOSE_FRAME_kinect real/pcl_kinect_milk_scene/depth_mm.png 1 525,525,319.5,
 set(VKPOSE_FRAME_ycbv ycbv/real_frames/000001-depth.png 0.1 1066.778,1067.487,312.9869,241.3109)
 set(VKPOSE_FRAME_sr300 real/visp_castle_sr300/depth_raw_0000.png 0.124986647 476.053619,476.053497,311.484558,246.283234)
 set(VKPOSE_FRAME_stereo real/pcl_stereo_table_mug/depth_0p1mm.png 0.1 964.3587,964.3586,319.8071,223.3641)
-function(vkpose_verify_real frame config input)  # ARGN: [COLOR_PNG] -- [verify.py options]
+# ARGN: [UNCALIBRATED_SEED S] [COLOR_PNG] -- [verify.py options]; UNCALIBRATED_SEED: the checkpoint
+# of that seed with its BatchNorm statistics left uncalibrated (test name suffix _uncalibrated).
+function(vkpose_verify_real frame config input)
+  cmake_parse_arguments(V "" "UNCALIBRATED_SEED" "" ${ARGN})
   list(GET VKPOSE_FRAME_${frame} 0 depth)
   list(GET VKPOSE_FRAME_${frame} 1 mm_per_unit)
   list(GET VKPOSE_FRAME_${frame} 2 camera)
   set(name cli.verify_real.${frame}_${config}_${input})
+  set(env VKPOSE_VALIDATION=1)
+  if(DEFINED V_UNCALIBRATED_SEED)
+    string(APPEND name _uncalibrated)
+    list(APPEND env VKPOSE_CHECKPOINT_SEED=${V_UNCALIBRATED_SEED} VKPOSE_CHECKPOINT_UNCALIBRATED=1)
+  endif()
   add_test(NAME ${name} COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/tests/cli/verify_real.sh $<TARGET_FILE:vkpose>
-           ${config} ${CMAKE_CURRENT_SOURCE_DIR}/tests/data/${depth} ${mm_per_unit} ${camera} ${input} ${ARGN})
-  set_tests_properties(${name} PROPERTIES TIMEOUT 1200 ENVIRONMENT "VKPOSE_VALIDATION=1")
+           ${config} ${CMAKE_CURRENT_SOURCE_DIR}/tests/data/${depth} ${mm_per_unit} ${camera} ${input} ${V_UNPARSED_ARGUMENTS})
+  set_tests_properties(${name} PROPERTIES TIMEOUT 1200 ENVIRONMENT "${env}")
 endfunction()
 set(ycbv_color ${CMAKE_CURRENT_SOURCE_DIR}/tests/data/ycbv/real_frames/000001-color.png)
 vkpose_verify_real(kinect lm angles -- --object ape)
 vkpose_verify_real(ycbv ycb rgb ${ycbv_color} --)
 vkpose_verify_real(sr300 ycb angles --)
 vkpose_verify_real(stereo lm angles -- --object ape)
+# Uncalibrated BatchNorm statistics amplify small input differences: on this frame 8 angle codes
+# of the engine's preprocessing differ by one from the reference's, and the network stages agree
+# only because verify.py feeds the network the reference's angle image (vkpose dump --angles).
+vkpose_verify_real(kinect lm angles UNCALIBRATED_SEED 31 -- --object ape)
 if(VKPOSE_EXTENDED_TESTS)
   vkpose_verify_real(kinect ycb angles --)
   vkpose_verify_real(ycbv lm angles -- --object ape)

@@ -8,26 +8,29 @@
     verify.py --golden DIR [--vkpose build/vkpose] [--precision fp32|fp16]   # against DIR/golden.safetensors
 
 Converts the checkpoint, runs the reference (preprocessing with --seed, forward,
-post-processing), writes the sampled pixels to choose.bin and the reference's point-level
-indices to indices.safetensors, and runs
+post-processing), writes the sampled pixels to choose.bin, the reference's point-level indices
+to indices.safetensors and its normal-angle image to angles.safetensors, and runs
 
     vkpose dump --model M.vkpw --depth D.png --camera fx,fy,cx,cy [--color C.png]
-                --choose choose.bin --indices indices.safetensors --out dump.safetensors
+                --choose choose.bin --indices indices.safetensors [--angles angles.safetensors]
+                --out dump.safetensors
 
 which must write tensors with the golden names (NOTES.md). The preprocessing is compared as
 the engine computes it (its own KNN included: the indices must be identical, ties are broken
-canonically in both); the network runs on the replayed indices, so that a neighbour choice
+canonically in both); the network runs on the replayed indices and angle image (angle models),
+so that its stages are compared on identical inputs: a neighbour choice or an angle code
 cannot hide or fake a network error. Prints per stage max-abs and relative error
-(max|a-b| / max|ref|), then the pose difference (degrees, millimetres); exits 1 when anything
-is out of tolerance, 2 on usage errors (e.g. the vkpose executable is missing).
+(max|a-b| / max|ref|), the preprocessing's angle-code differences on a line of their own,
+then the pose difference (degrees, millimetres); exits 1 when anything is out of tolerance, 2
+on usage errors (e.g. the vkpose executable is missing).
 
 Tolerance rule: a float stage passes when every element is within rtol * max|ref|. The only
 discrete difference two correct implementations may show is an angle code off by one (a
-float32 quotient at a truncation boundary, pre.nrm_angles); where the dump reports such
-codes, the stages computed from them may hold elements beyond rtol, at most OUTLIER_FRACTION
-of them and none beyond OUTLIER_BOUND * rtol * max|ref|, and a pose may differ by up to
-OUTLIER_BOUND_POSE times the pose tolerance (a point whose codes differ can move a mode of the
-voting a few millimetres).
+float32 quotient at a truncation boundary, pre.nrm_angles): at most OUTLIER_FRACTION of the
+codes, reported as preprocessing parity. The engine's own point cloud (pre.cld_angle_nrm)
+carries those codes, so it may hold as many elements beyond rtol, none beyond
+OUTLIER_BOUND * rtol * max|ref|; the network stages and the poses, computed from the
+reference's codes, get no such allowance.
 
 --precision fp16 (vkpose stores the network's activations and weights as fp16): the
 preprocessing stays fp32 and keeps its tolerances; each network stage's tolerance becomes
@@ -72,7 +75,7 @@ def parse_camera(s):
 
 OUTLIER_FRACTION = 5e-3
 OUTLIER_BOUND = 30.0
-OUTLIER_BOUND_POSE = 5.0
+ANGLES = "pre.nrm_angles"
 FP16_FACTOR = 4.0
 INDEX_NAMES = ("nei_idx", "sub_idx", "interp_idx")
 
@@ -115,7 +118,8 @@ def compare(ref, dump, rtol=1e-3, pose_deg=1.0, pose_mm=2.0, out=print, stage_rt
     stage_rtol = stage_rtol or {}
     from reference import postprocess as P
     fails = 0
-    codes_differ = 0  # angle codes off by one: the discrete difference later stages may inherit
+    codes_differ = 0  # angle codes off by one: the discrete difference the engine's point cloud inherits
+    code_diff_max = 0
     out("%-28s %12s %12s  %s" % ("tensor", "max_abs", "rel", "status"))
     for name, r in ref.items():
         if not (name.startswith("pre.") or name.startswith("net.")):
@@ -135,11 +139,11 @@ def compare(ref, dump, rtol=1e-3, pose_deg=1.0, pose_mm=2.0, out=print, stage_rt
             out("%-28s %12d %12s  %s" % (name, bad, "rows", "ok" if ok else
                                          "FAIL (%d of them exact ties under the canonical metric: tie-break differs)"
                                          % ties if ties else "FAIL"))
-        elif name == "pre.nrm_angles":
+        elif name == ANGLES:
             diff = np.abs(d.astype(np.int64) - r.astype(np.int64))
             bad = int(np.count_nonzero(diff))
             ok = int(diff.max()) <= 1 and bad <= OUTLIER_FRACTION * diff.size
-            codes_differ = bad
+            codes_differ, code_diff_max = bad, int(diff.max())
             out("%-28s %12d %12s  %s" % (name, bad, "off by <=1", ("ok (discrete differences, reported)" if bad else "ok")
                                          if ok else "FAIL"))
         elif r.dtype.kind in "iu":
@@ -154,14 +158,19 @@ def compare(ref, dump, rtol=1e-3, pose_deg=1.0, pose_mm=2.0, out=print, stage_rt
             scale = max(float(np.max(np.abs(b))) if b.size else 0.0, 1e-12)
             rel = mx / scale
             outliers = int(np.count_nonzero(err > tol * scale))
-            # Only an inherited angle-code difference may explain elements beyond rtol, and within bounds.
-            allowed = int(OUTLIER_FRACTION * a.size) if codes_differ else 0
-            ok = bool(np.all(np.isfinite(a))) and outliers <= allowed and rel <= (OUTLIER_BOUND * tol if codes_differ else tol)
+            # Only an angle-code difference the engine's own cloud inherits may explain elements
+            # beyond rtol, and within bounds; the network ran on the reference's codes.
+            inherits = bool(codes_differ) and name.startswith("pre.")
+            allowed = int(OUTLIER_FRACTION * a.size) if inherits else 0
+            ok = bool(np.all(np.isfinite(a))) and outliers <= allowed and rel <= (OUTLIER_BOUND * tol if inherits else tol)
             note = "" if outliers == 0 else " (%d elements, %.3f%%, beyond rtol%s)" % (
-                outliers, 100.0 * outliers / a.size, ", from the angle codes" if codes_differ else "")
+                outliers, 100.0 * outliers / a.size, ", from the angle codes" if inherits else "")
             out("%-28s %12.3e %12.3e  %s%s%s" % (name, mx, rel, "ok" if ok else "FAIL", note,
                                                  "" if name not in stage_rtol else " (tolerance %.2e)" % tol))
         fails += 0 if ok else 1
+    if ANGLES in ref and ANGLES in dump and dump[ANGLES].shape == ref[ANGLES].shape:
+        out("preprocessing: %d of %d angle codes differ%s (preprocessing parity; the network ran on the reference's)"
+            % (codes_differ, ref[ANGLES].size, ", by at most %d" % code_diff_max if codes_differ else ""))
     if "post.poses" in ref:
         if "post.poses" not in dump or dump["post.poses"].shape != ref["post.poses"].shape:
             out("post.poses missing or of a different shape  FAIL")
@@ -170,10 +179,7 @@ def compare(ref, dump, rtol=1e-3, pose_deg=1.0, pose_mm=2.0, out=print, stage_rt
             rd = P.rotation_error_deg(a, b)
             tm = float(np.linalg.norm(a[:, 3].astype(np.float64) - b[:, 3])) * 1000.0
             ok = rd <= pose_deg and tm <= pose_mm
-            explained = not ok and codes_differ and rd <= OUTLIER_BOUND_POSE * pose_deg and tm <= OUTLIER_BOUND_POSE * pose_mm
-            out("pose %d: %.4f deg, %.3f mm  %s" % (i, rd, tm, "ok" if ok else
-                                                   "ok (beyond tolerance, from the angle codes)" if explained else "FAIL"))
-            ok = ok or explained
+            out("pose %d: %.4f deg, %.3f mm  %s" % (i, rd, tm, "ok" if ok else "FAIL"))
             fails += 0 if ok else 1
     return fails
 
@@ -211,12 +217,21 @@ def write_indices(ref, path):
     vkpw.save(path, {n: np.ascontiguousarray(ref[n], np.int32) for n in names}, {"vkpose.indices": "1"})
 
 
-def run_vkpose(exe, model, depth, camera, choose, indices, outpath, color=None, precision="fp32"):
+def write_angles(ref, cfg, path):
+    """The reference's normal-angle image, for vkpose dump --angles: returns `path`, or None for
+    a model that sees the colour image instead (its pre.nrm_angles holds the colour image)."""
+    if cfg["image_modality"] == "rgb":
+        return None
+    vkpw.save(path, {ANGLES: np.ascontiguousarray(ref[ANGLES], np.uint8)}, {"vkpose.angles": "1"})
+    return path
+
+
+def run_vkpose(exe, model, depth, camera, choose, indices, outpath, color=None, precision="fp32", angles=None):
     if not (os.path.isfile(exe) and os.access(exe, os.X_OK)):
         raise FileNotFoundError("vkpose executable not found at %s (build the engine first, or pass --vkpose)" % exe)
     cmd = [exe, "dump", "--model", model, "--depth", depth, "--camera", ",".join("%.17g" % c for c in camera),
            "--choose", choose, "--indices", indices, "--out", outpath, "--precision", precision] + (
-               ["--color", color] if color else [])
+               ["--color", color] if color else []) + (["--angles", angles] if angles else [])
     r = subprocess.run(cmd)
     if r.returncode != 0:
         raise RuntimeError("vkpose dump failed (exit %d): %s" % (r.returncode, " ".join(cmd)))
@@ -268,11 +283,13 @@ def main(argv=None):
                 k = json.load(f)
             cam = [float(k[n]) for n in ("fx", "fy", "cx", "cy")]
             write_indices(ref, os.path.join(tmp, "indices.safetensors"))
+            _, meta = vkpw.load(os.path.join(a.golden, "model.vkpw"))
+            angles = write_angles(ref, json.loads(meta["vkpose.config"]), os.path.join(tmp, "angles.safetensors"))
             color = os.path.join(a.golden, "color.png")
             dump = run_vkpose(a.vkpose, os.path.join(a.golden, "model.vkpw"), os.path.join(a.golden, "depth.png"),
                               cam, os.path.join(a.golden, "choose.bin"), os.path.join(tmp, "indices.safetensors"),
                               os.path.join(tmp, "dump.safetensors"), color if os.path.exists(color) else None,
-                              a.precision)
+                              a.precision, angles)
             if a.precision == "fp16":
                 stage_rtol, uncaught = golden_fp16_tolerances(a.golden, k, a.rtol)
         else:
@@ -310,8 +327,9 @@ def main(argv=None):
             pre["choose"][0, 0].astype("<i4").tofile(cpath)
             ipath = os.path.join(tmp, "indices.safetensors")
             write_indices(ref, ipath)
+            angles = write_angles(ref, cfg, os.path.join(tmp, "angles.safetensors"))
             dump = run_vkpose(a.vkpose, mpath, dpath, cam, cpath, ipath, os.path.join(tmp, "dump.safetensors"),
-                              a.color if color is not None else None, a.precision)
+                              a.color if color is not None else None, a.precision, angles)
             if a.precision == "fp16":
                 stage_rtol, uncaught = fp16_tolerances(model, cfg, depth, cam, a.seed, json.loads(meta["vkpose.objects"]),
                                                        pre["choose"][0, 0], a.rtol, color=color)

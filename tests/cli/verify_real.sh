@@ -1,7 +1,9 @@
 #!/bin/bash
-# verify.py on a real sensor frame with a random official-layout checkpoint (its background logit
-# calibrated on the frame: 5 % of the points are voted on): every stage of vkpose against the
-# PyTorch reference (the network on the reference's replayed indices).
+# verify.py on a real sensor frame with a random official-layout checkpoint (seed
+# $VKPOSE_CHECKPOINT_SEED, default 11; its BatchNorm statistics and background logit calibrated on
+# the frame, 5 % of the points voted on, unless $VKPOSE_CHECKPOINT_UNCALIBRATED=1): every stage of
+# vkpose against the PyTorch reference (the network on the reference's replayed indices and angle
+# image).
 #   usage: verify_real.sh VKPOSE CONFIG DEPTH_PNG MM_PER_UNIT fx,fy,cx,cy INPUT [COLOR_PNG] -- [verify.py options...]
 set -eu
 vkpose=$1 config=$2 depth=$3 scale=$4 camera=$5 input=$6
@@ -12,7 +14,9 @@ shift  # --
 repo=$(cd "$(dirname "$0")/../.." && pwd)
 tmp=$(mktemp -d)
 trap 'rm -rf "$tmp"' EXIT
-/usr/bin/python3 "$repo/weights_converter/random_checkpoint.py" --config "$config" --input "$input" --seed 11 \
-    -o "$tmp/ckpt.pth.tar" --calibrate-on "$depth" --depth-scale "$scale" --camera "$camera" "${color[@]}" > /dev/null
+calibration=(--calibrate-on "$depth" --depth-scale "$scale" --camera "$camera" "${color[@]}")
+if [ "${VKPOSE_CHECKPOINT_UNCALIBRATED:-0}" = 1 ]; then calibration=(); fi
+/usr/bin/python3 "$repo/weights_converter/random_checkpoint.py" --config "$config" --input "$input" \
+    --seed "${VKPOSE_CHECKPOINT_SEED:-11}" -o "$tmp/ckpt.pth.tar" "${calibration[@]}" > /dev/null
 /usr/bin/python3 "$repo/weights_converter/verify.py" "$tmp/ckpt.pth.tar" --config "$config" --input "$input" \
     --depth "$depth" --depth-scale "$scale" --camera "$camera" --vkpose "$vkpose" "${color[@]}" "$@"

@@ -31,6 +31,8 @@ I, _ = vkpw.load(opt["--indices"])  # the reference's indices, replayed
 for n in T:
     if "_idx" in n:
         assert np.array_equal(I[n], T[n]) and I[n].dtype == np.int32, n
+A, _ = vkpw.load(opt["--angles"])  # and its angle image (the tiny model sees angles)
+assert np.array_equal(A["pre.nrm_angles"], T["pre.nrm_angles"]) and A["pre.nrm_angles"].dtype == np.uint8
 if %(perturb)r:
     T["net.uper.out"] = T["net.uper.out"] * 1.01
 vkpw.save(opt["--out"], T)
@@ -80,26 +82,31 @@ class VerifyTest(unittest.TestCase):
         self.assertIn("10.000 mm  FAIL", text)
 
     def test_tolerance_rule(self):
-        """Beyond rtol only where reported angle codes explain it, and never beyond the bound."""
-        quiet = lambda *a: None  # noqa: E731
-        scale = np.abs(self.g["net.rndla.enc1"]).max()
+        """Angle codes off by one are preprocessing parity: they explain elements of the engine's
+        own point cloud beyond rtol (within the bound), never a network stage's or a pose's, as
+        the network ran on the reference's codes."""
+        lines = []
+        scale = np.abs(self.g["pre.cld_angle_nrm"]).max()
         d = dict(self.g)
-        e = d["net.rndla.enc1"].copy(); e.flat[7] += 2e-3 * scale; d["net.rndla.enc1"] = e
-        self.assertEqual(verify.compare(self.g, d, out=quiet), 1)  # one element, no discrete difference
+        cld = d["pre.cld_angle_nrm"].copy(); cld.flat[7] += 2e-3 * scale; d["pre.cld_angle_nrm"] = cld
+        self.assertEqual(verify.compare(self.g, d, out=lines.append), 1)  # one element, no discrete difference
+        self.assertIn("preprocessing: 0 of %d angle codes differ (" % self.g["pre.nrm_angles"].size, "\n".join(lines))
         c = d["pre.nrm_angles"].copy(); c.flat[123] = c.flat[123] + 1 if c.flat[123] < 255 else 254
         d["pre.nrm_angles"] = c
-        self.assertEqual(verify.compare(self.g, d, out=quiet), 0)  # explained by the reported code
-        e = e.copy(); e.flat[7] += 0.1 * scale; d["net.rndla.enc1"] = e
-        self.assertEqual(verify.compare(self.g, d, out=quiet), 1)  # beyond the bound
+        lines = []
+        self.assertEqual(verify.compare(self.g, d, out=lines.append), 0)  # explained by the reported code
+        self.assertIn("preprocessing: 1 of %d angle codes differ, by at most 1" % c.size, "\n".join(lines))
+        cld = cld.copy(); cld.flat[7] += 0.1 * scale; d["pre.cld_angle_nrm"] = cld
+        self.assertEqual(verify.compare(self.g, d, out=lambda *a: None), 1)  # beyond the bound
+        d["pre.cld_angle_nrm"] = self.g["pre.cld_angle_nrm"]
+        e = d["net.rndla.enc1"].copy(); e.flat[7] += 2e-3 * np.abs(e).max(); d["net.rndla.enc1"] = e
+        self.assertEqual(verify.compare(self.g, d, out=lambda *a: None), 1)  # a network stage: no allowance
         d["net.rndla.enc1"] = self.g["net.rndla.enc1"]
         p = d["post.poses"].copy(); p[0, 0, 3] += 0.006; d["post.poses"] = p
-        self.assertEqual(verify.compare(self.g, d, out=quiet), 0)  # 6 mm: within the bound, from the codes
-        p = p.copy(); p[0, 0, 3] += 0.006; d["post.poses"] = p
-        self.assertEqual(verify.compare(self.g, d, out=quiet), 1)  # 12 mm: beyond it
+        self.assertEqual(verify.compare(self.g, d, out=lambda *a: None), 1)  # 6 mm: a pose gets none either
         d["post.poses"] = self.g["post.poses"]
         c = c.copy(); c.flat[500] = (int(c.flat[500]) + 2) % 256; d["pre.nrm_angles"] = c
-        d["net.rndla.enc1"] = self.g["net.rndla.enc1"]
-        self.assertEqual(verify.compare(self.g, d, out=quiet), 1)  # a code off by 2 is no rounding
+        self.assertEqual(verify.compare(self.g, d, out=lambda *a: None), 1)  # a code off by 2 is no rounding
 
     def test_neighbour_rows(self):
         """Any differing neighbour row fails; one that only reorders equidistant points is named a tie."""
