@@ -17,7 +17,7 @@ $1
 vkpw.save('$tmp/idx.safetensors', T)"
 }
 angles() {  # angles PYTHON_STATEMENT: the golden's pre.nrm_angles, edited, to $tmp/angles.safetensors
-  $py -c "import sys; sys.path.insert(0, '$wc'); import numpy as np, vkpw
+  $py -c "import sys; sys.path.insert(0, '$repo'); import numpy as np; from weights_converter import vkpw
 T, _ = vkpw.load('$rgb/golden.safetensors')
 T = {'pre.nrm_angles': T['pre.nrm_angles']}
 $1
