@@ -234,11 +234,12 @@ vkpose_verify_real(kinect lm angles -- --object ape)
 vkpose_verify_real(ycbv ycb rgb ${ycbv_color} --)
 vkpose_verify_real(sr300 ycb angles --)
 vkpose_verify_real(stereo lm angles -- --object ape)
-# Uncalibrated BatchNorm statistics amplify small input differences: on this frame 8 angle codes
-# of the engine's preprocessing differ by one from the reference's, and the network stages agree
-# only because verify.py feeds the network the reference's angle image (vkpose dump --angles).
-vkpose_verify_real(kinect lm angles UNCALIBRATED_SEED 31 -- --object ape)
 if(VKPOSE_EXTENDED_TESTS)
+  # Uncalibrated BatchNorm statistics amplify small input differences: on this frame 8 angle codes
+  # of the engine's preprocessing differ by one from the reference's, and the network stages agree
+  # only because verify.py feeds the network the reference's angle image (vkpose dump --angles).
+  # Over 13 minutes on the 2-core CI machine: an extended test, not CI's.
+  vkpose_verify_real(kinect lm angles UNCALIBRATED_SEED 31 -- --object ape)
   vkpose_verify_real(kinect ycb angles --)
   vkpose_verify_real(ycbv lm angles -- --object ape)
   vkpose_verify_real(ycbv ycb angles --)
