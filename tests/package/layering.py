@@ -13,11 +13,14 @@ Checked three ways, each of which fails on one wrong-direction dependency:
 
 usage: layering.py REPO BUILD
 """
+import atexit
 import json
 import pathlib
 import re
+import shutil
 import subprocess
 import sys
+import tempfile
 
 # Layers from the bottom; a folder's files belong to the first prefix that matches.
 LAYERS = ["core", "engine", "models", "pipeline", "library", "cli"]
@@ -108,11 +111,30 @@ def cycles(graph):
     return found
 
 
-def codemodel_targets(build):
+def file_api_reply(repo, build):
+    """The build's codemodel reply. CMake reads file API queries when a run starts, so a build
+    configured once has none yet (package_tests.cmake writes the query during that configure):
+    then a scratch configure of the same sources, with the query in place first, gives the same
+    library targets and links."""
     reply = build / ".cmake" / "api" / "v1" / "reply"
+    if sorted(reply.glob("index-*.json")):
+        return reply
+    scratch = pathlib.Path(tempfile.mkdtemp(prefix="vkpose-layering-"))
+    atexit.register(shutil.rmtree, scratch, True)
+    query = scratch / ".cmake" / "api" / "v1" / "query"
+    query.mkdir(parents=True)
+    (query / "codemodel-v2").write_text("")
+    subprocess.run(["cmake", "-S", str(repo), "-B", str(scratch), "-G", "Ninja", "-DVKPOSE_BUILD_TESTS=OFF",
+                    "-DVKPOSE_BUILD_BENCHMARKS=OFF", "-DVKPOSE_BUILD_TOOLS=OFF", "-DVKPOSE_BUILD_PYTHON=OFF"],
+                   check=True, capture_output=True)
+    return scratch / ".cmake" / "api" / "v1" / "reply"
+
+
+def codemodel_targets(repo, build):
+    reply = file_api_reply(repo, build)
     index = sorted(reply.glob("index-*.json"))
     if not index:
-        raise SystemExit(f"layering: no CMake file API reply in {reply} (configure the build first)")
+        raise SystemExit(f"layering: no CMake file API reply in {reply}")
     codemodel = next(r for r in json.loads(index[-1].read_text())["objects"] if r["kind"] == "codemodel")
     model = json.loads((reply / codemodel["jsonFile"]).read_text())
     targets = {}
@@ -121,9 +143,9 @@ def codemodel_targets(build):
     return targets
 
 
-def check_targets(build):
+def check_targets(repo, build):
     errors, libraries = [], {}
-    targets = codemodel_targets(build)
+    targets = codemodel_targets(repo, build)
     by_name = {t["name"]: t for t in targets.values()}
     for name, layer in TARGETS.items():
         t = by_name.get(name)
@@ -174,7 +196,7 @@ def check_symbols(libraries):
 def main():
     repo, build = pathlib.Path(sys.argv[1]), pathlib.Path(sys.argv[2])
     errors = check_includes(repo)
-    target_errors, libraries = check_targets(build)
+    target_errors, libraries = check_targets(repo, build)
     errors += target_errors
     missing = [str(p) for p in libraries.values() if not p.exists()]
     if missing:
