@@ -29,14 +29,6 @@ HeadOutputs golden_heads(const TensorFile& g, const ModelConfig& c) {
                                         N, c.n_classes, c.n_kps);
 }
 
-PoseOptions options_for(const ModelConfig& c) {
-  PoseOptions o;
-  o.bandwidth = float(c.meanshift_bw);
-  o.max_iter = c.meanshift_max_iter;
-  o.multi_object = c.dataset == "ycb";
-  return o;
-}
-
 // Tolerances: the reference runs the same float32 algorithm in torch with another summation
 // order, so converged modes agree to ~1e-6 m; labels must agree exactly.
 void expect_parity(const std::string& dir) {
@@ -44,7 +36,7 @@ void expect_parity(const std::string& dir) {
   const auto g = TensorFile::open(dir + "/golden.safetensors");
   const HeadOutputs h = golden_heads(*g, w.config());
   EXPECT_EQ(segment_labels(h), g->get("post.mask").to_i32());
-  const auto poses = recover_poses(h, w.objects(), options_for(w.config()));
+  const auto poses = recover_poses(h, w.objects(), recovery_options(w.config()));
   const auto class_ids = g->get("post.class_ids").to_i32();
   const auto kp3d = g->get("post.kp3d").to_f32();
   const auto ref = g->get("post.poses").to_f32();
@@ -114,7 +106,7 @@ TEST(PoseRecovery, GroundTruthOffsetsGiveGroundTruthPose) {
     }
   }
   ASSERT_GT(members, 20);
-  const auto poses = recover_poses(h, w.objects(), options_for(w.config()));
+  const auto poses = recover_poses(h, w.objects(), recovery_options(w.config()));
   ASSERT_EQ(poses.size(), 1u);
   EXPECT_TRUE(poses[0].found);
   EXPECT_EQ(poses[0].n_points, members);

@@ -74,14 +74,6 @@ void prepare_frame(const ModelConfig& c, uint32_t seed, const DepthImage& depth,
   f.ms = ms_since(start);
 }
 
-PoseOptions recovery_options(const ModelConfig& c) {
-  PoseOptions po;
-  po.bandwidth = float(c.meanshift_bw);
-  po.max_iter = c.meanshift_max_iter;
-  po.multi_object = c.dataset == "ycb";
-  return po;
-}
-
 std::vector<ObjectPose> recover_frame(const ModelWeights& weights, const HeadOutputs& h, PoseTimings* timings) {
   PoseOptions po = recovery_options(weights.config());
   po.timings = timings;

@@ -35,10 +35,6 @@ void check_depth_range(const DepthImage& depth, double depth_scale_mm, const Mod
 void prepare_frame(const ModelConfig& config, uint32_t seed, const DepthImage& depth, const CameraIntrinsics& camera,
                    double depth_scale_mm, const std::vector<int32_t>* choose, PreparedFrame& frame);
 
-// How the model's configuration sets up voting (bandwidth, iterations, one pose per object or
-// per detected class).
-PoseOptions recovery_options(const ModelConfig& config);
-
 // One pose per object (or detected class) from the network's outputs.
 std::vector<ObjectPose> recover_frame(const ModelWeights& weights, const HeadOutputs& heads, PoseTimings* timings = nullptr);
 

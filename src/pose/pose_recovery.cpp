@@ -232,4 +232,12 @@ std::vector<ObjectPose> recover_poses(const HeadOutputs& h, const std::vector<Ob
   return poses;
 }
 
+PoseOptions recovery_options(const ModelConfig& c) {
+  PoseOptions po;
+  po.bandwidth = float(c.meanshift_bw);
+  po.max_iter = c.meanshift_max_iter;
+  po.multi_object = c.dataset == "ycb";
+  return po;
+}
+
 }  // namespace vkpose

@@ -53,6 +53,10 @@ struct PoseOptions {
   bool centre_cluster_filter = true;  // YCB: official use_ctr_clus_flter
 };
 
+// How the model's configuration sets up voting (bandwidth, iterations, one pose per object or
+// per detected class).
+PoseOptions recovery_options(const ModelConfig& config);
+
 struct ObjectPose {
   int class_index = 0, object_id = 0;
   std::string name;
