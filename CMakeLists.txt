@@ -25,11 +25,12 @@ include(cmake/shaders.cmake)
 # vkpose_base (core/) <- vkpose_engine (engine/) <- vkpose_models (models/) <- vkpose_pipeline
 # (src/ but api, cli, python) <- vkpose_library (src/api, cmake/library.cmake) <- the CLI and
 # the Python module. tests/package/layering.py checks the links, the symbols and the includes.
-# core: errors, JSON, strict numbers, file checks, clock, the model's configuration and objects;
-# no Vulkan.
+# core: errors, JSON, strict numbers, file checks, clock, the worker pool, the model's
+# configuration and objects; no Vulkan.
 file(GLOB VKPOSE_BASE_SOURCES CONFIGURE_DEPENDS core/*.cpp)
 add_library(vkpose_base STATIC ${VKPOSE_BASE_SOURCES})
 target_include_directories(vkpose_base PUBLIC $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}>)
+target_link_libraries(vkpose_base PUBLIC Threads::Threads)
 
 # engine: the Vulkan runtime and its ops; knows nothing about SwinDePose.
 file(GLOB VKPOSE_ENGINE_SOURCES CONFIGURE_DEPENDS engine/*.cpp engine/ops/*.cpp)
@@ -304,6 +305,16 @@ set_tests_properties(sanitize.unit_tests PROPERTIES FIXTURES_REQUIRED sanitize_t
 add_test(NAME sanitize.leak_canary COMMAND ${VKPOSE_SANITIZE_DIR}/leak_canary)  # LeakSanitizer is on
 set_tests_properties(sanitize.leak_canary PROPERTIES FIXTURES_REQUIRED sanitize_tree ENVIRONMENT "ASAN_OPTIONS=detect_leaks=1"
                      PASS_REGULAR_EXPRESSION "LeakSanitizer: detected memory leaks")
+# ThreadSanitizer tree (tests/thread_sanitizer/): the worker pool's unit tests; any race reported
+# fails them.
+set(VKPOSE_TSAN_DIR ${CMAKE_BINARY_DIR}/thread_sanitizer)
+add_test(NAME sanitize.thread_build COMMAND bash -c "${CMAKE_COMMAND} -S tests/thread_sanitizer -B ${VKPOSE_TSAN_DIR} -G Ninja \
+  -DCMAKE_CXX_COMPILER=${VKPOSE_CLANGXX} > /dev/null && ${CMAKE_COMMAND} --build ${VKPOSE_TSAN_DIR}"
+  WORKING_DIRECTORY ${CMAKE_CURRENT_SOURCE_DIR})
+set_tests_properties(sanitize.thread_build PROPERTIES FIXTURES_SETUP thread_sanitizer_tree TIMEOUT 600)
+add_test(NAME sanitize.thread_unit_tests COMMAND ${VKPOSE_TSAN_DIR}/worker_pool_tests)
+set_tests_properties(sanitize.thread_unit_tests PROPERTIES FIXTURES_REQUIRED thread_sanitizer_tree TIMEOUT 600
+                     ENVIRONMENT "TSAN_OPTIONS=halt_on_error=1")
 file(GLOB VKPOSE_FUZZ_TARGETS CONFIGURE_DEPENDS tests/fuzz/fuzz_*.cpp)
 foreach(src ${VKPOSE_FUZZ_TARGETS})
   get_filename_component(target ${src} NAME_WE)

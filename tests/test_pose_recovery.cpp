@@ -63,6 +63,29 @@ void expect_parity(const std::string& dir) {
 TEST(PoseRecovery, MatchesReferenceOnTinyGolden) { expect_parity(test_data_dir() + "/tiny"); }
 TEST(PoseRecovery, MatchesReferenceOnLineModGolden) { expect_parity(golden_lm_dir()); }
 
+// The keypoints' mean shifts shared out to workers give, bit for bit, those run one after another.
+TEST(PoseRecovery, WorkersGiveTheSerialPoses) {
+  const std::string dir = test_data_dir() + "/tiny";
+  const ModelWeights w = ModelWeights::load(dir + "/model.vkpw");
+  const HeadOutputs h = golden_heads(*TensorFile::open(dir + "/golden.safetensors"), w.config());
+  ASSERT_GT(h.n_kps, 3);  // more keypoints than the pool has threads
+  const PoseOptions serial = recovery_options(w.config());
+  WorkerPool workers(3);
+  PoseOptions shared = serial;
+  shared.workers = &workers;
+  const std::vector<ObjectPose> a = recover_poses(h, w.objects(), serial), b = recover_poses(h, w.objects(), shared);
+  ASSERT_EQ(a.size(), b.size());
+  ASSERT_FALSE(a.empty());
+  for (size_t o = 0; o < a.size(); ++o) {
+    EXPECT_TRUE(a[o].found);
+    EXPECT_EQ(a[o].found, b[o].found);
+    EXPECT_EQ(a[o].keypoints, b[o].keypoints) << "object " << o;
+    EXPECT_EQ(a[o].R, b[o].R) << "object " << o;
+    EXPECT_EQ(a[o].t, b[o].t) << "object " << o;
+    EXPECT_EQ(a[o].n_inliers, b[o].n_inliers);
+  }
+}
+
 // Heads replaced by the exact offsets of the rendered ground truth (point − keypoint): the
 // recovered pose must be the ground truth within 0.5 mm and 0.05°.
 TEST(PoseRecovery, GroundTruthOffsetsGiveGroundTruthPose) {

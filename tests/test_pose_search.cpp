@@ -156,6 +156,7 @@ struct MultiObjectFrame {
   PoseSearch search(SearchSettings s = {}) const {
     return PoseSearch(config, {ape.info, cat.info, duck.info}, {ape.surface, cat.surface, duck.surface}, s);
   }
+  mutable WorkerPool workers{3};  // more than the keypoints' and windows' waiters
 };
 
 TEST(PoseSearch, VerifiesEachObjectOfAMultiObjectModel) {
@@ -165,7 +166,7 @@ TEST(PoseSearch, VerifiesEachObjectOfAMultiObjectModel) {
   const Eigen::Vector3d ape_centre = f.ape_at.R * Eigen::Vector3d(f.ape.info.center[0], f.ape.info.center[1], f.ape.info.center[2]) + f.ape_at.t;
   const Placed ape_vote{turn * f.ape_at.R, ape_centre + turn * (f.ape_at.t - ape_centre)};
   const HeadOutputs heads = voting_heads(f.plan.scene, {&f.ape, &f.cat}, {f.ape_at, f.cat_at}, {ape_vote, f.cat_at}, 4);
-  const std::vector<VerifiedPose> poses = f.search().finish(f.plan, {heads});
+  const std::vector<VerifiedPose> poses = f.search().finish(f.plan, {heads}, f.workers);
   ASSERT_EQ(poses.size(), 2u);  // the duck: no point labelled, not reported by a multi-object model
   for (const VerifiedPose& p : poses) {
     const Object& o = p.pose.name == "ape" ? f.ape : f.cat;
@@ -183,7 +184,7 @@ TEST(PoseSearch, VerifiesEachObjectOfAMultiObjectModel) {
   // Without the hypotheses (the network's pose refined alone) the ape is not right.
   SearchSettings alone;
   alone.yaw_hypotheses = 1;
-  for (const VerifiedPose& p : f.search(alone).finish(f.plan, {heads})) {
+  for (const VerifiedPose& p : f.search(alone).finish(f.plan, {heads}, f.workers)) {
     if (p.pose.name == "ape") {
       EXPECT_TRUE(!p.pose.found || add_error(f.ape, p.pose.R, p.pose.t, f.ape_at) > 0.1 * f.ape.info.diameter);
     }
@@ -199,7 +200,7 @@ TEST(PoseSearch, APoseWhereTheDepthShowsSomethingElseIsNotFound) {
     float* logits = &relabelled.seg_logits[size_t(n) * 4];
     if (logits[2] > 1) std::swap(logits[2], logits[3]);  // cat points -> duck
   }
-  const std::vector<VerifiedPose> poses = f.search().finish(f.plan, {relabelled});
+  const std::vector<VerifiedPose> poses = f.search().finish(f.plan, {relabelled}, f.workers);
   ASSERT_EQ(poses.size(), 2u);
   for (const VerifiedPose& p : poses) {
     if (p.pose.name == "ape") {
@@ -218,15 +219,45 @@ TEST(PoseSearch, WithoutSurfacesOrRefinementTheNetworkPoseIsKeptUnverified) {
   const HeadOutputs heads = voting_heads(f.plan.scene, {&f.ape, &f.cat}, {f.ape_at, f.cat_at}, {f.ape_at, f.cat_at}, 4);
   SearchSettings off;
   off.refine = false;
-  for (const VerifiedPose& p : f.search(off).finish(f.plan, {heads})) {
+  for (const VerifiedPose& p : f.search(off).finish(f.plan, {heads}, f.workers)) {
     EXPECT_TRUE(p.pose.found);
     EXPECT_FALSE(p.verified);
     EXPECT_EQ(p.refinement, "none: refinement off");
   }
   const PoseSearch bare(f.config, {f.ape.info, f.cat.info, f.duck.info}, {{}, {}, {}}, {});
   EXPECT_FALSE(bare.has_surfaces());
-  for (const VerifiedPose& p : bare.finish(f.plan, {heads}))
+  for (const VerifiedPose& p : bare.finish(f.plan, {heads}, f.workers))
     EXPECT_EQ(p.refinement, "none: the model has no surface for '" + p.pose.name + "'");
+}
+
+// Windows and keypoints shared out to workers give what the calling thread alone gives (a pool
+// without threads: every item runs on the waiter).
+TEST(PoseSearch, WorkersGiveTheSerialResult) {
+  MultiObjectFrame f;
+  const HeadOutputs heads = voting_heads(f.plan.scene, {&f.ape, &f.cat}, {f.ape_at, f.cat_at}, {f.ape_at, f.cat_at}, 4);
+  const Eigen::Matrix3d turn = Eigen::AngleAxisd(kPi / 3, f.plan.planes[0].normal).toRotationMatrix();
+  const HeadOutputs turned = voting_heads(f.plan.scene, {&f.ape, &f.cat}, {f.ape_at, f.cat_at},
+                                          {{turn * f.ape_at.R, f.ape_at.t}, {f.cat_at.R, f.cat_at.t + Eigen::Vector3d(0.3, 0, 0)}}, 4);
+  f.plan.windows.resize(3, f.plan.windows[0]);
+  const std::vector<HeadOutputs> windows = {turned, heads, turned};
+  WorkerPool none(0);
+  const std::vector<VerifiedPose> serial = f.search().finish(f.plan, windows, none);
+  const std::vector<VerifiedPose> shared = f.search().finish(f.plan, windows, f.workers);
+  ASSERT_EQ(serial.size(), shared.size());
+  ASSERT_EQ(serial.size(), 2u);
+  for (size_t i = 0; i < serial.size(); ++i) {
+    EXPECT_EQ(serial[i].pose.name, shared[i].pose.name);
+    EXPECT_EQ(serial[i].pose.found, shared[i].pose.found);
+    EXPECT_EQ(serial[i].pose.reason, shared[i].pose.reason);
+    EXPECT_EQ(serial[i].pose.R, shared[i].pose.R);
+    EXPECT_EQ(serial[i].pose.t, shared[i].pose.t);
+    EXPECT_EQ(serial[i].pose.keypoints, shared[i].pose.keypoints);
+    EXPECT_EQ(serial[i].pose.score, shared[i].pose.score);
+    EXPECT_EQ(serial[i].window, shared[i].window);
+    EXPECT_EQ(serial[i].hypotheses, shared[i].hypotheses);
+    EXPECT_EQ(serial[i].refined.R, shared[i].refined.R);
+    EXPECT_GT(serial[i].hypotheses, 0);
+  }
 }
 
 TEST(PoseHypotheses, YawTurnsKeepTheCentreAndStepEvenly) {

@@ -191,7 +191,7 @@ std::vector<Pose> Estimator::Impl::run(const DepthImage& depth, const CameraIntr
   double gpu_ms = 0;
   run_network(plan, heads, &gpu_ms);
   SearchTimes st;
-  const std::vector<VerifiedPose> poses = search->finish(plan, heads, &st);
+  const std::vector<VerifiedPose> poses = search->finish(plan, heads, workers, &st);
   last_times = {};
   last_times.fill_and_select = plan_ms;
   last_times.upload_run_readback = gpu_ms;

@@ -5,6 +5,7 @@
 
 #include <vkpose/vkpose.h>
 
+#include "core/worker_pool.h"
 #include "engine/device.h"
 #include "models/format/model_weights.h"
 #include "src/pipeline/pose_estimator.h"
@@ -31,6 +32,9 @@ struct Estimator::Impl {
   void run_network(FramePlan& frame, std::vector<HeadOutputs>& outputs, double* gpu_ms);
   std::string device_failure;  // the first DeviceLost or DeviceTimeout's message; "" while the device works
   VkResult device_failure_result = VK_SUCCESS;
+  // The threads of this estimator's CPU work: the stream's steps, the search's windows, the
+  // keypoints' votes (last: stopped before what their work uses).
+  WorkerPool workers;
 
   // Throws unless a colour image is given exactly when the model sees colour (image_modality rgb).
   void check_color_given(bool given) const;

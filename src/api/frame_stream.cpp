@@ -1,10 +1,10 @@
 // Estimator::estimate_stream: three frames in flight, one per stage (CPU before, GPU, CPU after).
 // Frame k lives in slot k % 3, whose buffers (FramePlan, HeadOutputs) are reused three frames
-// later; no stage waits for another except at the hand-over after every step.
+// later; no stage waits for another except at the hand-over after every step. The two CPU steps
+// run on the estimator's workers (Impl::workers), the GPU step on the caller's thread.
 #include <array>
 #include <chrono>
 #include <functional>
-#include <future>
 
 #include "core/clock.h"
 #include "core/error.h"
@@ -66,7 +66,7 @@ void Estimator::estimate_stream(size_t count, const FrameLoader& load, const Fra
   auto after = [&](InFlight& f) {  // voting, fit, refinement, verification, the caller's callback
     const auto start = Clock::now();
     std::vector<Pose> poses;
-    for (const VerifiedPose& p : m.search->finish(f.plan, f.heads))
+    for (const VerifiedPose& p : m.search->finish(f.plan, f.heads, m.workers))
       poses.push_back(to_public(p, f.plan, f.width, f.height));
     f.stats.cpu_after_ms = ms_since(start);
     f.stats.total_ms = f.stats.cpu_before_ms + f.stats.gpu_ms + f.stats.cpu_after_ms;
@@ -83,32 +83,32 @@ void Estimator::estimate_stream(size_t count, const FrameLoader& load, const Fra
   }
   // Step k: the GPU runs frame k here while frame k+1 is prepared and frame k-1 finished; frame
   // k+1's slot held frame k-2, finished in the step before.
-  std::future<void> finishing;
+  WorkerPool::Task finishing;
   if (count) before(0);
   for (size_t k = 0; k < count; ++k) {
-    std::future<void> next;
-    if (k + 1 < count) next = std::async(std::launch::async, before, k + 1);
+    WorkerPool::Task next;
+    if (k + 1 < count) next = m.workers.run_async([&before, k] { before(k + 1); });
     std::exception_ptr failed;
     try {
       gpu(slots[k % 3]);
     } catch (...) {
       failed = std::current_exception();
     }
-    // Join both helpers before anything is rethrown: they reference this frame's locals.
+    // Wait for both CPU steps before anything is rethrown: they reference this frame's locals.
     try {
-      if (next.valid()) next.get();
+      next.wait();
     } catch (...) {
       if (!failed) failed = std::current_exception();
     }
     try {
-      if (finishing.valid()) finishing.get();
+      finishing.wait();
     } catch (...) {
       if (!failed) failed = std::current_exception();
     }
     if (failed) std::rethrow_exception(failed);
-    finishing = std::async(std::launch::async, after, std::ref(slots[k % 3]));
+    finishing = m.workers.run_async([&after, &slot = slots[k % 3]] { after(slot); });
   }
-  if (finishing.valid()) finishing.get();
+  finishing.wait();
 }
 
 }  // namespace vkpose

@@ -3,7 +3,6 @@
 
 #include <algorithm>
 #include <chrono>
-#include <future>
 #include <optional>
 #include <cmath>
 
@@ -174,7 +173,7 @@ void PoseSearch::run(PoseEstimator& network, const FramePlan& plan, std::vector<
 }
 
 std::vector<VerifiedPose> PoseSearch::finish(const FramePlan& plan, const std::vector<HeadOutputs>& heads,
-                                             SearchTimes* times) const {
+                                             WorkerPool& workers, SearchTimes* times) const {
   if (heads.size() != plan.windows.size())
     throw Error("finish: " + std::to_string(heads.size()) + " network outputs for " + std::to_string(plan.windows.size()) +
                 " windows");
@@ -182,13 +181,15 @@ std::vector<VerifiedPose> PoseSearch::finish(const FramePlan& plan, const std::v
   const std::vector<ObjectInfo>& objects = objects_info_;
   // network[w][i]: the network's pose of object i on window w (not found where it has none).
   std::vector<std::vector<ObjectPose>> poses(heads.size(), std::vector<ObjectPose>(objects.size()));
+  PoseOptions voting = recovery_options(config_);
+  voting.workers = &workers;
   for (size_t w = 0; w < heads.size(); ++w) {
     for (size_t i = 0; i < objects.size(); ++i) {
       ObjectPose& p = poses[w][i];
       p.class_index = objects[i].class_index, p.object_id = objects[i].id, p.name = objects[i].name;
       p.reason = "the network labels no point with the class";
     }
-    for (ObjectPose& p : recover_poses(heads[w], objects_info_, recovery_options(config_)))
+    for (ObjectPose& p : recover_poses(heads[w], objects_info_, voting))
       for (size_t i = 0; i < objects.size(); ++i)
         if (objects[i].class_index == p.class_index) poses[w][i] = std::move(p);
   }
@@ -200,7 +201,7 @@ std::vector<VerifiedPose> PoseSearch::finish(const FramePlan& plan, const std::v
     bool any = false;
     for (auto& wp : poses) per_window.push_back(wp[i]), any = any || wp[i].found;
     if (multi_object && !any) continue;  // a multi-object model reports the objects it detects
-    out.push_back(verify_object(plan, per_window, i));
+    out.push_back(verify_object(plan, per_window, i, workers));
   }
   if (times) times->voting = voting_ms, times->refine_verify = ms_since(start) - voting_ms;
   return out;
@@ -224,7 +225,8 @@ std::string PoseSearch::verification_failure(const DepthAgreement& a) const {
   return "";
 }
 
-VerifiedPose PoseSearch::verify_object(const FramePlan& plan, const std::vector<ObjectPose>& network, size_t i) const {
+VerifiedPose PoseSearch::verify_object(const FramePlan& plan, const std::vector<ObjectPose>& network, size_t i,
+                                       WorkerPool& workers) const {
   const ObjectInfo& object = objects_info_[i];
   const ObjectModel& model = objects_[i];
   VerifiedPose vp;
@@ -316,12 +318,9 @@ VerifiedPose PoseSearch::verify_object(const FramePlan& plan, const std::vector<
     }
     return out;
   };
-  // The windows are independent: all but the first on threads of their own.
-  std::vector<std::future<WindowResult>> others;
-  for (size_t w = 1; w < network.size(); ++w) others.push_back(std::async(std::launch::async, search_window, w));
-  std::vector<WindowResult> results;
-  results.push_back(search_window(0));
-  for (std::future<WindowResult>& f : others) results.push_back(f.get());
+  // The windows are independent: side by side on the workers, their results in window order.
+  std::vector<WindowResult> results(network.size());
+  workers.parallel_for(network.size(), [&](size_t w) { results[w] = search_window(w); });
   std::optional<Candidate> best;
   for (const WindowResult& r : results) {
     vp.hypotheses += r.hypotheses;

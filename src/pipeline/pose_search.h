@@ -10,7 +10,8 @@
 //             (src/refine), the best verified against the measured depth (src/verify); the
 //             best-verified pose over all windows is the object's, found when its verification
 //             passes. A model without surfaces (or refinement off) keeps the network's pose of the
-//             first window that finds the object, unverified.
+//             first window that finds the object, unverified. The keypoints' votes and the
+//             windows' searches are shared out to the given workers.
 #pragma once
 #include <array>
 #include <string>
@@ -18,6 +19,7 @@
 
 #include <Eigen/Core>
 
+#include "core/worker_pool.h"
 #include "src/io/color_image.h"
 #include "src/io/depth_image.h"
 #include "src/pipeline/input_plan.h"
@@ -104,7 +106,7 @@ class PoseSearch {
   void plan(const PoseEstimator& network, const DepthImage& depth, const CameraIntrinsics& camera, double depth_scale_mm, const ColorImage* color,
             FramePlan& out) const;
   void run(PoseEstimator& network, const FramePlan& plan, std::vector<HeadOutputs>& heads, double* ms = nullptr) const;
-  std::vector<VerifiedPose> finish(const FramePlan& plan, const std::vector<HeadOutputs>& heads,
+  std::vector<VerifiedPose> finish(const FramePlan& plan, const std::vector<HeadOutputs>& heads, WorkerPool& workers,
                                    SearchTimes* times = nullptr) const;
 
   const SearchSettings& settings() const { return settings_; }
@@ -121,7 +123,8 @@ class PoseSearch {
                       double depth_scale_mm, const ColorImage* color, const MappingOptions& mapping,
                       NetworkWindow& window) const;
   std::string verification_failure(const DepthAgreement& agreement) const;
-  VerifiedPose verify_object(const FramePlan& plan, const std::vector<ObjectPose>& network, size_t object) const;
+  VerifiedPose verify_object(const FramePlan& plan, const std::vector<ObjectPose>& network, size_t object,
+                             WorkerPool& workers) const;
 
   static std::vector<SurfaceModel> read_surfaces(const ModelWeights& weights);
 

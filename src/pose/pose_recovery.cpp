@@ -2,10 +2,8 @@
 
 #include <algorithm>
 #include <cmath>
-#include <future>
 #include <map>
 #include <set>
-#include <thread>
 
 #include "core/clock.h"
 #include "core/error.h"
@@ -53,27 +51,23 @@ ObjectPose vote_object(const HeadOutputs& h, const std::vector<Eigen::Vector3f>&
   if (centre.inlier_count == 0) centre.inliers[0] = 1, centre.inlier_count = 1;  // as the reference; unreachable
   p.keypoints[h.n_kps] = centre.mode;
   p.n_inliers = centre.inlier_count;
-  // The keypoints' mean shifts are independent (each exactly the serial one): they share the
-  // cores, keypoint k on worker k mod workers.
-  const int workers = std::clamp(int(std::thread::hardware_concurrency()), 1, h.n_kps);
-  auto vote_keypoints = [&](int first) {
+  auto vote_keypoint = [&](size_t k) {
     std::vector<Eigen::Vector3f> kp_votes;
-    for (int k = first; k < h.n_kps; k += workers) {
-      kp_votes.clear();
-      for (size_t i = 0; i < members.size(); ++i) {
-        if (!centre.inliers[i]) continue;
-        const size_t n = members[i];
-        const size_t at = n * size_t(h.n_kps) * 3 + size_t(k) * 3;
-        kp_votes.emplace_back(h.points[3 * n] - h.kp_ofs[at], h.points[3 * n + 1] - h.kp_ofs[at + 1],
-                              h.points[3 * n + 2] - h.kp_ofs[at + 2]);
-      }
-      p.keypoints[k] = mean_shift(kp_votes, ms).mode;
+    kp_votes.reserve(size_t(centre.inlier_count));
+    for (size_t i = 0; i < members.size(); ++i) {
+      if (!centre.inliers[i]) continue;
+      const size_t n = members[i];
+      const size_t at = n * size_t(h.n_kps) * 3 + k * 3;
+      kp_votes.emplace_back(h.points[3 * n] - h.kp_ofs[at], h.points[3 * n + 1] - h.kp_ofs[at + 1],
+                            h.points[3 * n + 2] - h.kp_ofs[at + 2]);
     }
+    p.keypoints[k] = mean_shift(kp_votes, ms).mode;
   };
-  std::vector<std::future<void>> others;
-  for (int w = 1; w < workers; ++w) others.push_back(std::async(std::launch::async, vote_keypoints, w));
-  vote_keypoints(0);
-  for (auto& f : others) f.get();
+  if (o.workers) {
+    o.workers->parallel_for(size_t(h.n_kps), vote_keypoint);
+  } else {
+    for (size_t k = 0; k < size_t(h.n_kps); ++k) vote_keypoint(k);
+  }
   const auto fit_start = Clock::now();
   std::vector<Eigen::Vector3d> model, voted;
   for (int k = 0; k < h.n_kps; ++k) model.emplace_back(obj.keypoints[k][0], obj.keypoints[k][1], obj.keypoints[k][2]);

@@ -21,6 +21,7 @@
 #include <vector>
 
 #include "core/model_config.h"
+#include "core/worker_pool.h"
 
 namespace vkpose {
 
@@ -44,6 +45,9 @@ struct PoseTimings {
 
 struct PoseOptions {
   PoseTimings* timings = nullptr;
+  // The keypoints' mean shifts (independent, each exactly the serial one) shared out to these
+  // workers; null: one after another on the calling thread.
+  WorkerPool* workers = nullptr;
   float bandwidth = 0.04f;  // MeanShift bandwidth, metres (config meanshift_bw)
   int max_iter = 300;       // config meanshift_max_iter (at most max_iter + 1 iterations)
   // false: LineMod path, one pose per entry of `objects` (its class_index), found or not.

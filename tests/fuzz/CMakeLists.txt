@@ -18,6 +18,7 @@ get_filename_component(VKPOSE_ROOT ${CMAKE_CURRENT_SOURCE_DIR}/../.. ABSOLUTE)
 find_package(Eigen3 3.3 REQUIRED NO_MODULE)
 find_package(GTest REQUIRED)
 find_package(OpenCV REQUIRED COMPONENTS core imgproc imgcodecs)
+find_package(Threads REQUIRED)
 
 set(VKPOSE_SAN -fsanitize=address,undefined -fno-sanitize-recover=all -fno-omit-frame-pointer)
 add_compile_options(-Wall -Wno-unknown-warning-option -Wno-unused-parameter ${VKPOSE_SAN})
@@ -38,11 +39,12 @@ configure_file(${VKPOSE_ROOT}/src/api/version.h.in ${CMAKE_BINARY_DIR}/generated
 file(CONFIGURE OUTPUT ${CMAKE_BINARY_DIR}/generated/include/vkpose/error.h CONTENT "#include \"core/error.h\"\n")  # as cmake/library.cmake
 target_include_directories(vkpose_cpu PUBLIC ${VKPOSE_ROOT} ${VKPOSE_ROOT}/src/api/include ${CMAKE_BINARY_DIR}/generated/include
                            ${OpenCV_INCLUDE_DIRS})
-target_link_libraries(vkpose_cpu PUBLIC Eigen3::Eigen ${OpenCV_LIBS})
+target_link_libraries(vkpose_cpu PUBLIC Eigen3::Eigen ${OpenCV_LIBS} Threads::Threads)
 
 # The unit tests of those parts.
 set(VKPOSE_CPU_TESTS test_container_rules test_metrics_bop test_model_validation test_output_writes test_pose_guards test_pose_mean_shift
-    test_pose_recovery test_render_scene test_strict_input test_weights_file test_object_proposals test_surface_icp test_depth_agreement)
+    test_pose_recovery test_render_scene test_strict_input test_weights_file test_object_proposals test_surface_icp test_depth_agreement
+    test_worker_pool)
 set(cpu_test_sources ${VKPOSE_ROOT}/tests/reference_pose.cpp ${VKPOSE_ROOT}/tests/surface_sampling.cpp ${VKPOSE_ROOT}/tests/test_data.cpp)
 foreach(t ${VKPOSE_CPU_TESTS})
   list(APPEND cpu_test_sources ${VKPOSE_ROOT}/tests/${t}.cpp)
