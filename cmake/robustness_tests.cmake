@@ -5,10 +5,11 @@
 # Python module's (four threads, a collected estimator's device released) in tests/python.
 
 # 300 frames of the bundled example through the streaming API; RSS and device memory may not
-# grow by more than 1 MiB after the first 100 (the long soak is `vkpose bench --soak 100000`).
-add_test(NAME cli.soak COMMAND vkpose bench --model ${VKPOSE_EXAMPLE}/model.vkpw --depth ${VKPOSE_EXAMPLE}/depth.png
-         --camera ${VKPOSE_EXAMPLE}/camera.json --soak 300 --soak-warmup 100 --max-growth-mib 1)
-set_tests_properties(cli.soak PROPERTIES TIMEOUT 600 PASS_REGULAR_EXPRESSION "growth after frame 100: RSS")
+# grow by more than 1 MiB after the first 100, nor the threads in number (the long soak is
+# `vkpose bench --soak 100000`). The script checks the exit code and the growth line.
+add_test(NAME cli.soak COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/tests/cli/soak.sh $<TARGET_FILE:vkpose> ${VKPOSE_EXAMPLE}
+         300 100 1)
+set_tests_properties(cli.soak PROPERTIES TIMEOUT 600)
 
 foreach(case lost_device_overlay timeout_overlay out_of_memory lost_device_stream lost_device_eval bad_value)
   add_test(NAME cli.faults.${case} COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/tests/cli/faults.sh
