@@ -366,7 +366,9 @@ std::vector<std::string> Context::take_unclaimed_validation_messages() {
 int Context::live_contexts() { return g_live_contexts.load(); }
 
 Context::~Context() {
+  const PhaseClock release_clock;
   release();  // first: what vkDestroyDevice reports (objects not destroyed) is taken below too
+  release_clock.add_to(trace_, "release (pipelines, pipeline cache write, device, instance)");
   for (std::string& m : take_validation_messages()) {
     std::fprintf(stderr, "vkpose: %s\n", m.c_str());
     std::lock_guard<std::mutex> lock(g_unclaimed_mutex);

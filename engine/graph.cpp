@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <cstdio>
 #include <cstring>
+#include <optional>
 #include <queue>
 
 #include "engine/device.h"
@@ -189,6 +190,7 @@ void Graph::check_device_budget(uint64_t arena_bytes, const std::vector<bool>& u
 std::unique_ptr<Program> Graph::compile(const CompileOptions& options) {
   if (outputs_.empty()) throw Error("graph '" + name_ + "' has no outputs");
   std::unique_ptr<Program> prog(new Program(context_));
+  std::optional<TracePhase> plan_phase(std::in_place, context_.trace(), "schedule and memory plan");
   Allocator& alloc = context_.allocator();
   const uint64_t align = alloc.alignment();
 
@@ -254,6 +256,8 @@ std::unique_ptr<Program> Graph::compile(const CompileOptions& options) {
   check_device_budget(prog->memory_.arena_bytes, used, is_output);
   if (prog->memory_.arena_bytes)
     prog->arena_ = alloc.allocate(prog->memory_.arena_bytes, MemoryKind::Device, "activations of '" + name_ + "'");
+
+  plan_phase.reset();
 
   // 3. Constants: device buffers filled through a staging buffer of at most kUploadChunkBytes,
   // reused chunk after chunk (a tensor larger than a chunk goes in pieces); each host copy is

@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <cstdio>
 #include <cstdlib>
+#include <ctime>
 
 #include "engine/pipeline_desc.h"
 
@@ -18,16 +19,23 @@ std::string ms(double v) {
 }
 }  // namespace
 
+double process_cpu_ms() {
+  timespec t{};
+  clock_gettime(CLOCK_PROCESS_CPUTIME_ID, &t);
+  return double(t.tv_sec) * 1e3 + double(t.tv_nsec) * 1e-6;
+}
+
 StartupTrace::StartupTrace() {
   if (const char* env = std::getenv("VKPOSE_STARTUP_TRACE")) level_ = std::atoi(env);
 }
 
-void StartupTrace::add_phase(const std::string& phase, double t) {
+void StartupTrace::add_phase(const std::string& phase, double t, double cpu) {
   std::lock_guard<std::mutex> lock(mutex_);
   auto it = std::find_if(phases_.begin(), phases_.end(), [&](const auto& p) { return p.first == phase; });
   if (it == phases_.end()) it = phases_.insert(phases_.end(), {phase, {}});
   ++it->second.count;
   it->second.ms += t;
+  it->second.cpu_ms += cpu;
 }
 
 void StartupTrace::add_pipeline(const PipelineDesc& desc, double t) {
@@ -67,11 +75,10 @@ void StartupTrace::add_note(const std::string& line) {
 
 std::string StartupTrace::summary() const {
   std::lock_guard<std::mutex> lock(mutex_);
-  std::string out = "vkpose startup trace (" + ms(ms_since(g_loaded)) + " since the engine was loaded):\n";
-  std::string line;
+  std::string out = "vkpose startup trace (" + ms(ms_since(g_loaded)) + " since the engine was loaded, process CPU " +
+                    ms(process_cpu_ms()) + "):\n";
   for (const auto& [name, s] : phases_)
-    line += (line.empty() ? "  " : ", ") + name + " " + ms(s.ms) + (s.count > 1 ? " (" + std::to_string(s.count) + "x)" : "");
-  if (!line.empty()) out += line + "\n";
+    out += "  " + name + " " + ms(s.ms) + " (CPU " + ms(s.cpu_ms) + (s.count > 1 ? ", " + std::to_string(s.count) + "x" : "") + ")\n";
   for (const std::string& n : notes_) out += "  " + n + "\n";
   int pipelines = 0;
   double total = 0;

@@ -135,8 +135,11 @@ FrameFit frame_fit(CameraFit f) {
 }  // namespace
 
 Estimator::Impl::Impl(const std::string& model_path, const EstimatorSettings& s) : profile(s.profile) {
+  const PhaseClock load_clock;  // the model is read before the context (and its trace) exists
   weights = std::make_shared<const ModelWeights>(ModelWeights::load(model_path));
+  const double load_ms = load_clock.wall_ms(), load_cpu_ms = load_clock.cpu_ms();
   context = std::make_unique<Context>(context_options(s));
+  if (context->trace().enabled()) context->trace().add_phase("model file (read, parse, check)", load_ms, load_cpu_ms);
   EstimatorOptions eo;
   eo.seed = s.seed;
   eo.profile = s.profile;
@@ -147,7 +150,10 @@ Estimator::Impl::Impl(const std::string& model_path, const EstimatorSettings& s)
   ss.refine = s.refine;
   ss.max_windows = s.max_windows;
   ss.yaw_hypotheses = s.yaw_hypotheses;
-  search = std::make_unique<PoseSearch>(*weights, ss);  // reads the surfaces before the network's build releases the file's pages
+  {
+    TracePhase phase(context->trace(), "pose search setup (object surfaces)");
+    search = std::make_unique<PoseSearch>(*weights, ss);  // reads the surfaces before the network's build releases the file's pages
+  }
   estimator = std::make_unique<PoseEstimator>(*context, weights, eo);
   summary = summary_of(*weights);
 }

@@ -30,10 +30,13 @@ struct PoseEstimator::Impl {
   void build(Context& ctx, NetworkBuild b) {
     graph = std::make_unique<Graph>(ctx, "swindepose");
     chosen = b;
-    net = add_swindepose(*graph, weights,
-                         {.replay_indices = options.replay_indices, .replay_angles = options.replay_angles,
-                          .winograd = b.winograd, .storage = b.storage});
-    dump = options.keep_intermediates ? add_dump_outputs(*graph, net, weights.config()) : std::vector<DumpEntry>{};
+    {
+      TracePhase phase(ctx.trace(), "graph build (weights read and converted)");
+      net = add_swindepose(*graph, weights,
+                           {.replay_indices = options.replay_indices, .replay_angles = options.replay_angles,
+                            .winograd = b.winograd, .storage = b.storage});
+      dump = options.keep_intermediates ? add_dump_outputs(*graph, net, weights.config()) : std::vector<DumpEntry>{};
+    }
     // The graph holds its own copies of the weights now: the file's pages go before the upload
     // (a retry under a smaller budget reads them from the file again).
     weights.release_tensor_pages();
@@ -93,7 +96,11 @@ PoseEstimator::PoseEstimator(Context& context, std::shared_ptr<const ModelWeight
   impl_ = std::make_unique<Impl>(context, *weights_, options);
 }
 
-PoseEstimator::~PoseEstimator() = default;
+PoseEstimator::~PoseEstimator() {
+  if (!impl_) return;
+  TracePhase phase(impl_->graph->context().trace(), "release (network: weights, activations, commands)");
+  impl_.reset();
+}
 
 void PoseEstimator::prepare(const DepthImage& depth, const CameraIntrinsics& cam, double depth_scale_mm,
                             const std::vector<int32_t>* choose, PreparedFrame& f) const {
