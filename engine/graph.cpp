@@ -3,12 +3,14 @@
 #include <algorithm>
 #include <cstdio>
 #include <cstring>
+#include <future>
 #include <optional>
 #include <queue>
 
 #include "engine/device.h"
 #include "engine/error.h"
 #include "engine/half.h"
+#include "engine/pipeline.h"
 
 namespace vkpose {
 namespace {
@@ -89,18 +91,25 @@ Tensor Graph::input(const std::string& name, const TensorDesc& desc) {
 }
 
 Tensor Graph::constant(const std::string& name, const TensorDesc& desc, const void* data) {
-  TensorInfo t{desc, Kind::Constant, name, -1, {}};
-  t.data.resize(desc.bytes());
-  std::memcpy(t.data.data(), data, t.data.size());
-  return new_tensor(std::move(t));
+  const uint8_t* bytes = static_cast<const uint8_t*>(data);
+  auto copy = std::make_shared<const std::vector<uint8_t>>(bytes, bytes + desc.bytes());
+  return constant(name, desc, [copy](void* dst) { std::memcpy(dst, copy->data(), copy->size()); });
 }
 
-Tensor Graph::constant(const std::string& name, const Shape& shape, const std::vector<float>& data) {
+Tensor Graph::constant(const std::string& name, const Shape& shape, std::vector<float> data) {
   TensorDesc d{DType::F32, shape};
   if (int64_t(data.size()) != d.numel())
     throw Error("graph '" + name_ + "': constant '" + name + "' has " + std::to_string(data.size()) +
                 " values for shape " + shape_str(shape));
-  return constant(name, d, data.data());
+  auto values = std::make_shared<const std::vector<float>>(std::move(data));
+  return constant(name, d, [values](void* dst) { std::memcpy(dst, values->data(), values->size() * 4); });
+}
+
+Tensor Graph::constant(const std::string& name, const TensorDesc& desc, ConstantFill fill) {
+  if (!fill) throw Error("graph '" + name_ + "': constant '" + name + "' has no fill");
+  TensorInfo t{desc, Kind::Constant, name, -1, {}};
+  t.fill = std::move(fill);
+  return new_tensor(std::move(t));
 }
 
 std::vector<Tensor> Graph::add(std::unique_ptr<Op> op, const std::vector<Tensor>& inputs, const std::string& name) {
@@ -259,49 +268,18 @@ std::unique_ptr<Program> Graph::compile(const CompileOptions& options) {
 
   plan_phase.reset();
 
-  // 3. Constants: device buffers filled through a staging buffer of at most kUploadChunkBytes,
-  // reused chunk after chunk (a tensor larger than a chunk goes in pieces); each host copy is
-  // released once it is uploaded, so the weights are never held three times (file, graph, staging).
+  // 3. Constants: their device buffers now, their bytes in step 6.
   std::vector<BufferRegion> region(tensors_.size());
   std::vector<uint32_t> used_constants;
-  uint64_t constant_total = 0;
   for (uint32_t t = 0; t < tensors_.size(); ++t)
     if (tensors_[t].kind == Kind::Constant && used[t]) {
-      if (tensors_[t].data.size() != tensors_[t].desc.bytes())
+      if (!tensors_[t].fill)
         throw Error("graph '" + name_ + "': constant '" + tensors_[t].name +
                     "' has no data: compile() uploads the constants once and releases them");
       used_constants.push_back(t);
-      constant_total += alloc.reserved_bytes(tensors_[t].desc.bytes());
-    }
-  if (!used_constants.empty()) {
-    TracePhase phase(context_.trace(), "weight upload");
-    const uint64_t chunk = std::min<uint64_t>(constant_total, kUploadChunkBytes);
-    Buffer staging = alloc.allocate(chunk, MemoryKind::Staging, "weight upload for '" + name_ + "'");
-    auto upload = std::make_unique<CommandList>(context_, name_ + " weight upload", false);
-    uint64_t filled = 0;
-    auto flush = [&] {
-      upload->run();
-      upload = std::make_unique<CommandList>(context_, name_ + " weight upload", false);
-      filled = 0;
-    };
-    for (uint32_t t : used_constants) {
-      TensorInfo& ti = tensors_[t];
-      prog->constants_.push_back(alloc.allocate(ti.desc.bytes(), MemoryKind::Device, "weight '" + ti.name + "'"));
+      prog->constants_.push_back(alloc.allocate(tensors_[t].desc.bytes(), MemoryKind::Device, "weight '" + tensors_[t].name + "'"));
       region[t] = prog->constants_.back().region();
-      for (uint64_t done = 0; done < ti.data.size();) {
-        if (filled == chunk) flush();
-        const uint64_t n = std::min<uint64_t>(ti.data.size() - done, chunk - filled);
-        BufferRegion src = staging.region().sub(filled, n);
-        std::memcpy(src.mapped, ti.data.data() + done, n);
-        upload->copy(src, region[t].sub(done, n), "weight '" + ti.name + "'");
-        filled += align_up(n, align);  // chunk and filled stay multiples of align: this fits
-        done += n;
-      }
-      prog->memory_.constant_bytes += ti.desc.bytes();
-      std::vector<uint8_t>().swap(ti.data);
     }
-    if (filled) upload->run();
-  }
   // 4. Inputs and outputs: device buffers plus persistent host-visible staging.
   for (uint32_t t = 0; t < tensors_.size(); ++t)
     if (tensors_[t].kind == Kind::Input) {
@@ -324,11 +302,10 @@ std::unique_ptr<Program> Graph::compile(const CompileOptions& options) {
   }
   for (const auto& l : lifetimes) region[l.tensor] = prog->arena_.region().sub(l.offset, tensors_[l.tensor].desc.bytes());
 
-  // 5. Record once: upload inputs, every node, read back outputs. A planning pass first runs
-  //    every node's record() without recording anything, to learn the pipelines the program
-  //    needs and create them all at once in parallel (a CPU driver compiles each for tens of
-  //    milliseconds); it stops at the first node that throws, whose error the recording repeats.
-  TracePhase record_phase(context_.trace(), "record (pipelines included)");
+  // 5. A planning pass runs every node's record() without recording anything, to learn the
+  //    pipelines the program needs; they are created on other threads (a CPU driver compiles
+  //    each for tens of milliseconds) while this one fills the constants. The pass stops at the
+  //    first node that throws, whose error the recording (step 7) repeats.
   prog->commands_ = std::make_unique<CommandList>(context_, name_, options.profile);
   CommandList& cmd = *prog->commands_;
   auto record_node = [&](const Node& node, std::vector<PipelineDesc>* planned) {
@@ -354,7 +331,59 @@ std::unique_ptr<Program> Graph::compile(const CompileOptions& options) {
   } catch (const Error&) {
     // The recording below throws it again, at the same node, after what comes before it.
   }
-  context_.pipelines().prepare(planned);
+  PipelineStore& pipelines = context_.pipelines();
+  // The future's destructor waits for the pipelines, also when the upload throws.
+  std::future<size_t> pipelines_made = std::async(std::launch::async, [&] { return pipelines.prepare(planned); });
+
+  // 6. The constants' bytes: each fill writes straight into its device buffer where the host can
+  //    write that; otherwise into a host copy that goes through a staging buffer of at most
+  //    kUploadChunkBytes, reused chunk after chunk (a tensor larger than a chunk goes in pieces).
+  //    Each fill is dropped once done, so the weights are never held three times.
+  if (!used_constants.empty()) {
+    TracePhase phase(context_.trace(), "weight upload");
+    Buffer staging;
+    std::unique_ptr<CommandList> upload;
+    uint64_t chunk = 0, filled = 0;
+    auto flush = [&] {
+      upload->run();
+      upload = std::make_unique<CommandList>(context_, name_ + " weight upload", false);
+      filled = 0;
+    };
+    for (size_t i = 0; i < used_constants.size(); ++i) {
+      TensorInfo& ti = tensors_[used_constants[i]];
+      const Buffer& dst = prog->constants_[i];
+      const uint64_t bytes = ti.desc.bytes();
+      if (dst.host_writable() && !options.staged_upload) {
+        ti.fill(dst.mapped());
+      } else {
+        if (!upload) {
+          uint64_t rest = 0;
+          for (size_t j = i; j < used_constants.size(); ++j) rest += alloc.reserved_bytes(tensors_[used_constants[j]].desc.bytes());
+          chunk = std::min<uint64_t>(rest, kUploadChunkBytes);
+          staging = alloc.allocate(chunk, MemoryKind::Staging, "weight upload for '" + name_ + "'");
+          upload = std::make_unique<CommandList>(context_, name_ + " weight upload", false);
+        }
+        std::vector<uint8_t> host(bytes);
+        ti.fill(host.data());
+        for (uint64_t done = 0; done < bytes;) {
+          if (filled == chunk) flush();
+          const uint64_t n = std::min<uint64_t>(bytes - done, chunk - filled);
+          BufferRegion src = staging.region().sub(filled, n);
+          std::memcpy(src.mapped, host.data() + done, n);
+          upload->copy(src, dst.region().sub(done, n), "weight '" + ti.name + "'");
+          filled += align_up(n, align);  // chunk and filled stay multiples of align: this fits
+          done += n;
+        }
+      }
+      prog->memory_.constant_bytes += bytes;
+      ti.fill = nullptr;
+    }
+    if (filled) upload->run();
+  }
+
+  // 7. Record once: upload inputs, every node, read back outputs.
+  TracePhase record_phase(context_.trace(), "record (waits for the pipelines)");
+  pipelines_made.get();
   for (auto& [t, io] : prog->inputs_) cmd.copy(io.staging.region(), io.device.region(), "input '" + io.name + "'");
   for (const ScopeInfo& s : scopes_) prog->scope_parent_.push_back(s.parent);
   for (int n : order) {

@@ -3,6 +3,7 @@
 // constants and records one command list that every run() replays. Models never see Vulkan.
 #pragma once
 #include <cstdint>
+#include <functional>
 #include <map>
 #include <memory>
 #include <string>
@@ -33,6 +34,9 @@ struct Scope {
 
 struct CompileOptions {
   bool profile = false;  // per-dispatch timestamps
+  // Constants through the staging buffer even where the host could write their device buffers
+  // (the path of devices whose memory the host cannot map, tested on one whose memory it can).
+  bool staged_upload = false;
 };
 
 struct MemoryPlanStats {
@@ -47,6 +51,11 @@ struct MemoryPlanStats {
 // The weight upload's staging buffer holds at most this much at a time.
 inline constexpr uint64_t kUploadChunkBytes = 16ull << 20;
 
+// Writes a constant's desc.bytes() bytes at `dst`. compile() calls it once, straight into the
+// device buffer where the host can write that (CPU devices, UMA GPUs), else into a host copy it
+// uploads; then it drops the function and whatever the function holds.
+using ConstantFill = std::function<void(void* dst)>;
+
 class Program;
 
 class Graph {
@@ -59,7 +68,9 @@ class Graph {
   Tensor input(const std::string& name, const TensorDesc& desc);
   // Copies `data` (desc.bytes() bytes).
   Tensor constant(const std::string& name, const TensorDesc& desc, const void* data);
-  Tensor constant(const std::string& name, const Shape& shape, const std::vector<float>& data);
+  Tensor constant(const std::string& name, const Shape& shape, std::vector<float> data);
+  // Its bytes made by `fill` when compile() uploads it: what the fill reads must outlive compile().
+  Tensor constant(const std::string& name, const TensorDesc& desc, ConstantFill fill);
   std::vector<Tensor> add(std::unique_ptr<Op> op, const std::vector<Tensor>& inputs, const std::string& name = "");
   Tensor add1(std::unique_ptr<Op> op, const std::vector<Tensor>& inputs, const std::string& name = "");
   // Makes `t` a graph output (a tensor made an output again keeps its first name).
@@ -101,7 +112,7 @@ class Graph {
     Kind kind = Kind::Intermediate;
     std::string name;
     int producer = -1;
-    std::vector<uint8_t> data;  // constants only, until compile() uploads and releases it
+    ConstantFill fill;  // constants only, until compile() uploads and releases it
   };
   struct Node {
     std::unique_ptr<Op> op;

@@ -32,6 +32,7 @@ Buffer& Buffer::operator=(Buffer&& o) noexcept {
     kind_ = o.kind_;
     block_ = o.block_;
     reserved_ = o.reserved_;
+    host_coherent_ = o.host_coherent_;
     region_ = std::exchange(o.region_, {});
   }
   return *this;
@@ -111,6 +112,7 @@ size_t Allocator::create_block(MemoryKind kind, VkDeviceSize bytes, const std::s
     void* p = nullptr;
     vk_check(vkMapMemory(dev, b.memory, 0, VK_WHOLE_SIZE, 0, &p), "vkMapMemory for '" + what + "'");
     b.mapped = static_cast<uint8_t*>(p);
+    b.host_coherent = flags & VK_MEMORY_PROPERTY_HOST_COHERENT_BIT;
   }
   b.free[0] = b.size;
   stats_[int(kind)].reserved_blocks += b.size;
@@ -146,6 +148,7 @@ Buffer Allocator::allocate(VkDeviceSize bytes, MemoryKind kind, const std::strin
       out.kind_ = kind;
       out.block_ = id;
       out.reserved_ = need;
+      out.host_coherent_ = b.host_coherent;
       out.region_ = {b.buffer, off, bytes, b.mapped ? b.mapped + off : nullptr};
       st.in_use += need;
       st.peak = std::max(st.peak, st.in_use);

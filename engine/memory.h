@@ -50,6 +50,8 @@ class Buffer {
   const BufferRegion& region() const { return region_; }
   VkDeviceSize size() const { return region_.size; }
   void* mapped() const { return region_.mapped; }
+  // Mapped and host-coherent: host writes need no flush, and a later submission sees them.
+  bool host_writable() const { return region_.mapped && host_coherent_; }
   explicit operator bool() const { return region_.buffer != VK_NULL_HANDLE; }
 
  private:
@@ -58,6 +60,7 @@ class Buffer {
   MemoryKind kind_ = MemoryKind::Device;
   size_t block_ = 0;
   VkDeviceSize reserved_ = 0;  // size of the range taken from the block (aligned)
+  bool host_coherent_ = false;
   BufferRegion region_;
 };
 
@@ -103,6 +106,7 @@ class Allocator {
     VkBuffer buffer = VK_NULL_HANDLE;
     VkDeviceSize size = 0;
     uint8_t* mapped = nullptr;
+    bool host_coherent = false;
     std::map<VkDeviceSize, VkDeviceSize> free;  // offset -> size, coalesced
   };
   void release(Buffer& b);

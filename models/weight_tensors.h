@@ -14,7 +14,8 @@ namespace vkpose {
 class WeightTensors {
  public:
   WeightTensors(Graph& g, const ModelWeights& w) : g_(g), w_(w) {}
-  // The named tensor as a graph constant with its file shape.
+  // The named tensor as a graph constant with its file shape, read from the file (and converted)
+  // when the graph is compiled.
   Tensor operator()(const std::string& name) const;
   const ModelWeights& weights() const { return w_; }
   Graph& graph() const { return g_; }
@@ -25,6 +26,6 @@ class WeightTensors {
 };
 
 // A weight the model computes from the file's (stacked or combined layers), by the same rule.
-Tensor weight_constant(Graph& g, const std::string& name, const Shape& shape, const std::vector<float>& values);
+Tensor weight_constant(Graph& g, const std::string& name, const Shape& shape, std::vector<float> values);
 
 }  // namespace vkpose

@@ -1,8 +1,10 @@
 // The runtime itself: validation hook, device selection, pipeline cache, out-of-memory errors,
 // the graph's schedule, memory plan, automatic barriers, replay and profiler.
 #include <cstdlib>
+#include <cstring>
 #include <filesystem>
 #include <fstream>
+#include <memory>
 
 #include "engine/error.h"
 #include "engine/graph.h"
@@ -322,41 +324,60 @@ TEST_F(VkTest, ProfilerAggregatesPerOp) {
   EXPECT_NE(table.find("GFLOP/s"), std::string::npos);
 }
 
-// The weights reach the device through one staging chunk reused (a constant larger than a chunk
-// in pieces), the host copies are released, and every block the program held is returned.
+// The weights reach the device either written by the host straight into their buffers (where it
+// can map them, as on lavapipe) or through one staging chunk reused (a constant larger than a
+// chunk in pieces): the same values either way. Each constant's fill runs once and is released
+// with what it holds, and every block the program held is returned.
 TEST_F(VkTest, WeightUploadUsesABoundedChunkAndReturnsItsBlocks) {
-  const Allocator& alloc = ctx().allocator();
-  const VkDeviceSize staging_before = alloc.stats(MemoryKind::Staging).reserved_blocks;
-  const VkDeviceSize device_before = alloc.stats(MemoryKind::Device).reserved_blocks;
   const int64_t big = int64_t(kUploadChunkBytes / 4) * 5 / 4 + 37, small = 1000;  // 1.25 chunks, awkward
   const std::vector<float> x = random_floats(size_t(big), 81), c = random_floats(size_t(big), 82);
   const std::vector<float> xs = random_floats(size_t(small), 83), cs = random_floats(size_t(small), 84);
-  {
-    Graph g(ctx(), "upload");
-    Tensor xb = g.input("x", {DType::F32, {big}}), xsmall = g.input("xs", {DType::F32, {small}});
-    g.output("y", ops::add(g, xb, g.constant("c", {big}, c)));
-    g.output("ys", ops::add(g, xsmall, g.constant("cs", {small}, cs)));
-    auto prog = g.compile();
-    // Persistent staging for the inputs and outputs (2 x 2 buffers) plus at most one chunk.
-    const uint64_t io_staging = 2 * (uint64_t(big) + uint64_t(small)) * 4;
-    EXPECT_LE(prog->memory().staging_peak_bytes, io_staging + kUploadChunkBytes + 4 * alloc.alignment());
-    EXPECT_GT(prog->memory().constant_bytes, kUploadChunkBytes);
-    prog->write_input("x", x);
-    prog->write_input("xs", xs);
-    prog->run();
-    const std::vector<float> y = prog->output_f32("y"), ys = prog->output_f32("ys");
-    for (int64_t i = 0; i < big; ++i) ASSERT_EQ(y[size_t(i)], x[size_t(i)] + c[size_t(i)]) << i;
-    for (int64_t i = 0; i < small; ++i) ASSERT_EQ(ys[size_t(i)], xs[size_t(i)] + cs[size_t(i)]) << i;
-    // compile() released the constants' host copies: a second compile is refused, not wrong.
-    try {
-      g.compile();
-      FAIL() << "a second compile() was accepted";
-    } catch (const Error& e) {
-      EXPECT_NE(std::string(e.what()).find("compile() uploads the constants once"), std::string::npos) << e.what();
+  for (const bool staged : {true, false}) {
+    SCOPED_TRACE(staged ? "staged upload" : "direct upload where the host can write");
+    Context context;  // its own allocator: the staging peak below is this program's
+    Allocator& alloc = context.allocator();
+    const bool host_writable = alloc.allocate(16, MemoryKind::Device, "probe").host_writable();
+    const VkDeviceSize staging_before = alloc.stats(MemoryKind::Staging).reserved_blocks;
+    const VkDeviceSize device_before = alloc.stats(MemoryKind::Device).reserved_blocks;
+    {
+      Graph g(context, "upload");
+      Tensor xb = g.input("x", {DType::F32, {big}}), xsmall = g.input("xs", {DType::F32, {small}});
+      g.output("y", ops::add(g, xb, g.constant("c", {big}, c)));
+      auto token = std::make_shared<int>(0);
+      int fills = 0;
+      Tensor filled = g.constant("cs", {DType::F32, {small}}, [token, &fills, &cs](void* dst) {
+        ++fills;
+        std::memcpy(dst, cs.data(), cs.size() * 4);
+      });
+      g.output("ys", ops::add(g, xsmall, filled));
+      auto prog = g.compile({.staged_upload = staged});
+      EXPECT_EQ(fills, 1);
+      EXPECT_EQ(token.use_count(), 1) << "the fill outlived compile()";
+      // Persistent staging for the inputs and outputs (2 x 2 buffers) plus at most one chunk, none
+      // when the host writes the device buffers itself.
+      const uint64_t io_staging = 2 * (uint64_t(big) + uint64_t(small)) * 4;
+      const uint64_t chunk = staged || !host_writable ? kUploadChunkBytes : 0;
+      EXPECT_LE(prog->memory().staging_peak_bytes, io_staging + chunk + 4 * alloc.alignment());
+      if (staged) EXPECT_GE(prog->memory().staging_peak_bytes, io_staging + kUploadChunkBytes);
+      EXPECT_GT(prog->memory().constant_bytes, kUploadChunkBytes);
+      prog->write_input("x", x);
+      prog->write_input("xs", xs);
+      prog->run();
+      const std::vector<float> y = prog->output_f32("y"), ys = prog->output_f32("ys");
+      for (int64_t i = 0; i < big; ++i) ASSERT_EQ(y[size_t(i)], x[size_t(i)] + c[size_t(i)]) << i;
+      for (int64_t i = 0; i < small; ++i) ASSERT_EQ(ys[size_t(i)], xs[size_t(i)] + cs[size_t(i)]) << i;
+      // compile() released the constants' fills: a second compile is refused, not wrong.
+      try {
+        g.compile();
+        FAIL() << "a second compile() was accepted";
+      } catch (const Error& e) {
+        EXPECT_NE(std::string(e.what()).find("compile() uploads the constants once"), std::string::npos) << e.what();
+      }
     }
+    EXPECT_EQ(alloc.stats(MemoryKind::Staging).reserved_blocks, staging_before);
+    EXPECT_EQ(alloc.stats(MemoryKind::Device).reserved_blocks, device_before);
+    for (const auto& m : context.take_validation_messages()) ADD_FAILURE() << m;
   }
-  EXPECT_EQ(alloc.stats(MemoryKind::Staging).reserved_blocks, staging_before);
-  EXPECT_EQ(alloc.stats(MemoryKind::Device).reserved_blocks, device_before);
 }
 
 // A program that does not fit the budget is refused before anything is allocated or compiled,

@@ -4,6 +4,7 @@
 #include <memory>
 
 #include "engine/device.h"
+#include "engine/error.h"
 #include "engine/ops/gemm_kernel.h"
 #include "engine/ops/grid.h"
 #include "engine/ops/read_path.h"
@@ -33,26 +34,34 @@ int64_t band_rows(const std::vector<TensorDesc>& in, uint64_t max_range) {
 }
 }  // namespace
 
-std::vector<float> winograd_f43_weights(const std::vector<float>& w, int64_t cin, int64_t cout) {
+void winograd_f43_weights(const float* w, int64_t cin, int64_t cout, float* u) {
   static const double G[6][3] = {{1.0 / 4, 0, 0},
                                  {-1.0 / 6, -1.0 / 6, -1.0 / 6},
                                  {-1.0 / 6, 1.0 / 6, -1.0 / 6},
                                  {1.0 / 24, 1.0 / 12, 1.0 / 6},
                                  {1.0 / 24, -1.0 / 12, 1.0 / 6},
                                  {0, 0, 1}};
-  std::vector<float> u(size_t(kPositions * cin * cout));
-  for (int64_t ci = 0; ci < cin; ++ci)
-    for (int64_t co = 0; co < cout; ++co) {
-      double g[3][3], gg[6][3];
-      for (int ky = 0; ky < 3; ++ky)
-        for (int kx = 0; kx < 3; ++kx) g[ky][kx] = w[((ky * 3 + kx) * cin + ci) * cout + co];
-      for (int i = 0; i < 6; ++i)
-        for (int kx = 0; kx < 3; ++kx) gg[i][kx] = G[i][0] * g[0][kx] + G[i][1] * g[1][kx] + G[i][2] * g[2][kx];
-      for (int i = 0; i < 6; ++i)
-        for (int j = 0; j < 6; ++j)
-          u[((i * 6 + j) * cin + ci) * cout + co] = float(gg[i][0] * G[j][0] + gg[i][1] * G[j][1] + gg[i][2] * G[j][2]);
+  // One input channel at a time, every output channel in the innermost loop (contiguous in w
+  // and u, so the loops vectorise); each element's arithmetic is G g G^T in the same order.
+  std::vector<double> gg(size_t(18 * cout));  // (G g)[i][kx] for every co
+  for (int64_t ci = 0; ci < cin; ++ci) {
+    const float* g[3][3];
+    for (int ky = 0; ky < 3; ++ky)
+      for (int kx = 0; kx < 3; ++kx) g[ky][kx] = w + ((ky * 3 + kx) * cin + ci) * cout;
+    for (int i = 0; i < 6; ++i)
+      for (int kx = 0; kx < 3; ++kx) {
+        double* row = &gg[size_t((i * 3 + kx) * cout)];
+        for (int64_t co = 0; co < cout; ++co)
+          row[co] = G[i][0] * double(g[0][kx][co]) + G[i][1] * double(g[1][kx][co]) + G[i][2] * double(g[2][kx][co]);
+      }
+    for (int i = 0; i < 6; ++i) {
+      const double *r0 = &gg[size_t(i * 3 * cout)], *r1 = r0 + cout, *r2 = r1 + cout;
+      for (int j = 0; j < 6; ++j) {
+        float* out = u + ((i * 6 + j) * cin + ci) * cout;
+        for (int64_t co = 0; co < cout; ++co) out[co] = float(r0[co] * G[j][0] + r1[co] * G[j][1] + r2[co] * G[j][2]);
+      }
     }
-  return u;
+  }
 }
 
 std::vector<TensorDesc> Conv3x3Winograd::infer(const std::vector<TensorDesc>& in) const {
@@ -121,14 +130,20 @@ void Conv3x3Winograd::record(RecordContext& ctx) const {
 }
 
 namespace ops {
-Tensor conv3x3_winograd(Graph& g, Tensor x, const std::vector<float>& weights, Tensor bias, Epilogue e,
+Tensor conv3x3_winograd(Graph& g, Tensor x, std::vector<float> weights, Tensor bias, Epilogue e,
                         const std::string& name, Tensor residual) {
   const TensorDesc& xd = g.desc(x);
   const int64_t cin = xd.dim(-1), cout = int64_t(weights.size()) / (9 * cin);
+  if (int64_t(weights.size()) != 9 * cin * cout || cout == 0)
+    throw Error("conv2d_3x3_winograd '" + name + "': " + std::to_string(weights.size()) + " weights for " +
+                std::to_string(cin) + " input channels (expected 9 x Cin x Cout)");
   // The transformed weights stay f32 in any float storage: rounded to fp16, the output transform
   // (coefficients up to 8 over 36 products) amplified their error to 1.5 % of the result, 4x the
   // output's own fp16 rounding (tests/test_fp16_storage.cpp).
-  Tensor u = g.constant(name + " winograd weights", {kPositions, cin, cout}, winograd_f43_weights(weights, cin, cout));
+  Tensor u = g.constant(name + " winograd weights", {DType::F32, {kPositions, cin, cout}},
+                        [w = std::make_shared<const std::vector<float>>(std::move(weights)), cin, cout](void* dst) {
+                          winograd_f43_weights(w->data(), cin, cout, static_cast<float*>(dst));
+                        });
   std::vector<Tensor> in = {x, u};
   if (bias.valid()) in.push_back(bias);
   if (residual.valid()) in.push_back(residual);

@@ -11,8 +11,8 @@
 
 namespace vkpose {
 
-// G g G^T for every (ci, co): w [3, 3, Cin, Cout] -> [36, Cin, Cout] (computed in double).
-std::vector<float> winograd_f43_weights(const std::vector<float>& w, int64_t cin, int64_t cout);
+// G g G^T for every (ci, co): w [3, 3, Cin, Cout] -> u [36, Cin, Cout] (computed in double).
+void winograd_f43_weights(const float* w, int64_t cin, int64_t cout, float* u);
 
 // Inputs {x [H, W, Cin], transformed weights [36, Cin, Cout], [bias [Cout]], [residual [H, W, Cout]]}
 // -> [H, W, Cout]; Cin and Cout multiples of 4.
@@ -31,8 +31,9 @@ class Conv3x3Winograd : public Op {
 };
 
 namespace ops {
-// `weights` are the plain [3, 3, Cin, Cout] values: transformed here and stored as a constant.
-Tensor conv3x3_winograd(Graph& g, Tensor x, const std::vector<float>& weights, Tensor bias, Epilogue e = {},
+// `weights` are the plain [3, 3, Cin, Cout] values: transformed into the constant when the graph
+// is compiled.
+Tensor conv3x3_winograd(Graph& g, Tensor x, std::vector<float> weights, Tensor bias, Epilogue e = {},
                         const std::string& name = "", Tensor residual = {});
 }  // namespace ops
 

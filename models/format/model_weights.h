@@ -23,6 +23,8 @@ class ModelWeights {
   const std::string& source_sha256() const { return sha256_; }
   // The tensor, checked against its expected shape at load time.
   const FileTensor& tensor(const std::string& name) const { return file_->get(name); }
+  // The mapped file: its tensors' data stay valid while a copy of this pointer lives.
+  const std::shared_ptr<const TensorFile>& file() const { return file_; }
   std::vector<float> f32(const std::string& name) const { return tensor(name).to_f32(); }
   // Whether the file carries the object's sampled surface (surface.<class_index>.points and
   // .normals, F32 [M, 3], object frame, metres; convert.py --mesh), checked at load.

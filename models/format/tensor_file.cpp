@@ -56,25 +56,45 @@ size_t file_dtype_size(FileDType t) {
 
 std::string FileTensor::describe() const { return std::string(file_dtype_name(dtype)) + shape_str(shape); }
 
-std::vector<float> FileTensor::to_f32() const {
+namespace {
+template <class T, class Convert>
+void convert_all(const uint8_t* data, int64_t n, float* dst, Convert convert) {
+  for (int64_t i = 0; i < n; ++i) dst[i] = convert(load<T>(data, i));
+}
+}  // namespace
+
+void FileTensor::write_f32(float* dst) const {
   const int64_t n = numel();
-  std::vector<float> out(static_cast<size_t>(n));
-  for (int64_t i = 0; i < n; ++i) {
-    switch (dtype) {
-      case FileDType::F32: out[i] = load<float>(data, i); break;
-      case FileDType::F64: out[i] = float(load<double>(data, i)); break;
-      case FileDType::F16: out[i] = half_to_float(load<uint16_t>(data, i)); break;
-      case FileDType::I64: out[i] = float(load<int64_t>(data, i)); break;
-      case FileDType::I32: out[i] = float(load<int32_t>(data, i)); break;
-      case FileDType::I16: out[i] = float(load<int16_t>(data, i)); break;
-      case FileDType::I8: out[i] = float(load<int8_t>(data, i)); break;
-      case FileDType::U64: out[i] = float(load<uint64_t>(data, i)); break;
-      case FileDType::U32: out[i] = float(load<uint32_t>(data, i)); break;
-      case FileDType::U16: out[i] = float(load<uint16_t>(data, i)); break;
-      case FileDType::U8: case FileDType::BOOL: out[i] = float(data[i]); break;
-    }
+  auto cast = [](auto v) { return float(v); };
+  switch (dtype) {
+    case FileDType::F32: std::memcpy(dst, data, size_t(n) * 4); break;
+    case FileDType::F64: convert_all<double>(data, n, dst, cast); break;
+    case FileDType::F16: convert_all<uint16_t>(data, n, dst, half_to_float); break;
+    case FileDType::I64: convert_all<int64_t>(data, n, dst, cast); break;
+    case FileDType::I32: convert_all<int32_t>(data, n, dst, cast); break;
+    case FileDType::I16: convert_all<int16_t>(data, n, dst, cast); break;
+    case FileDType::I8: convert_all<int8_t>(data, n, dst, cast); break;
+    case FileDType::U64: convert_all<uint64_t>(data, n, dst, cast); break;
+    case FileDType::U32: convert_all<uint32_t>(data, n, dst, cast); break;
+    case FileDType::U16: convert_all<uint16_t>(data, n, dst, cast); break;
+    case FileDType::U8: case FileDType::BOOL: convert_all<uint8_t>(data, n, dst, cast); break;
   }
+}
+
+std::vector<float> FileTensor::to_f32() const {
+  std::vector<float> out(static_cast<size_t>(numel()));
+  write_f32(out.data());
   return out;
+}
+
+void FileTensor::write_f16(uint16_t* dst) const {
+  const int64_t n = numel();
+  if (dtype == FileDType::F16) {
+    std::memcpy(dst, data, size_t(n) * 2);
+    return;
+  }
+  const std::vector<float> f = to_f32();
+  for (int64_t i = 0; i < n; ++i) dst[i] = float_to_half(f[size_t(i)]);
 }
 
 std::vector<int32_t> FileTensor::to_i32() const {
@@ -240,14 +260,38 @@ void TensorFile::verify_data_checksum() const {
     throw InputError(path_ + ": data checksum mismatch: recorded " + it->second + ", the data hashes to " + actual + " (corrupt file)");
 }
 
+namespace {
+// The index of the first element whose exponent bits are all ones (NaN or infinity), or n. The
+// scan without an early exit (bits OR-ed per block) is what the compiler vectorises: a clean
+// 150 MB file is read in tens of milliseconds.
+template <class Bits>
+int64_t first_non_finite(const uint8_t* data, int64_t n, Bits exponent) {
+  constexpr int64_t kBlock = 4096;
+  for (int64_t b = 0; b < n; b += kBlock) {
+    const int64_t e = std::min(n, b + kBlock);
+    Bits bad = 0;
+    for (int64_t i = b; i < e; ++i) bad |= Bits((load<Bits>(data, i) & exponent) == exponent);
+    if (bad)
+      for (int64_t i = b; i < e; ++i)
+        if ((load<Bits>(data, i) & exponent) == exponent) return i;
+  }
+  return n;
+}
+}  // namespace
+
 void TensorFile::check_finite() const {
   for (const FileTensor& t : tensors_) {
-    if (t.dtype != FileDType::F32 && t.dtype != FileDType::F16 && t.dtype != FileDType::F64) continue;
-    const std::vector<float> v = t.to_f32();
-    for (size_t i = 0; i < v.size(); ++i)
-      if (!std::isfinite(v[i]))
-        throw InputError(path_ + ": tensor '" + t.name + "' holds " + (std::isnan(v[i]) ? "NaN" : "Inf") + " at element " +
-                    std::to_string(i));
+    int64_t at = t.numel();
+    if (t.dtype == FileDType::F32) at = first_non_finite<uint32_t>(t.data, t.numel(), 0x7f800000u);
+    else if (t.dtype == FileDType::F16) at = first_non_finite<uint16_t>(t.data, t.numel(), 0x7c00u);
+    else if (t.dtype == FileDType::F64) {  // as floats: a double beyond float's range is an infinity here
+      const std::vector<float> v = t.to_f32();
+      at = std::find_if(v.begin(), v.end(), [](float x) { return !std::isfinite(x); }) - v.begin();
+    }
+    if (at == t.numel()) continue;
+    const float v = t.to_f32()[size_t(at)];
+    throw InputError(path_ + ": tensor '" + t.name + "' holds " + (std::isnan(v) ? "NaN" : "Inf") + " at element " +
+                     std::to_string(at));
   }
 }
 

@@ -29,6 +29,8 @@ struct FileTensor {
   int64_t numel() const { return vkpose::numel(shape); }
   std::string describe() const;  // "F32[96,3,4,4]"
   std::vector<float> to_f32() const;    // any float or integer dtype, converted
+  void write_f32(float* dst) const;     // the same into numel() floats at `dst`
+  void write_f16(uint16_t* dst) const;  // as binary16 (an F16 tensor copied, others rounded)
   std::vector<int32_t> to_i32() const;  // integer dtypes; range-checked
   // Throws naming the tensor unless dtype and shape are exactly these.
   void expect(FileDType dtype, const Shape& shape) const;

@@ -37,10 +37,10 @@ struct PoseEstimator::Impl {
                             .winograd = b.winograd, .storage = b.storage});
       dump = options.keep_intermediates ? add_dump_outputs(*graph, net, weights.config()) : std::vector<DumpEntry>{};
     }
-    // The graph holds its own copies of the weights now: the file's pages go before the upload
-    // (a retry under a smaller budget reads them from the file again).
-    weights.release_tensor_pages();
+    // compile() reads the weights from the file into their device buffers; then the file's
+    // pages leave the process (a retry under a smaller budget reads them from the file again).
     program = graph->compile({.profile = options.profile});
+    weights.release_tensor_pages();
   }
 
   void write_color(const ColorImage* img) {
