@@ -44,7 +44,7 @@ const KernelPreferences& kernel_preferences_of_class(const std::string& name) {
 std::string KernelPreferences::summary() const {
   std::ostringstream s;
   s << "'" << device_class << "': GEMM tiles " << name(gemm_tile_rule);
-  if (!gemm_tiles.empty()) s << " (+" << gemm_tiles.size() << " per-shape)";
+  if (per_shape_choices()) s << " (+" << per_shape_choices() << " per-shape)";
   s << ", reads " << name(read_path) << ", attention queries per invocation " << name(attention_queries)
     << ", 3x3 convolutions " << (winograd_3x3 ? "Winograd" : "direct") << ", auto precision "
     << (fp16_storage ? "fp16 first" : "fp32 first");

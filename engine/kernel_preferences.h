@@ -2,8 +2,8 @@
 // (lavapipe by Mesa release, each device profile, and a default for GPUs without a record),
 // chosen once from the capability record (engine/device.h). Ops and the build policy read their
 // choices here and nowhere test the device's type or driver. The rules give every shape a
-// configuration; `gemm_tiles` holds per-shape choices that replace the rule for those shapes
-// (where measured winners go).
+// configuration; the per-shape maps hold choices that replace the rule for those shapes (a
+// tuning's measured winners, engine/tuning.h): a choice is the shape's entry, else the rule.
 #pragma once
 #include <compare>
 #include <cstdint>
@@ -49,6 +49,32 @@ enum class GemmTileRule { Cpu, Gpu };
 // row of queries sharing each key/value fetch.
 enum class AttentionQueries { One, WindowRow };
 
+// The problem a window-attention variant is chosen for: a token grid h x w of `channels`, split
+// into `heads`, attended in window x window windows.
+struct AttentionShape {
+  int64_t h = 0, w = 0, channels = 0, heads = 1, window = 7;
+  auto operator<=>(const AttentionShape&) const = default;
+};
+
+// The problem Winograd or direct is chosen for: a stride-1, pad-1 3x3 convolution of an h x w
+// image of cin channels to cout.
+struct Conv3x3Shape {
+  int64_t h = 0, w = 0, cin = 0, cout = 0;
+  auto operator<=>(const Conv3x3Shape&) const = default;
+};
+
+struct GemmKernel;        // engine/ops/gemm_kernel.h
+struct AttentionProblem;  // engine/ops/window_attention.h
+struct Conv3x3Problem;    // engine/ops/winograd.h
+
+// Where ops note the tunable problems they record, when set (the tuner's collection pass,
+// engine/tuning.h): the first problem of each shape, without its buffers.
+struct ProblemLog {
+  std::map<GemmShape, GemmKernel>* gemm = nullptr;
+  std::map<AttentionShape, AttentionProblem>* attention = nullptr;
+  std::map<Conv3x3Shape, Conv3x3Problem>* conv3x3 = nullptr;  // the ones a build asks Winograd for
+};
+
 struct KernelPreferences {
   std::string device_class;  // "lavapipe", "rpi5", "gpu", ...
   GemmTileRule gemm_tile_rule = GemmTileRule::Gpu;
@@ -56,9 +82,18 @@ struct KernelPreferences {
   AttentionQueries attention_queries = AttentionQueries::One;
   bool winograd_3x3 = true;    // UPerHead's 3x3 convolutions by Winograd, where memory allows
   bool fp16_storage = true;    // precision auto tries fp16 storage first (on 16-bit storage devices)
-  std::map<GemmShape, GemmTiling> gemm_tiles;  // per-shape tiles that replace the rule
+  std::map<GemmShape, GemmTiling> gemm_tiles;     // per-shape tiles that replace the rule
+  std::map<GemmShape, ReadPath> gemm_read_paths;  // per-shape GEMM reads that replace read_path
+  std::map<AttentionShape, AttentionQueries> attention_variants;  // replace attention_queries
+  // Per-shape Winograd (true) or direct (false) for the 3x3 convolutions a build runs as Winograd
+  // (winograd_3x3 and the memory budget choose that per build, src/pipeline/build_policy.h).
+  std::map<Conv3x3Shape, bool> conv3x3_winograd;
+  ProblemLog problem_log;
 
   std::string summary() const;  // one line for `vkpose info`
+  size_t per_shape_choices() const {
+    return gemm_tiles.size() + gemm_read_paths.size() + attention_variants.size() + conv3x3_winograd.size();
+  }
 };
 
 // The record of a device class: "lavapipe", "gpu" (the default for GPUs) or a device profile's

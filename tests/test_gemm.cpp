@@ -7,6 +7,9 @@
 #include "core/error.h"
 #include "engine/graph.h"
 #include "engine/ops/ops.h"
+#include "engine/ops/read_path.h"
+#include "engine/tuning.h"
+#include "tests/device_variants.h"
 #include "tests/reference_ops.h"
 #include "tests/vk_test.h"
 
@@ -139,6 +142,51 @@ TEST_F(VkTest, GemmTileOverrideIsValidated) {
   with_tile("16x4x3x64x2", [&] {  // LOCAL not a multiple of XC
     EXPECT_THROW(GemmTiling::for_problem(ctx().caps(), {64, 64, 64}), Error);
   });
+}
+
+// Every tile and read path the tuner can choose (gemm_tile_candidates, read_path_candidates),
+// set as the per-shape choice of shapes wide and tall enough that no candidate is left out, on a
+// dense GEMM and an implicit 3x3 convolution with ragged tiles. The shapes are the ones the
+// kernel looks its choice up by: collected from the graph (engine/tuning.h).
+TEST_F(VkTest, GemmEveryTuningCandidateMatchesReference) {
+  if (std::getenv("VKPOSE_GEMM_TILE")) GTEST_SKIP() << "VKPOSE_GEMM_TILE forces the tile";
+  const int64_t M = 1100, N = 70, K = 37, H = 35, W = 33, Cin = 8, Cout = 68;
+  auto a = random_floats(size_t(M * K), 11), b = random_floats(size_t(K * N), 12), bias = random_floats(size_t(N), 13);
+  auto x = random_floats(size_t(H * W * Cin), 14), w = random_floats(size_t(9 * Cin * Cout), 15);
+  std::vector<double> mm_sum, conv_sum;
+  const auto mm_want = ref_matmul(a, b, &bias, M, N, K, &mm_sum);
+  int64_t oh, ow;
+  const auto conv_want = ref_conv2d(x, w, nullptr, H, W, Cin, 3, 3, Cout, 1, 1, 1, &oh, &ow, &conv_sum);
+  auto run = [&](const std::string& what) {
+    Graph g(ctx(), "candidates");
+    Tensor ta = g.input("a", {DType::F32, {M, K}});
+    g.output("c", ops::matmul(g, ta, g.constant("b", {K, N}, b), g.constant("bias", {N}, bias)));
+    Tensor tx = g.input("x", {DType::F32, {H, W, Cin}});
+    g.output("y", ops::conv2d(g, tx, g.constant("w", {3, 3, Cin, Cout}, w), {}, ConvParams::same(1, 1)));
+    auto prog = g.compile();
+    prog->write_input("a", a);
+    prog->write_input("x", x);
+    prog->run();
+    expect_within(prog->output_f32("c"), mm_want, gemm_tolerance(mm_sum), "matmul, " + what);
+    expect_within(prog->output_f32("y"), conv_want, gemm_tolerance(conv_sum), "conv, " + what);
+  };
+  std::vector<GemmShape> shapes;
+  {
+    ProblemCollection collection(ctx());
+    run("the rules");
+    for (const auto& [shape, k] : collection.problems().gemm) shapes.push_back(shape);
+  }
+  ASSERT_EQ(shapes, (std::vector<GemmShape>{{M, N, K, 1, 1}, {H * W, Cout, 9 * Cin, 9, 1}}));
+  for (const GemmShape& s : shapes) {
+    const std::vector<GemmTiling> tiles = gemm_tile_candidates(ctx().caps(), s);
+    ASSERT_GE(tiles.size(), 8u) << "a candidate tile was left out for " << s.M << "x" << s.N;
+    for (const GemmTiling& t : tiles)
+      for (ReadPath r : read_path_candidates(ctx().caps())) {
+        ScopedCaps caps(ctx(), [&](DeviceCaps& c) { c.preferences.gemm_tiles[s] = t, c.preferences.gemm_read_paths[s] = r; });
+        run("shape " + std::to_string(s.M) + "x" + std::to_string(s.N) + " tile " + t.str() +
+            (r == ReadPath::Texel ? " texel" : " storage"));
+      }
+  }
 }
 
 // A tile is at most about twice as wide as a narrow problem, whatever the device.
@@ -283,21 +331,15 @@ void PrintTo(const WinogradCase& c, std::ostream* os) {
 class WinogradTest : public VkTest, public ::testing::WithParamInterface<WinogradCase> {};
 
 // Winograd F(4x4, 3x3) against the direct definition; its transforms add rounding of about
-// 1e-6 relative to sum |x w|, hence the looser bound than the direct kernel's.
+// 1e-6 relative to sum |x w|, hence the looser bound than the direct kernel's. Each choice the
+// tuner can make for the shape (conv3x3_winograd_candidates: Winograd, or the direct kernel in
+// its place) as the shape's tuned choice; the schedule shows which op the graph got.
 TEST_P(WinogradTest, MatchesDirectConvolution) {
   const WinogradCase c = GetParam();
   auto x = random_floats(size_t(c.H * c.W * c.Cin), 101);
   auto w = random_floats(size_t(9 * c.Cin * c.Cout), 102);
   auto bias = random_floats(size_t(c.Cout), 103);
   auto res = random_floats(size_t(c.H * c.W * c.Cout), 104);
-  Graph g(ctx(), "winograd");
-  Tensor tx = g.input("x", {DType::F32, {c.H, c.W, c.Cin}});
-  Tensor tb = c.bias ? g.constant("bias", {c.Cout}, bias) : Tensor{};
-  Tensor tr = c.residual ? g.constant("res", {c.H, c.W, c.Cout}, res) : Tensor{};
-  g.output("y", ops::conv3x3_winograd(g, tx, w, tb, {c.act, 0.2f}, "conv", tr));
-  auto prog = g.compile();
-  prog->write_input("x", x);
-  prog->run();
   int64_t oh, ow;
   std::vector<double> abs_sum;
   auto want = ref_conv2d(x, w, c.bias ? &bias : nullptr, c.H, c.W, c.Cin, 3, 3, c.Cout, 1, 1, 1, &oh, &ow, &abs_sum);
@@ -306,7 +348,22 @@ TEST_P(WinogradTest, MatchesDirectConvolution) {
     want[i] = apply(c.act, want[i]) + (c.residual ? res[i] : 0.0);
     tol[i] = 2e-5 * abs_sum[i] + 1e-5;
   }
-  expect_within(prog->output_f32("y"), want, tol, "winograd");
+  for (bool winograd : conv3x3_winograd_candidates()) {
+    const Conv3x3Shape shape{c.H, c.W, c.Cin, c.Cout};
+    ScopedCaps caps(ctx(), [&](DeviceCaps& d) { d.preferences.conv3x3_winograd[shape] = winograd; });
+    Graph g(ctx(), "winograd");
+    Tensor tx = g.input("x", {DType::F32, {c.H, c.W, c.Cin}});
+    Tensor tb = c.bias ? g.constant("bias", {c.Cout}, bias) : Tensor{};
+    Tensor tr = c.residual ? g.constant("res", {c.H, c.W, c.Cout}, res) : Tensor{};
+    g.output("y", ops::conv3x3_winograd(g, tx, w, tb, {c.act, 0.2f}, "conv", tr));
+    auto prog = g.compile();
+    bool has_winograd = false;
+    for (const std::string& label : prog->schedule()) has_winograd |= label.find("winograd") != std::string::npos;
+    EXPECT_EQ(has_winograd, winograd);
+    prog->write_input("x", x);
+    prog->run();
+    expect_within(prog->output_f32("y"), want, tol, winograd ? "winograd" : "direct in its place");
+  }
 }
 
 INSTANTIATE_TEST_SUITE_P(Shapes, WinogradTest,

@@ -83,5 +83,45 @@ TEST_F(VkTest, ContextCarriesItsDeviceClassRecord) {
   EXPECT_EQ(choose_read_path(storage, small), ReadPath::Storage);
 }
 
+// A per-shape read path replaces the preference, but never lets an operand the device cannot
+// view through a texel buffer be read through one.
+TEST(KernelPreferences, PerShapeReadPathReplacesThePreference) {
+  DeviceCaps c;
+  c.uniform_texel_formats = true;
+  c.max_texel_buffer_elements = 1 << 20;
+  c.preferences.read_path = ReadPath::Storage;
+  const std::vector<ReadOperand> small = {{BufferRegion{VK_NULL_HANDLE, 0, 1024}, VK_FORMAT_R32_SFLOAT}};
+  const std::vector<ReadOperand> large = {{BufferRegion{VK_NULL_HANDLE, 0, 8u << 20}, VK_FORMAT_R32_SFLOAT}};
+  EXPECT_EQ(choose_read_path(c, small), ReadPath::Storage);
+  EXPECT_EQ(choose_read_path(c, small, ReadPath::Texel), ReadPath::Texel);
+  EXPECT_EQ(choose_read_path(c, large, ReadPath::Texel), ReadPath::Storage);
+  EXPECT_EQ(read_path_candidates(c), (std::vector<ReadPath>{ReadPath::Texel, ReadPath::Storage}));
+  c.uniform_texel_formats = false;
+  EXPECT_EQ(choose_read_path(c, small, ReadPath::Texel), ReadPath::Storage);
+  EXPECT_EQ(read_path_candidates(c), std::vector<ReadPath>{ReadPath::Storage});
+}
+
+// The tuner's tiles: the rule's first, no duplicates, none past the device's workgroup limits.
+TEST(KernelPreferences, GemmCandidatesStartWithTheRuleAndFitTheDevice) {
+  if (std::getenv("VKPOSE_GEMM_TILE")) GTEST_SKIP() << "VKPOSE_GEMM_TILE forces the tile";
+  for (VkDriverId d : {VK_DRIVER_ID_MESA_LLVMPIPE, VK_DRIVER_ID_NVIDIA_PROPRIETARY})
+    for (uint32_t limit : {1024u, 64u}) {
+      DeviceCaps c = caps_of(d);
+      c.max_workgroup_invocations = limit;
+      c.max_workgroup_size[0] = 1024;
+      const GemmShape s{19200, 384, 1536};
+      const std::vector<GemmTiling> tiles = gemm_tile_candidates(c, s);
+      ASSERT_FALSE(tiles.empty());
+      EXPECT_EQ(tiles[0], GemmTiling::for_problem(c, s));
+      for (size_t i = 1; i < tiles.size(); ++i) {
+        EXPECT_LE(uint32_t(tiles[i].local), limit) << tiles[i].str();
+        for (size_t j = 0; j < i; ++j) EXPECT_FALSE(tiles[i] == tiles[j]) << tiles[i].str();
+      }
+      if (limit == 1024) {
+        EXPECT_GE(tiles.size(), 8u) << d;
+      }
+    }
+}
+
 }  // namespace
 }  // namespace vkpose::test

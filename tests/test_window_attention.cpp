@@ -49,6 +49,17 @@ TEST_F(VkTest, WindowAttentionOnStorageBufferReads) {
   expect_attention_matches(ctx(), Case{9, 12, 16, 2, 7, 3}, "window attention, storage reads");
 }
 
+// Every variant the tuner can choose (attention_query_candidates) as the shape's choice, on a
+// shifted, padded grid and on a window size that does not divide the grid.
+TEST_F(VkTest, WindowAttentionEveryTuningVariant) {
+  for (const Case& c : {Case{9, 12, 16, 2, 7, 3}, Case{11, 10, 24, 3, 3, 1}})
+    for (AttentionQueries q : attention_query_candidates()) {
+      const AttentionShape shape{c.h, c.w, c.C, c.heads, c.ws};
+      ScopedCaps caps(ctx(), [&](DeviceCaps& d) { d.preferences.attention_variants[shape] = q; });
+      expect_attention_matches(ctx(), c, q == AttentionQueries::One ? "one query per invocation" : "a window row");
+    }
+}
+
 INSTANTIATE_TEST_SUITE_P(Grids, WindowAttentionTest,
                          ::testing::Values(Case{9, 12, 16, 2, 7, 0},    // padded to 14x14, W-MSA
                                            Case{9, 12, 16, 2, 7, 3},    // SW-MSA with mask and padding

@@ -1,11 +1,18 @@
 // Matrix multiply and convolution, both lowered to the implicit-GEMM kernel shaders/gemm.comp.
 #pragma once
 #include <string>
+#include <vector>
 
 #include "engine/kernel_preferences.h"
 #include "engine/op.h"
 
 namespace vkpose {
+
+// The tiles a tuner may choose for `shape` on this device (engine/tuning.h), the rule's tile
+// first: one short list per tile rule, without tiles the device's workgroup limits refuse or
+// whose workgroups would leave more than half their lanes idle on the shape. The GEMM parity
+// tests run every one of them, so a tile added here is tested.
+std::vector<GemmTiling> gemm_tile_candidates(const DeviceCaps& caps, const GemmShape& shape);
 
 enum class Activation : int { None = 0, Relu = 1, LeakyRelu = 2, Gelu = 3 };
 const char* activation_name(Activation a);

@@ -32,7 +32,14 @@ GemmKernel GemmKernel::dense(int64_t M, int64_t N, int64_t K) {
 }
 
 void record_gemm_kernel(RecordContext& ctx, const GemmKernel& k) {
-  const GemmTiling t = GemmTiling::for_problem(ctx.context.caps(), {k.M, k.N, k.K, k.kh * k.kw, k.batch});
+  const DeviceCaps& caps = ctx.context.caps();
+  const GemmShape shape{k.M, k.N, k.K, k.kh * k.kw, k.batch};
+  if (auto* log = caps.preferences.problem_log.gemm) {
+    GemmKernel geometry = k;
+    geometry.a = geometry.b = geometry.c = geometry.bias = geometry.residual = {};
+    log->emplace(shape, geometry);
+  }
+  const GemmTiling t = GemmTiling::for_problem(caps, shape);
   // The kernel indexes with 32-bit integers.
   for (const auto& [r, t] : {std::pair{k.a, k.a_type}, {k.b, k.b_type}, {k.c, k.c_type}})
     if (r.size / dtype_size(t) >= (uint64_t(1) << 31)) throw Error("operand too large for 32-bit indexing");
@@ -51,7 +58,9 @@ void record_gemm_kernel(RecordContext& ctx, const GemmKernel& k) {
   const std::vector<ReadOperand> reads = {float_operand(k.a, k.a_type, 4),           float_operand(k.a, k.a_type, 1),
                                           float_operand(k.b, k.b_type, 4),           float_operand(k.b, k.b_type, 1),
                                           float_operand(residual, residual_type, 4), float_operand(residual, residual_type, 1)};
-  const ReadPath path = choose_read_path(ctx.context.caps(), reads);
+  const auto tuned_reads = caps.preferences.gemm_read_paths.find(shape);
+  const ReadPath path = choose_read_path(caps, reads, tuned_reads != caps.preferences.gemm_read_paths.end()
+                                                          ? tuned_reads->second : caps.preferences.read_path);
   const BindingType R = read_binding_type(path), S = BindingType::Storage;
   const uint32_t f16 = f16_bindings({{0, k.a_type}, {1, k.a_type}, {2, k.b_type}, {3, k.b_type}, {5, k.c_type},
                                      {6, residual_type}, {7, residual_type}});

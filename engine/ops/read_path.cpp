@@ -29,13 +29,22 @@ uint32_t f16_bindings(const std::vector<std::pair<uint32_t, DType>>& bindings) {
 }
 
 ReadPath choose_read_path(const DeviceCaps& caps, const std::vector<ReadOperand>& operands) {
-  if (caps.preferences.read_path == ReadPath::Storage || !caps.uniform_texel_formats) return ReadPath::Storage;
+  return choose_read_path(caps, operands, caps.preferences.read_path);
+}
+
+ReadPath choose_read_path(const DeviceCaps& caps, const std::vector<ReadOperand>& operands, ReadPath preferred) {
+  if (preferred == ReadPath::Storage || !caps.uniform_texel_formats) return ReadPath::Storage;
   for (const ReadOperand& o : operands) {
     if (is_half_format(o.format) && !caps.uniform_texel_formats_f16) return ReadPath::Storage;
     const uint64_t tb = texel_bytes(o.format);
     if ((o.region.size + tb - 1) / tb > caps.max_texel_buffer_elements) return ReadPath::Storage;
   }
   return ReadPath::Texel;
+}
+
+std::vector<ReadPath> read_path_candidates(const DeviceCaps& caps) {
+  if (!caps.uniform_texel_formats) return {ReadPath::Storage};
+  return {ReadPath::Texel, ReadPath::Storage};
 }
 
 bool has_subgroup_ops(const DeviceCaps& caps, VkSubgroupFeatureFlags ops) {

@@ -38,6 +38,11 @@ ReadOperand float_operand(const BufferRegion& region, DType dtype, int lanes);
 // Texel when the device's kernel preferences say so, it has the texel formats (the fp16 ones for
 // fp16 operands) and every operand fits maxTexelBufferElements.
 ReadPath choose_read_path(const DeviceCaps& caps, const std::vector<ReadOperand>& operands);
+// The same with `preferred` in place of the preferences' read path (a per-shape choice).
+ReadPath choose_read_path(const DeviceCaps& caps, const std::vector<ReadOperand>& operands, ReadPath preferred);
+// The read paths a tuner may choose between on the device (engine/tuning.h): both where it has
+// the texel formats, storage buffers alone otherwise.
+std::vector<ReadPath> read_path_candidates(const DeviceCaps& caps);
 
 // The kernels' F16_BINDINGS for (binding, dtype) pairs: bit b where binding b holds fp16.
 uint32_t f16_bindings(const std::vector<std::pair<uint32_t, DType>>& bindings);

@@ -15,11 +15,17 @@ struct WindowAttentionPush {
   float scale, mask_value;
 };
 
-// Queries per invocation (engine/kernel_preferences.h): a window row shares each k/v fetch.
-int queries_per_invocation(const DeviceCaps& caps, int ws) {
-  return caps.preferences.attention_queries == AttentionQueries::WindowRow ? ws : 1;
+// Queries per invocation (engine/kernel_preferences.h): a window row shares each k/v fetch. The
+// shape's tuned variant, else the device class's.
+int queries_per_invocation(const DeviceCaps& caps, const AttentionShape& shape) {
+  const KernelPreferences& k = caps.preferences;
+  const auto tuned = k.attention_variants.find(shape);
+  const AttentionQueries q = tuned != k.attention_variants.end() ? tuned->second : k.attention_queries;
+  return q == AttentionQueries::WindowRow ? int(shape.window) : 1;
 }
 }  // namespace
+
+std::vector<AttentionQueries> attention_query_candidates() { return {AttentionQueries::One, AttentionQueries::WindowRow}; }
 
 std::vector<TensorDesc> WindowAttention::infer(const std::vector<TensorDesc>& in) const {
   expect_inputs(kind(), in, 3);
@@ -41,7 +47,10 @@ void WindowAttention::record(RecordContext& ctx) const {
   const int h = int(x.dim(0)), w = int(x.dim(1)), c = int(x.dim(2) / 3), ws = p_.window;
   const int hp = (h + ws - 1) / ws * ws, wp = (w + ws - 1) / ws * ws;
   const int hd = c / p_.heads;
-  const int tq = queries_per_invocation(ctx.context.caps(), ws);
+  const DeviceCaps& caps = ctx.context.caps();
+  const AttentionShape shape{h, w, c, p_.heads, ws};
+  if (auto* log = caps.preferences.problem_log.attention) log->emplace(shape, AttentionProblem{p_, ctx.in_desc});
+  const int tq = queries_per_invocation(caps, shape);
   const int groups = (ws * ws + tq - 1) / tq;
   const int windows = (hp / ws) * (wp / ws);
   const int total = windows * p_.heads * groups;

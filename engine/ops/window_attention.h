@@ -5,6 +5,7 @@
 // values but are not masked (as in mmseg). With shift > 0 the grid is rolled by -shift and
 // keys from other regions get `mask_value` added.
 #pragma once
+#include "engine/kernel_preferences.h"
 #include "engine/op.h"
 
 namespace vkpose {
@@ -15,6 +16,15 @@ struct WindowAttentionParams {
   int shift = 0;
   float mask_value = -100.f;
 };
+
+// A window attention as recorded, for the tuner (engine/tuning.h): its parameters and inputs.
+struct AttentionProblem {
+  WindowAttentionParams params;
+  std::vector<TensorDesc> inputs;  // {qkv, qkv_bias, relative position bias table}
+};
+
+// The variants a tuner may choose between (engine/kernel_preferences.h): the parity tests run each.
+std::vector<AttentionQueries> attention_query_candidates();
 
 class WindowAttention : public Op {
  public:

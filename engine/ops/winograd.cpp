@@ -120,11 +120,22 @@ void Conv3x3Winograd::record(RecordContext& ctx) const {
   }
 }
 
+std::vector<bool> conv3x3_winograd_candidates() { return {true, false}; }
+
 namespace ops {
 Tensor conv3x3_winograd(Graph& g, Tensor x, const std::vector<float>& weights, Tensor bias, Epilogue e,
                         const std::string& name, Tensor residual) {
   const TensorDesc& xd = g.desc(x);
   const int64_t cin = xd.dim(-1), cout = int64_t(weights.size()) / (9 * cin);
+  const KernelPreferences& k = g.context().caps().preferences;
+  const Conv3x3Shape shape{xd.rank() == 3 ? xd.dim(0) : 0, xd.rank() == 3 ? xd.dim(1) : 0, cin, cout};
+  if (k.problem_log.conv3x3 && xd.rank() == 3) k.problem_log.conv3x3->emplace(shape, Conv3x3Problem{xd, e});
+  if (auto tuned = k.conv3x3_winograd.find(shape); tuned != k.conv3x3_winograd.end() && !tuned->second) {
+    std::vector<Tensor> in = {x, g.constant(name + " weights", {3, 3, cin, cout}, weights)};
+    if (bias.valid()) in.push_back(bias);
+    if (residual.valid()) in.push_back(residual);
+    return g.add1(std::make_unique<Conv2d>(ConvParams::same(1, 1), e, bias.valid(), residual.valid()), in, name);
+  }
   // The transformed weights stay f32 in any float storage: rounded to fp16, the output transform
   // (coefficients up to 8 over 36 products) amplified their error to 1.5 % of the result, 4x the
   // output's own fp16 rounding (tests/test_fp16_storage.cpp).

@@ -30,8 +30,19 @@ class Conv3x3Winograd : public Op {
   bool has_bias_, has_residual_;
 };
 
+// A 3x3 convolution a build asked Winograd for, for the tuner (engine/tuning.h).
+struct Conv3x3Problem {
+  TensorDesc x;
+  Epilogue epilogue;
+};
+
+// The choices a tuner may make for such a convolution (KernelPreferences::conv3x3_winograd):
+// Winograd (true) and direct (false). The Winograd tests run each.
+std::vector<bool> conv3x3_winograd_candidates();
+
 namespace ops {
-// `weights` are the plain [3, 3, Cin, Cout] values: transformed here and stored as a constant.
+// `weights` are the plain [3, 3, Cin, Cout] values: transformed here and stored as a constant; a
+// direct convolution (Conv2d) instead where the shape's tuned choice says so.
 Tensor conv3x3_winograd(Graph& g, Tensor x, const std::vector<float>& weights, Tensor bias, Epilogue e = {},
                         const std::string& name = "", Tensor residual = {});
 }  // namespace ops

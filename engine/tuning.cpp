@@ -1,0 +1,281 @@
+#include "engine/tuning.h"
+
+#include <algorithm>
+#include <chrono>
+#include <cstdlib>
+#include <memory>
+#include <random>
+
+#include "core/error.h"
+#include "engine/graph.h"
+#include "engine/half.h"
+#include "engine/ops/read_path.h"
+#include "engine/shader_build.h"
+#include "engine/vector_width.h"
+
+namespace vkpose {
+namespace {
+
+// A recorded GEMM replayed on flat operands of the sizes its geometry reads and writes.
+int64_t a_elements(const GemmKernel& k) {
+  const int64_t stride = k.a_row_stride ? k.a_row_stride : k.cin;
+  return (k.batch - 1) * k.a_batch_stride + k.h * k.w * stride + k.a_offset;
+}
+int64_t b_elements(const GemmKernel& k) { return (k.batch - 1) * k.b_batch_stride + k.K * k.N; }
+int64_t c_elements(const GemmKernel& k) { return (k.batch - 1) * k.c_batch_stride + k.M * k.N; }
+
+class GemmProbe : public Op {
+ public:
+  explicit GemmProbe(const GemmKernel& k) : k_(k) {}
+  std::string kind() const override { return "gemm"; }
+  std::vector<TensorDesc> infer(const std::vector<TensorDesc>&) const override { return {{k_.c_type, {c_elements(k_)}}}; }
+  void record(RecordContext& ctx) const override {
+    GemmKernel k = k_;
+    k.a = ctx.in[0], k.b = ctx.in[1], k.c = ctx.out[0];
+    record_gemm_kernel(ctx, k);
+  }
+
+ private:
+  GemmKernel k_;
+};
+
+std::vector<uint8_t> random_bytes(const TensorDesc& d, uint32_t seed) {
+  std::mt19937 rng(seed);
+  std::uniform_real_distribution<float> u(-1.f, 1.f);
+  std::vector<float> v(size_t(d.numel()));
+  for (float& x : v) x = u(rng);
+  if (d.dtype == DType::F16) {
+    const std::vector<uint16_t> h = to_half(v);
+    return {reinterpret_cast<const uint8_t*>(h.data()), reinterpret_cast<const uint8_t*>(h.data() + h.size())};
+  }
+  return {reinterpret_cast<const uint8_t*>(v.data()), reinterpret_cast<const uint8_t*>(v.data() + v.size())};
+}
+
+// One problem's graph: inputs of these descs (random values) and what it computes from them.
+struct Probe {
+  std::vector<TensorDesc> inputs;
+  std::vector<std::vector<uint8_t>> data;
+  std::function<Tensor(Graph&, const std::vector<Tensor>&)> build;
+};
+
+// Median wall time of a run of the probe's program under the context's current preferences.
+double time_probe(Context& ctx, const Probe& p, int repetitions) {
+  Graph g(ctx, "tune");
+  std::vector<Tensor> in;
+  for (size_t i = 0; i < p.inputs.size(); ++i) in.push_back(g.input("in" + std::to_string(i), p.inputs[i]));
+  g.output("out", p.build(g, in));
+  auto program = g.compile();
+  for (size_t i = 0; i < in.size(); ++i) program->write_input(in[i], p.data[i].data(), p.data[i].size());
+  program->run();  // warm-up: first touches of the memory, lazily compiled code
+  std::vector<double> ms;
+  for (int r = 0; r < std::max(1, repetitions); ++r) {
+    const auto start = std::chrono::steady_clock::now();
+    program->run();
+    ms.push_back(std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - start).count());
+  }
+  std::nth_element(ms.begin(), ms.begin() + ms.size() / 2, ms.end());
+  return ms[ms.size() / 2];
+}
+
+std::string gemm_shape_name(const GemmShape& s) {
+  std::string out = "gemm " + std::to_string(s.M) + "x" + std::to_string(s.N) + "x" + std::to_string(s.K);
+  if (s.taps > 1) out += " taps " + std::to_string(s.taps);
+  if (s.batch > 1) out += " batch " + std::to_string(s.batch);
+  return out;
+}
+
+std::string gemm_choice_name(const GemmTiling& t, ReadPath r) {
+  return t.str() + (r == ReadPath::Texel ? " texel" : " storage");
+}
+
+const char* attention_choice_name(AttentionQueries q) { return q == AttentionQueries::One ? "one query" : "window row"; }
+
+// A candidate: what it sets in the preferences, and its name.
+struct Candidate {
+  std::function<void(KernelPreferences&)> set;
+  std::string name;
+};
+
+// The problems of the direct convolutions that a tuning may put in place of Winograd ones: they
+// have GEMMs of their own, which the build did not record.
+TunableProblems with_direct_alternatives(Context& ctx, const TunableProblems& problems) {
+  TunableProblems all = problems;
+  const DeviceCaps base = ctx.caps();
+  try {
+    for (const auto& [shape, c] : problems.conv3x3) {
+      DeviceCaps direct = base;
+      direct.preferences.conv3x3_winograd[shape] = false;
+      ctx.narrow_caps(direct);
+      ProblemCollection collection(ctx);
+      Graph g(ctx, "direct alternative");
+      Tensor x = g.input("x", c.x);
+      const std::vector<float> zeros(size_t(9 * shape.cin * shape.cout), 0.f);
+      g.output("y", ops::conv3x3_winograd(g, x, zeros, {}, c.epilogue, "direct"));
+      g.compile();  // records, so the GEMM is noted
+      all.gemm.insert(collection.problems().gemm.begin(), collection.problems().gemm.end());
+    }
+  } catch (...) {
+    ctx.narrow_caps(base);
+    throw;
+  }
+  ctx.narrow_caps(base);
+  return all;
+}
+
+}  // namespace
+
+TuningKey tuning_key(const DeviceCaps& caps) {
+  return {caps.name, caps.vendor_id, caps.device_id, caps.driver_version_string(), lavapipe_vector_width(caps.name),
+          shader_build_hash()};
+}
+
+LoadedTuning load_tuning_for(const DeviceCaps& caps, const std::string& path) {
+  LoadedTuning t = load_tuning(path, tuning_key(caps));
+  if (t.status != LoadedTuning::Status::Used) return t;
+  const uint32_t max_local = std::min(caps.max_workgroup_invocations, caps.max_workgroup_size[0]);
+  for (const auto& [shape, tile] : t.choices.gemm_tiles)
+    if (uint32_t(tile.local) > max_local) {
+      t.status = LoadedTuning::Status::Corrupt;
+      t.warning = "the tuning file " + path + " has a GEMM tile of " + std::to_string(tile.local) +
+                  " invocations, more than the device's " + std::to_string(max_local) + "; using the kernel rules";
+      t.choices = {};
+      break;
+    }
+  return t;
+}
+
+void apply_tuning(Context& ctx, const TunedChoices& choices) {
+  DeviceCaps c = ctx.caps();
+  choices.apply_to(c.preferences);
+  ctx.narrow_caps(c);
+}
+
+ProblemCollection::ProblemCollection(Context& ctx) : ctx_(ctx) {
+  DeviceCaps c = ctx.caps();
+  c.preferences.problem_log = {&problems_.gemm, &problems_.attention, &problems_.conv3x3};
+  ctx.narrow_caps(c);
+}
+
+ProblemCollection::~ProblemCollection() {
+  DeviceCaps c = ctx_.caps();
+  c.preferences.problem_log = {};
+  ctx_.narrow_caps(c);
+}
+
+size_t tuned_shape_count(const TunableProblems& problems, const TunedChoices& choices) {
+  size_t n = 0;
+  for (const auto& [s, k] : problems.gemm) n += choices.gemm_tiles.count(s) || choices.gemm_read_paths.count(s);
+  for (const auto& [s, a] : problems.attention) n += choices.attention_variants.count(s);
+  for (const auto& [s, c] : problems.conv3x3) n += choices.conv3x3_winograd.count(s);
+  return n;
+}
+
+TuneResult tune_problems(Context& ctx, const TunableProblems& recorded, const TuneLimits& limits,
+                         const std::function<void(size_t, size_t)>& progress) {
+  if (std::getenv("VKPOSE_GEMM_TILE")) throw Error("VKPOSE_GEMM_TILE forces every GEMM tile: unset it to tune");
+  const TunableProblems problems = with_direct_alternatives(ctx, recorded);
+  const DeviceCaps base = ctx.caps();
+  auto limit = [&](std::vector<Candidate> c) {
+    if (limits.max_candidates > 0 && c.size() > size_t(limits.max_candidates)) c.resize(size_t(limits.max_candidates));
+    return c;
+  };
+  // Every problem's probe and candidates, the rule's choice first.
+  struct Work {
+    std::string shape;
+    Probe probe;
+    std::vector<Candidate> candidates;
+    std::function<void(TunedChoices&, size_t)> keep;  // stores candidate i as the shape's choice
+  };
+  std::vector<Work> work;
+  uint32_t seed = 1;
+  for (const auto& [shape, k] : problems.gemm) {
+    Work w{gemm_shape_name(shape), {}, {}, {}};
+    w.probe.inputs = {{k.a_type, {a_elements(k)}}, {k.b_type, {b_elements(k)}}};
+    w.probe.build = [k = k](Graph& g, const std::vector<Tensor>& in) { return g.add1(std::make_unique<GemmProbe>(k), in); };
+    std::vector<std::pair<GemmTiling, ReadPath>> choices;
+    const std::vector<ReadPath> reads = read_path_candidates(base);
+    ReadPath rule_read = base.preferences.read_path;
+    if (std::find(reads.begin(), reads.end(), rule_read) == reads.end()) rule_read = reads.front();
+    for (const GemmTiling& t : gemm_tile_candidates(base, shape)) {
+      choices.emplace_back(t, rule_read);
+      for (ReadPath r : reads)
+        if (r != rule_read) choices.emplace_back(t, r);
+    }
+    for (const auto& [t, r] : choices)
+      w.candidates.push_back({[s = shape, t = t, r = r](KernelPreferences& p) { p.gemm_tiles[s] = t, p.gemm_read_paths[s] = r; },
+                              gemm_choice_name(t, r)});
+    w.candidates = limit(std::move(w.candidates));
+    w.keep = [s = shape, choices](TunedChoices& c, size_t i) {
+      c.gemm_tiles[s] = choices[i].first, c.gemm_read_paths[s] = choices[i].second;
+    };
+    work.push_back(std::move(w));
+  }
+  for (const auto& [shape, a] : problems.attention) {
+    Work w{"attention " + std::to_string(shape.h) + "x" + std::to_string(shape.w) + "x" + std::to_string(shape.channels) +
+               " heads " + std::to_string(shape.heads) + " window " + std::to_string(shape.window),
+           {}, {}, {}};
+    w.probe.inputs = a.inputs;
+    const WindowAttentionParams params = a.params;
+    w.probe.build = [params](Graph& g, const std::vector<Tensor>& in) {
+      return g.add1(std::make_unique<WindowAttention>(params), in);
+    };
+    std::vector<AttentionQueries> choices = attention_query_candidates();
+    std::stable_partition(choices.begin(), choices.end(),
+                          [&](AttentionQueries q) { return q == base.preferences.attention_queries; });
+    for (AttentionQueries q : choices)
+      w.candidates.push_back({[s = shape, q](KernelPreferences& p) { p.attention_variants[s] = q; }, attention_choice_name(q)});
+    w.candidates = limit(std::move(w.candidates));
+    w.keep = [s = shape, choices](TunedChoices& c, size_t i) { c.attention_variants[s] = choices[i]; };
+    work.push_back(std::move(w));
+  }
+  for (const auto& [shape, c] : problems.conv3x3) {
+    Work w{"conv3x3 " + std::to_string(shape.h) + "x" + std::to_string(shape.w) + " " + std::to_string(shape.cin) +
+               "->" + std::to_string(shape.cout),
+           {}, {}, {}};
+    w.probe.inputs = {c.x};
+    std::mt19937 rng(seed++);
+    std::uniform_real_distribution<float> u(-1.f, 1.f);
+    auto weights = std::make_shared<std::vector<float>>(size_t(9 * shape.cin * shape.cout));
+    for (float& v : *weights) v = u(rng);
+    w.probe.build = [weights, e = c.epilogue](Graph& g, const std::vector<Tensor>& in) {
+      return ops::conv3x3_winograd(g, in[0], *weights, {}, e, "tune");
+    };
+    const std::vector<bool> choices = conv3x3_winograd_candidates();  // Winograd, the build's ask, first
+    for (bool winograd : choices)
+      w.candidates.push_back({[s = shape, winograd](KernelPreferences& p) { p.conv3x3_winograd[s] = winograd; },
+                              winograd ? "winograd" : "direct"});
+    w.candidates = limit(std::move(w.candidates));
+    w.keep = [s = shape, choices](TunedChoices& c, size_t i) { c.conv3x3_winograd[s] = choices[i]; };
+    work.push_back(std::move(w));
+  }
+  size_t total = 0, done = 0;
+  for (const Work& w : work) total += w.candidates.size();
+
+  TuneResult result;
+  result.candidates = total;
+  try {
+    for (Work& w : work) {
+      for (const TensorDesc& d : w.probe.inputs) w.probe.data.push_back(random_bytes(d, seed++));
+      size_t best = 0;
+      std::vector<double> ms;
+      for (const Candidate& c : w.candidates) {
+        DeviceCaps caps = base;
+        c.set(caps.preferences);
+        ctx.narrow_caps(caps);
+        ms.push_back(time_probe(ctx, w.probe, limits.repetitions));
+        if (ms.back() < ms[best]) best = ms.size() - 1;
+        if (progress) progress(++done, total);
+      }
+      w.keep(result.choices, best);
+      result.shapes.push_back({w.shape, w.candidates[0].name, w.candidates[best].name, ms[0], ms[best]});
+      w.probe.data.clear();
+    }
+  } catch (...) {
+    ctx.narrow_caps(base);
+    throw;
+  }
+  ctx.narrow_caps(base);
+  return result;
+}
+
+}  // namespace vkpose
