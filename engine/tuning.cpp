@@ -185,35 +185,49 @@ TuneResult tune_problems(Context& ctx, const TunableProblems& recorded, const Tu
     Probe probe;
     std::vector<Candidate> candidates;
     std::function<void(TunedChoices&, size_t)> keep;  // stores candidate i as the shape's choice
+    // Candidates to time after the first ones, given the fastest of those (may be empty).
+    std::function<std::vector<Candidate>(size_t)> follow_up;
+    size_t follow_ups = 0;  // how many it returns
   };
   std::vector<Work> work;
   uint32_t seed = 1;
+  const std::vector<ReadPath> reads = read_path_candidates(base);
+  ReadPath rule_read = base.preferences.read_path;
+  if (std::find(reads.begin(), reads.end(), rule_read) == reads.end()) rule_read = reads.front();
   for (const auto& [shape, k] : problems.gemm) {
-    Work w{gemm_shape_name(shape), {}, {}, {}};
+    Work w{gemm_shape_name(shape), {}, {}, {}, {}, 0};
     w.probe.inputs = {{k.a_type, {a_elements(k)}}, {k.b_type, {b_elements(k)}}};
     w.probe.build = [k = k](Graph& g, const std::vector<Tensor>& in) { return g.add1(std::make_unique<GemmProbe>(k), in); };
-    std::vector<std::pair<GemmTiling, ReadPath>> choices;
-    const std::vector<ReadPath> reads = read_path_candidates(base);
-    ReadPath rule_read = base.preferences.read_path;
-    if (std::find(reads.begin(), reads.end(), rule_read) == reads.end()) rule_read = reads.front();
+    // Every tile on the rule's read path, then the other read paths on the fastest tile: each
+    // candidate is one more pipeline to compile (on lavapipe most of the tuner's time).
+    auto choices = std::make_shared<std::vector<std::pair<GemmTiling, ReadPath>>>();
+    auto candidate = [s = shape](GemmTiling t, ReadPath r) {
+      return Candidate{[s, t, r](KernelPreferences& p) { p.gemm_tiles[s] = t, p.gemm_read_paths[s] = r; },
+                       gemm_choice_name(t, r)};
+    };
     for (const GemmTiling& t : gemm_tile_candidates(base, shape)) {
-      choices.emplace_back(t, rule_read);
-      for (ReadPath r : reads)
-        if (r != rule_read) choices.emplace_back(t, r);
+      choices->emplace_back(t, rule_read);
+      w.candidates.push_back(candidate(t, rule_read));
     }
-    for (const auto& [t, r] : choices)
-      w.candidates.push_back({[s = shape, t = t, r = r](KernelPreferences& p) { p.gemm_tiles[s] = t, p.gemm_read_paths[s] = r; },
-                              gemm_choice_name(t, r)});
     w.candidates = limit(std::move(w.candidates));
+    choices->resize(w.candidates.size());
+    w.follow_ups = reads.size() - 1;
+    w.follow_up = [choices, candidate, reads, rule_read](size_t best) {
+      std::vector<Candidate> more;
+      const GemmTiling t = (*choices)[best].first;
+      for (ReadPath r : reads)
+        if (r != rule_read) choices->emplace_back(t, r), more.push_back(candidate(t, r));
+      return more;
+    };
     w.keep = [s = shape, choices](TunedChoices& c, size_t i) {
-      c.gemm_tiles[s] = choices[i].first, c.gemm_read_paths[s] = choices[i].second;
+      c.gemm_tiles[s] = (*choices)[i].first, c.gemm_read_paths[s] = (*choices)[i].second;
     };
     work.push_back(std::move(w));
   }
   for (const auto& [shape, a] : problems.attention) {
     Work w{"attention " + std::to_string(shape.h) + "x" + std::to_string(shape.w) + "x" + std::to_string(shape.channels) +
                " heads " + std::to_string(shape.heads) + " window " + std::to_string(shape.window),
-           {}, {}, {}};
+           {}, {}, {}, {}, 0};
     w.probe.inputs = a.inputs;
     const WindowAttentionParams params = a.params;
     w.probe.build = [params](Graph& g, const std::vector<Tensor>& in) {
@@ -231,7 +245,7 @@ TuneResult tune_problems(Context& ctx, const TunableProblems& recorded, const Tu
   for (const auto& [shape, c] : problems.conv3x3) {
     Work w{"conv3x3 " + std::to_string(shape.h) + "x" + std::to_string(shape.w) + " " + std::to_string(shape.cin) +
                "->" + std::to_string(shape.cout),
-           {}, {}, {}};
+           {}, {}, {}, {}, 0};
     w.probe.inputs = {c.x};
     std::mt19937 rng(seed++);
     std::uniform_real_distribution<float> u(-1.f, 1.f);
@@ -249,7 +263,7 @@ TuneResult tune_problems(Context& ctx, const TunableProblems& recorded, const Tu
     work.push_back(std::move(w));
   }
   size_t total = 0, done = 0;
-  for (const Work& w : work) total += w.candidates.size();
+  for (const Work& w : work) total += w.candidates.size() + w.follow_ups;
 
   TuneResult result;
   result.candidates = total;
@@ -258,13 +272,21 @@ TuneResult tune_problems(Context& ctx, const TunableProblems& recorded, const Tu
       for (const TensorDesc& d : w.probe.inputs) w.probe.data.push_back(random_bytes(d, seed++));
       size_t best = 0;
       std::vector<double> ms;
-      for (const Candidate& c : w.candidates) {
-        DeviceCaps caps = base;
-        c.set(caps.preferences);
-        ctx.narrow_caps(caps);
-        ms.push_back(time_probe(ctx, w.probe, limits.repetitions));
-        if (ms.back() < ms[best]) best = ms.size() - 1;
-        if (progress) progress(++done, total);
+      auto time_from = [&](size_t first) {
+        for (size_t i = first; i < w.candidates.size(); ++i) {
+          DeviceCaps caps = base;
+          w.candidates[i].set(caps.preferences);
+          ctx.narrow_caps(caps);
+          ms.push_back(time_probe(ctx, w.probe, limits.repetitions));
+          if (ms.back() < ms[best]) best = ms.size() - 1;
+          if (progress) progress(++done, total);
+        }
+      };
+      time_from(0);
+      if (w.follow_up) {
+        const size_t first = w.candidates.size();
+        for (Candidate& c : w.follow_up(best)) w.candidates.push_back(std::move(c));
+        time_from(first);
       }
       w.keep(result.choices, best);
       result.shapes.push_back({w.shape, w.candidates[0].name, w.candidates[best].name, ms[0], ms[best]});

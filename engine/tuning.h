@@ -58,7 +58,9 @@ size_t tuned_shape_count(const TunableProblems& problems, const TunedChoices& ch
 
 struct TuneLimits {
   int repetitions = 3;     // timed runs per candidate after one warm-up run; the median counts
-  int max_candidates = 0;  // per shape, the rule's first (0: all)
+  // Per shape, the rule's first (0: all); a GEMM's other read paths are timed on its fastest tile
+  // on top of these.
+  int max_candidates = 0;
 };
 
 struct TunedShape {

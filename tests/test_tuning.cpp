@@ -3,6 +3,7 @@
 // writers, and the tuner on a small graph whose winners the ops then use.
 #include <unistd.h>
 
+#include <algorithm>
 #include <cstdlib>
 #include <filesystem>
 #include <fstream>
@@ -213,7 +214,9 @@ TEST_F(VkTest, TunerTimesEveryCandidateAndItsWinnersAreUsed) {
     EXPECT_EQ(done, ++calls);
     last_total = total;
   });
-  EXPECT_EQ(calls, gemm_tile_candidates(ctx().caps(), shape).size() * read_path_candidates(ctx().caps()).size());
+  // Every tile on the rule's read path, then each other read path on the fastest tile.
+  const size_t reads = read_path_candidates(ctx().caps()).size();
+  EXPECT_EQ(calls, gemm_tile_candidates(ctx().caps(), shape).size() + reads - 1);
   EXPECT_EQ(last_total, calls);
   EXPECT_EQ(r.candidates, calls);
   ASSERT_EQ(r.shapes.size(), 1u);
@@ -228,9 +231,9 @@ TEST_F(VkTest, TunerTimesEveryCandidateAndItsWinnersAreUsed) {
   EXPECT_EQ(GemmTiling::for_problem(ctx().caps(), shape), r.choices.gemm_tiles.at(shape));
   ctx().narrow_caps(saved);
 
-  // At most two candidates a shape: the rule's and the next.
+  // Two tiles a shape, the rule's and the next, then the other read paths.
   const TuneResult two = tune_problems(ctx(), problems, {1, 2}, {});
-  EXPECT_EQ(two.candidates, 2u);
+  EXPECT_EQ(two.candidates, std::min<size_t>(2, gemm_tile_candidates(ctx().caps(), shape).size()) + reads - 1);
 }
 
 // A tuned tile the device's workgroup limit refuses makes the file corrupt, not a failed pipeline.
