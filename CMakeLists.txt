@@ -105,6 +105,7 @@ add_test(NAME docs.architecture_svg COMMAND ${VKPOSE_PYTHON} ${CMAKE_CURRENT_SOU
 add_test(NAME docs.readme_tables COMMAND ${VKPOSE_PYTHON} ${CMAKE_CURRENT_SOURCE_DIR}/tools/readme_tables/test_readme_tables.py)
 add_test(NAME cli.estimate_example COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/tests/cli/estimate_example.sh
          $<TARGET_FILE:vkpose> ${VKPOSE_EXAMPLE} ${CMAKE_BINARY_DIR})
+add_test(NAME cli.tune COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/tests/cli/tune.sh $<TARGET_FILE:vkpose> ${VKPOSE_EXAMPLE})
 foreach(mode depth tty)  # one JSON line per frame; the progress bar only on a terminal
   add_test(NAME cli.estimate_stream.${mode} COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/tests/cli/estimate_stream.sh
            $<TARGET_FILE:vkpose> ${mode} ${VKPOSE_EXAMPLE})

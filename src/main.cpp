@@ -23,7 +23,7 @@ const Command kCommands[] = {
      "--model M.vkpw --depth D.png|DIR [--depth ...] --camera K.json|fx,fy,cx,cy [--depth-scale MM_PER_UNIT]\n"
      "           [--color C.png|DIR [--color ...]] [--seed S] [--device D] [--precision auto|fp32|fp16]\n"
      "           [--fit auto|resize|crop [--crop X,Y]] [--refine icp|none] [--windows N] [--hypotheses N]\n"
-     "           [--overlay out.png [--mesh M.ply] [--gt scene_gt.json]] [--timings]\n"
+     "           [--overlay out.png [--mesh M.ply] [--gt scene_gt.json]] [--timings] [--tuning FILE | --no-tuning]\n"
      "                  poses of the model's objects in one depth frame, as JSON on stdout; several frames\n"
      "                  (--depth repeated, or a directory's *.png in name order): one JSON line per frame;\n"
      "                  colour models: one --color image per depth frame, in the same order.\n"
@@ -37,7 +37,7 @@ const Command kCommands[] = {
     {"eval", vkpose::cmd_eval,
      "--model M.vkpw --bop DIR [--split test] [--targets F.json] [--models models_eval] [--out R.csv] [--seed S]\n"
      "           [--device D] [--precision auto|fp32|fp16] [--fit auto|resize|crop [--crop X,Y]] [--refine icp|none]\n"
-     "           [--windows N] [--hypotheses N] [--negatives F.json]\n"
+     "           [--windows N] [--hypotheses N] [--negatives F.json] [--tuning FILE | --no-tuning]\n"
      "                  a BOP dataset: results CSV + ADD(S) accuracy and AUC per object (colour models: rgb/)\n"
      "                  for the network alone, after refinement and after verification; with negatives.json\n"
      "                  (make_testset.py --negatives): the false-positive rate on frames without the object\n"},
@@ -47,12 +47,19 @@ const Command kCommands[] = {
     {"bench", vkpose::cmd_bench,
      "--model M.vkpw --depth D.png --camera K [--depth-scale MM_PER_UNIT] [--color C.png] [--frames K] [--device D]\n"
      "           [--precision auto|fp32|fp16] [--compare-pytorch CHECKPOINT [--python P] [--pytorch-script bench_reference.py]]\n"
-     "           [--soak N [--soak-warmup W] [--max-growth-mib X]]\n"
+     "           [--soak N [--soak-warmup W] [--max-growth-mib X]] [--tuning FILE | --no-tuning]\n"
      "                  start-up and first frame, frames per second one frame after another and overlapped,\n"
      "                  per-stage times; --compare-pytorch: the PyTorch reference's forward pass on the same\n"
      "                  frame (the checkpoint M was converted from) and the ratio; --soak: N frames streamed,\n"
      "                  frame period p50/p99/max, RSS and device memory and their growth after W frames\n"
-     "                  (default 100; exit 1 when either grew more than X MiB)\n"},
+     "                  (default 100; exit 1 when either grew more than X MiB); says whether a tuning was used\n"},
+    {"tune", vkpose::cmd_tune,
+     "--model M.vkpw [--tuning FILE] [--device D] [--precision auto|fp32|fp16] [--repetitions R] [--max-candidates C]\n"
+     "                  times the candidate kernel configurations (GEMM tiles and read paths, window attention\n"
+     "                  variants, Winograd or direct 3x3) of each distinct shape of the model's network on the device and stores the\n"
+     "                  fastest in the tuning file (default $XDG_CACHE_HOME/vkpose/tuning.json), which estimate,\n"
+     "                  bench and eval then use on this device, driver and build; prints shape, default, best,\n"
+     "                  speed-up. R timed runs per candidate (default 3), at most C tiles or variants a shape\n"},
     {"dump", vkpose::cmd_dump,
      "--model M.vkpw --depth D.png --camera K [--depth-scale MM_PER_UNIT] [--color C.png] [--seed S]\n"
      "           [--choose choose.bin] [--indices I.safetensors] [--precision fp32|fp16|auto] --out dump.safetensors\n"

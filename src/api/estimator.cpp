@@ -134,6 +134,14 @@ FrameFit frame_fit(CameraFit f) {
 
 }  // namespace
 
+LoadedTuning apply_tuning_file(Context& context, const EstimatorSettings& s) {
+  if (!s.use_tuning) return {};
+  LoadedTuning t = load_tuning_for(context.caps(), s.tuning_file.empty() ? default_tuning_path() : s.tuning_file);
+  if (!t.warning.empty()) std::fprintf(stderr, "vkpose: warning: %s\n", t.warning.c_str());
+  if (t.status == LoadedTuning::Status::Used) apply_tuning(context, t.choices);
+  return t;
+}
+
 Estimator::Impl::Impl(const std::string& model_path, const EstimatorSettings& s) : profile(s.profile) {
   weights = std::make_shared<const ModelWeights>(ModelWeights::load(model_path));
   context = std::make_unique<Context>(context_options(s));
@@ -148,7 +156,18 @@ Estimator::Impl::Impl(const std::string& model_path, const EstimatorSettings& s)
   ss.max_windows = s.max_windows;
   ss.yaw_hypotheses = s.yaw_hypotheses;
   search = std::make_unique<PoseSearch>(*weights, ss);  // reads the surfaces before the network's build releases the file's pages
-  estimator = std::make_unique<PoseEstimator>(*context, weights, eo);
+  const LoadedTuning t = apply_tuning_file(*context, s);
+  {
+    ProblemCollection shapes(*context);
+    estimator = std::make_unique<PoseEstimator>(*context, weights, eo);
+    const size_t tunable = shapes.problems().size();
+    using enum LoadedTuning::Status;
+    tuning = t.status == Used ? t.path + ", " + std::to_string(tuned_shape_count(shapes.problems(), t.choices)) + " of " +
+                                    std::to_string(tunable) + " shapes"
+           : t.status == Stale   ? "none (rules; " + t.path + ": stale)"
+           : t.status == Corrupt ? "none (rules; " + t.path + ": corrupt)"
+                                 : "none (rules)";
+  }
   summary = summary_of(*weights);
 }
 
@@ -256,6 +275,7 @@ ModelInput Estimator::model_input(const DepthU16& depth, const Intrinsics& k, co
 }
 
 const ModelSummary& Estimator::model() const { return impl_->summary; }
+std::string Estimator::tuning_report() const { return impl_->tuning; }
 std::string Estimator::device_name() const { return impl_->context->caps().name; }
 std::string Estimator::driver_description() const { return impl_->context->caps().driver_description(); }
 const FrameStats& Estimator::last_frame() const { return impl_->last; }

@@ -6,6 +6,7 @@
 #include <vkpose/vkpose.h>
 
 #include "engine/device.h"
+#include "engine/tuning.h"
 #include "models/format/model_weights.h"
 #include "src/pipeline/pose_estimator.h"
 #include "src/pipeline/pose_search.h"
@@ -25,6 +26,7 @@ struct Estimator::Impl {
   std::unique_ptr<PoseSearch> search;
   FramePlan plan;  // the last frame's, reused
   std::vector<HeadOutputs> heads;
+  std::string tuning;  // Estimator::tuning_report
 
   // The device's part of a frame. After a lost device or a frame that did not finish in time the
   // device's state is unknown: that frame and every later one are refused with the first failure.
@@ -49,6 +51,9 @@ void check_color_view(const ColorRgb8& color);
 ColorImage color_image(const ColorRgb8& rgb, int width, int height);
 // The engine's context options for these settings (the environment's, then the settings').
 ContextOptions context_options(const EstimatorSettings& settings);
+// Loads the settings' tuning file for the context's device (printing its one warning line when it
+// is stale or corrupt) and adds its choices to the context's kernel preferences.
+LoadedTuning apply_tuning_file(Context& context, const EstimatorSettings& settings);
 // The pose estimator's precision for the public one.
 NetworkPrecision network_precision(Precision p);
 ModelSummary summary_of(const ModelWeights& weights);

@@ -53,7 +53,8 @@ int cmd_bench(const std::vector<std::string>& args) {
   const auto process_start = Clock::now();
   Options o(args, {"--model", "--depth", "--camera", "--depth-scale", "--color", "--frames", "--device", "--precision",
                    "--fit", "--crop", "--refine", "--windows", "--hypotheses", "--compare-pytorch", "--python", "--pytorch-script",
-                   "--soak", "--soak-warmup", "--max-growth-mib"});
+                   "--soak", "--soak-warmup", "--max-growth-mib", "--tuning"},
+            {"--no-tuning"});
   const int frames = int(o.integer("--frames", 5, 1, 1000000));
   const io::Camera camera = io::read_camera(o.required("--camera"));
   const io::DepthFile depth = io::read_depth_png(o.required("--depth"));
@@ -107,6 +108,7 @@ int cmd_bench(const std::vector<std::string>& args) {
   }
   std::printf("%s, %dx%d, %d points, %d frames per run:\n  driver: %s\n", est.device_name().c_str(), depth.width,
               depth.height, est.model().points, frames, est.driver_description().c_str());
+  std::printf("  tuning: %s\n", est.tuning_report().c_str());
   std::printf("  start-up: estimator created in %.0f ms (device, pipelines, weights), first frame %.0f ms, "
               "first pose %.0f ms after the command started\n", create_ms, first_frame_ms, to_first_pose_ms);
   std::printf("  one frame after another: %.3f frames/s (%.1f ms per frame; runs: %s frames/s)\n",

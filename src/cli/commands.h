@@ -11,5 +11,6 @@ int cmd_estimate(const std::vector<std::string>& args);
 int cmd_dump(const std::vector<std::string>& args);
 int cmd_bench(const std::vector<std::string>& args);
 int cmd_eval(const std::vector<std::string>& args);
+int cmd_tune(const std::vector<std::string>& args);
 
 }  // namespace vkpose

@@ -52,6 +52,9 @@ EstimatorSettings estimator_settings(const Options& o, bool profile) {
   s.refine = refine == "icp";
   s.max_windows = int(o.integer("--windows", 4, 1, 64));
   s.yaw_hypotheses = int(o.integer("--hypotheses", 12, 1, 360));
+  if (o.has("--tuning") && o.flag("--no-tuning")) throw std::runtime_error("--tuning FILE and --no-tuning exclude each other");
+  s.tuning_file = o.get("--tuning");
+  s.use_tuning = !o.flag("--no-tuning");
   if (o.has("--crop")) {  // X,Y: the crop window's top-left pixel
     if (s.fit != CameraFit::Crop) throw std::runtime_error("--crop X,Y needs --fit crop");
     const std::string v = o.get("--crop");

@@ -17,8 +17,8 @@ namespace vkpose {
 int cmd_estimate(const std::vector<std::string>& args) {
   Options o(args,
             {"--model", "--depth", "--camera", "--depth-scale", "--color", "--seed", "--overlay", "--mesh", "--gt",
-             "--device", "--precision", "--fit", "--crop", "--refine", "--windows", "--hypotheses"},
-            {"--timings"}, {"--depth", "--color"});
+             "--device", "--precision", "--fit", "--crop", "--refine", "--windows", "--hypotheses", "--tuning"},
+            {"--timings", "--no-tuning"}, {"--depth", "--color"});
   o.require_distinct("--overlay", {"--model", "--depth", "--camera", "--color", "--mesh", "--gt"});
   const std::vector<std::string> files = image_files(o, "--depth"), colors = image_files(o, "--color");
   if (files.empty()) throw std::runtime_error("missing required option --depth");

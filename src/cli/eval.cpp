@@ -15,7 +15,8 @@
 namespace vkpose {
 
 int cmd_eval(const std::vector<std::string>& args) {
-  Options o(args, {"--model", "--bop", "--split", "--targets", "--models", "--out", "--seed", "--device", "--precision", "--fit", "--crop", "--refine", "--windows", "--hypotheses", "--negatives"});
+  Options o(args, {"--model", "--bop", "--split", "--targets", "--models", "--out", "--seed", "--device", "--precision", "--fit", "--crop", "--refine", "--windows", "--hypotheses", "--negatives", "--tuning"},
+            {"--no-tuning"});
   o.require_distinct("--out", {"--model"});
   bop::Dataset data;
   data.dir = o.required("--bop");

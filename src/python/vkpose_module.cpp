@@ -150,7 +150,7 @@ PYBIND11_MODULE(vkpose, m) {
   py::class_<PyEstimator>(m, "Estimator")
       .def(py::init([](const std::string& model, const std::string& device, const std::string& precision, uint32_t seed,
                        const std::string& fit, std::optional<std::pair<int, int>> crop, uint64_t device_memory_mib,
-                       const std::string& refine) {
+                       const std::string& refine, std::optional<std::string> tuning) {
              vkpose::EstimatorSettings s;
              s.device = device, s.precision = vkpose::parse_precision(precision), s.seed = seed;
              s.device_memory_mib = device_memory_mib;
@@ -159,6 +159,7 @@ PYBIND11_MODULE(vkpose, m) {
              s.fit = fit == "crop" ? vkpose::CameraFit::Crop : fit == "resize" ? vkpose::CameraFit::Resize : vkpose::CameraFit::Auto;
              if (refine != "icp" && refine != "none") throw std::runtime_error("refine '" + refine + "': expected icp or none");
              s.refine = refine == "icp";
+             if (tuning) s.tuning_file = *tuning, s.use_tuning = !tuning->empty();
              if (crop) {
                if (s.fit != vkpose::CameraFit::Crop) throw std::runtime_error("crop=(x, y) needs fit=\"crop\"");
                s.crop_x = crop->first, s.crop_y = crop->second;
@@ -168,10 +169,12 @@ PYBIND11_MODULE(vkpose, m) {
            }),
            py::arg("model"), py::kw_only(), py::arg("device") = "", py::arg("precision") = "auto", py::arg("seed") = 0,
            py::arg("fit") = "auto", py::arg("crop") = py::none(), py::arg("device_memory_mib") = 0, py::arg("refine") = "icp",
+           py::arg("tuning") = py::none(),
            "fit: how another image size is mapped onto the model's input, \"auto\" (from the model's geometry: a "
            "window model searches a larger frame for the object), \"resize\" (cover, centre crop) or \"crop\" (one "
            "window, centred or at crop=(x, y)); device_memory_mib: a device-memory budget (0: the device's); refine: "
-           "\"icp\" (refine and verify against the model's surfaces, where it has them) or \"none\"")
+           "\"icp\" (refine and verify against the model's surfaces, where it has them) or \"none\"; tuning: a "
+           "tuning file of `vkpose tune` (None: the default file, \"\": none, the kernel rules)")
       .def("estimate", &estimate, py::arg("depth"), py::arg("intrinsics"), py::kw_only(),
            py::arg("depth_scale_mm") = py::none(), py::arg("color") = py::none(),
            "poses of the model's objects: depth uint16 (depth_scale_mm per unit) or float32 metres; "
@@ -180,6 +183,7 @@ PYBIND11_MODULE(vkpose, m) {
            py::arg("color") = py::none(),
            "(depth, intrinsics[, color]) as the network sees them: the frame mapped to the model's input size")
       .def_property_readonly("device", [](PyEstimator& e) { return e.estimator.device_name(); })
+      .def_property_readonly("tuning", [](PyEstimator& e) { return e.estimator.tuning_report(); })
       .def_property_readonly("input_size", [](PyEstimator& e) {
         return std::make_tuple(e.estimator.model().input_width, e.estimator.model().input_height);
       })

@@ -132,7 +132,7 @@ PY
   repeated_option) expect_error "option --camera is given twice" "${est[@]}" --camera "$camera" ;;  # --depth repeats: a stream
   repeated_option_score) expect_error "option --results is given twice" score --bop "$bop" --results a.csv --results b.csv ;;
   help)
-    for c in estimate eval score bench dump info; do
+    for c in estimate eval score bench dump info tune; do
       out=$("$vkpose" $c --help) || fail "$c --help: exit code $?"
       echo "$out" | head -1 | grep -q "^usage: vkpose $c " || fail "$c --help does not print its usage"
     done ;;

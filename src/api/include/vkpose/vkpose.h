@@ -136,6 +136,12 @@ struct EstimatorSettings {
   bool refine = true;
   int max_windows = 4;      // network runs per frame when proposals choose the windows
   int yaw_hypotheses = 12;  // poses per window and object refined and compared (1: the network's alone)
+  // Per-shape kernel choices measured by `vkpose tune` (vkpose/tune.h): the file's entry for this
+  // device, driver and build replaces the kernel rules for its shapes. "" = the default file,
+  // $XDG_CACHE_HOME/vkpose/tuning.json or ~/.cache/vkpose/tuning.json. No file: the rules; a file
+  // without this device's entry, or unreadable: the rules and one warning line on stderr.
+  std::string tuning_file;
+  bool use_tuning = true;  // false: the rules, whatever the file holds
 };
 
 // What the model expects and recognises.
@@ -219,6 +225,9 @@ class Estimator {
   // 22.3.6, 512-bit vectors (LP_NATIVE_VECTOR_WIDTH=512 set by vkpose (AVX-512 host))".
   std::string driver_description() const;
   const FrameStats& last_frame() const;
+  // Whether a tuning is in use: "FILE, N of M shapes" (M: the network's tunable shapes, N: those
+  // the tuning chose for) or "none (rules)" / "none (rules; FILE: stale)" / "... corrupt)".
+  std::string tuning_report() const;
   // Per-stage and (with settings.profile) per-op GPU times of the last frame, and memory_report().
   std::string timings_report() const;
   // Device memory (weights, activations, inputs/outputs, peak, budget), the staging high-water
