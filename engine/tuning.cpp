@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <chrono>
+#include <cmath>
 #include <cstdlib>
 #include <memory>
 #include <random>
@@ -58,8 +59,11 @@ struct Probe {
   std::function<Tensor(Graph&, const std::vector<Tensor>&)> build;
 };
 
-// Median wall time of a run of the probe's program under the context's current preferences.
-double time_probe(Context& ctx, const Probe& p, int repetitions) {
+// Median wall time of a run of the probe's program under the context's current preferences; a
+// candidate whose first timed run takes longer than `give_up_ms` is not run again (on a big shape
+// a bad tile takes seconds a run) and counts at that time. (The warm-up run is not a measure:
+// lavapipe compiles a shader when it first runs.)
+double time_probe(Context& ctx, const Probe& p, int repetitions, double give_up_ms) {
   Graph g(ctx, "tune");
   std::vector<Tensor> in;
   for (size_t i = 0; i < p.inputs.size(); ++i) in.push_back(g.input("in" + std::to_string(i), p.inputs[i]));
@@ -72,6 +76,7 @@ double time_probe(Context& ctx, const Probe& p, int repetitions) {
     const auto start = std::chrono::steady_clock::now();
     program->run();
     ms.push_back(std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - start).count());
+    if (ms[0] > give_up_ms) return ms[0];
   }
   std::nth_element(ms.begin(), ms.begin() + ms.size() / 2, ms.end());
   return ms[ms.size() / 2];
@@ -277,7 +282,8 @@ TuneResult tune_problems(Context& ctx, const TunableProblems& recorded, const Tu
           DeviceCaps caps = base;
           w.candidates[i].set(caps.preferences);
           ctx.narrow_caps(caps);
-          ms.push_back(time_probe(ctx, w.probe, limits.repetitions));
+          // Three times the best so far: noise does not reach that, a losing tile on a big shape does.
+          ms.push_back(time_probe(ctx, w.probe, limits.repetitions, ms.empty() ? INFINITY : 3 * ms[best]));
           if (ms.back() < ms[best]) best = ms.size() - 1;
           if (progress) progress(++done, total);
         }

@@ -16,7 +16,7 @@
 # --allow-cpu  use the first device even when it is a CPU driver (lavapipe): a dry run that
 #              shows the table's format; its numbers are not GPU numbers.
 # --no-tests   skip the tests (the table then says so).
-# --quick      (bundle) a few C++ test suites instead of all, and one benchmark frame.
+# --quick      (bundle) a few C++ test suites instead of all, a short tune and one benchmark frame.
 # Exits 1 when there is no (non-CPU, without --allow-cpu) Vulkan device, or the build or a
 # benchmark fails, 2 when tests failed.
 set -euo pipefail
@@ -133,7 +133,10 @@ fi
 
 # The tuner, where this vkpose has one.
 if "$vkpose" --help | grep -q '^  tune '; then
-  if VKPOSE_VALIDATION=0 "$vkpose" tune --model "$model/model.vkpw" > "$log/tune.txt" 2>&1; then
+  # --quick: two tiles or variants a shape, one timed run each.
+  tune_limits=()
+  [ "$quick" = 1 ] && tune_limits=(--max-candidates 2 --repetitions 1)
+  if VKPOSE_VALIDATION=0 "$vkpose" tune --model "$model/model.vkpw" "${tune_limits[@]}" > "$log/tune.txt" 2>&1; then
     tune="ran ($log/tune.txt)"
   else
     tune="failed ($log/tune.txt)"
