@@ -294,6 +294,9 @@ TuneResult tune_problems(Context& ctx, const TunableProblems& recorded, const Tu
         for (Candidate& c : w.follow_up(best)) w.candidates.push_back(std::move(c));
         time_from(first);
       }
+      // The rule's choice stays unless a candidate beats it by 10 %: less is within the timing
+      // noise of a busy machine.
+      if (ms[best] > 0.9 * ms[0]) best = 0;
       w.keep(result.choices, best);
       result.shapes.push_back({w.shape, w.candidates[0].name, w.candidates[best].name, ms[0], ms[best]});
       w.probe.data.clear();

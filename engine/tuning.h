@@ -71,7 +71,7 @@ struct TunedShape {
 
 struct TuneResult {
   std::vector<TunedShape> shapes;
-  TunedChoices choices;  // the fastest candidate of every shape
+  TunedChoices choices;  // every shape's fastest candidate, or the rule's unless one beat it by 10 %
   size_t candidates = 0; // configurations timed
 };
 
