@@ -129,6 +129,8 @@ void Conv3x3Winograd::record(RecordContext& ctx) const {
   }
 }
 
+std::vector<bool> conv3x3_winograd_candidates() { return {true, false}; }
+
 namespace ops {
 Tensor conv3x3_winograd(Graph& g, Tensor x, std::vector<float> weights, Tensor bias, Epilogue e,
                         const std::string& name, Tensor residual) {
@@ -137,6 +139,15 @@ Tensor conv3x3_winograd(Graph& g, Tensor x, std::vector<float> weights, Tensor b
   if (int64_t(weights.size()) != 9 * cin * cout || cout == 0)
     throw Error("conv2d_3x3_winograd '" + name + "': " + std::to_string(weights.size()) + " weights for " +
                 std::to_string(cin) + " input channels (expected 9 x Cin x Cout)");
+  const KernelPreferences& k = g.context().caps().preferences;
+  const Conv3x3Shape shape{xd.rank() == 3 ? xd.dim(0) : 0, xd.rank() == 3 ? xd.dim(1) : 0, cin, cout};
+  if (k.problem_log.conv3x3 && xd.rank() == 3) k.problem_log.conv3x3->emplace(shape, Conv3x3Problem{xd, e});
+  if (auto tuned = k.conv3x3_winograd.find(shape); tuned != k.conv3x3_winograd.end() && !tuned->second) {
+    std::vector<Tensor> in = {x, g.constant(name + " weights", {3, 3, cin, cout}, std::move(weights))};
+    if (bias.valid()) in.push_back(bias);
+    if (residual.valid()) in.push_back(residual);
+    return g.add1(std::make_unique<Conv2d>(ConvParams::same(1, 1), e, bias.valid(), residual.valid()), in, name);
+  }
   // The transformed weights stay f32 in any float storage: rounded to fp16, the output transform
   // (coefficients up to 8 over 36 products) amplified their error to 1.5 % of the result, 4x the
   // output's own fp16 rounding (tests/test_fp16_storage.cpp).
