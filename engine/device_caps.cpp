@@ -1,6 +1,7 @@
 #include "engine/device_caps.h"
 
 #include <cstdio>
+#include <cstdlib>
 #include <sstream>
 
 #include "engine/vector_width.h"
@@ -107,9 +108,15 @@ std::string DeviceCaps::driver_description() const {
   return out;
 }
 
+int DeviceCaps::mesa_major() const {
+  if (driver_info.rfind("Mesa ", 0) != 0) return 0;
+  return std::atoi(driver_info.c_str() + 5);
+}
+
 KernelPreferences kernel_preferences_for(const DeviceCaps& caps) {
   if (!caps.profile.empty()) return kernel_preferences_of_class(caps.profile);
-  if (caps.driver_id == VK_DRIVER_ID_MESA_LLVMPIPE) return kernel_preferences_of_class("lavapipe");
+  if (caps.driver_id == VK_DRIVER_ID_MESA_LLVMPIPE)
+    return kernel_preferences_of_class(caps.mesa_major() >= 25 ? "lavapipe-mesa25" : "lavapipe");
   return kernel_preferences_of_class("gpu");
 }
 

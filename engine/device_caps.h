@@ -74,6 +74,8 @@ struct DeviceCaps {
   // run at: "llvmpipe, Mesa 22.3.6, 512-bit vectors (LP_NATIVE_VECTOR_WIDTH=512 set by vkpose
   // (AVX-512 host))". What `vkpose info` and `vkpose bench` print.
   std::string driver_description() const;  // the multi-line description printed by `vkpose info`
+  // The major release of a Mesa driver (22 for "Mesa 22.3.6" in driverInfo), 0 for other drivers.
+  int mesa_major() const;
   // Whether these capabilities are no more than `device`'s: limits no larger, features and
   // subgroup operations a subset, API version no later (what narrowing may produce).
   bool within(const DeviceCaps& device) const;

@@ -12,12 +12,15 @@ using enum AttentionQueries;
 
 // One row per device class. lavapipe: operand and k/v fetches dominate, so big register tiles,
 // texel reads and a window row of queries per invocation; fp16 storage measured slower there.
+// From Mesa 25 a texel fetch is a function call, and wide GEMMs run faster on smaller tiles
+// (engine/ops/gemm.cpp, CpuFetchCalls).
 // The profiles take the kernel paths the emulated GPU drivers would take (not measured on the
 // devices), but keep fp32 first: they run where they are emulated (lavapipe in CI), and their
 // example must give the unprofiled pose (tests/cli/device_profiles.sh).
 const KernelPreferences kClasses[] = {
     // class               GEMM tiles  reads   attention  Winograd  fp16 first
     {"lavapipe",           Cpu,        Texel,  WindowRow, true,     false},
+    {"lavapipe-mesa25",    CpuFetchCalls, Texel, WindowRow, true,   false},
     {"rpi4",               Gpu,        Texel,  One,       true,     false},
     {"rpi5",               Gpu,        Texel,  One,       true,     false},
     {"mali-g610",          Gpu,        Texel,  One,       true,     false},
@@ -29,7 +32,7 @@ const KernelPreferences kClasses[] = {
     {"gpu",                Gpu,        Texel,  One,       true,     true},  // any other device
 };
 
-const char* name(GemmTileRule r) { return r == Cpu ? "cpu" : "gpu"; }
+const char* name(GemmTileRule r) { return r == Cpu ? "cpu" : r == CpuFetchCalls ? "cpu, 16-row wide tiles" : "gpu"; }
 const char* name(ReadPath p) { return p == Texel ? "texel buffers" : "storage buffers"; }
 const char* name(AttentionQueries q) { return q == One ? "one" : "a window row"; }
 

@@ -42,15 +42,17 @@ struct GemmTiling {
 enum class ReadPath { Texel, Storage };
 
 // The rule that picks a GEMM tile for a shape (engine/ops/gemm.cpp): `Cpu` big register tiles
-// sized to the host's threads (lavapipe), `Gpu` 64x128 workgroup tiles of 128 invocations.
-enum class GemmTileRule { Cpu, Gpu };
+// sized to the host's threads (lavapipe), `CpuFetchCalls` the same with 16-row tiles of 16
+// invocations for wide problems (lavapipe from Mesa 25, whose texel fetches are function calls:
+// docs/LAVAPIPE.md), `Gpu` 64x128 workgroup tiles of 128 invocations.
+enum class GemmTileRule { Cpu, CpuFetchCalls, Gpu };
 
 // Window attention (engine/ops/window_attention.cpp): one invocation per query, or one per window
 // row of queries sharing each key/value fetch.
 enum class AttentionQueries { One, WindowRow };
 
 struct KernelPreferences {
-  std::string device_class;  // "lavapipe", "rpi5", "gpu", ...
+  std::string device_class;  // "lavapipe", "lavapipe-mesa25", "rpi5", "gpu", ...
   GemmTileRule gemm_tile_rule = GemmTileRule::Gpu;
   ReadPath read_path = ReadPath::Texel;
   AttentionQueries attention_queries = AttentionQueries::One;
@@ -61,7 +63,8 @@ struct KernelPreferences {
   std::string summary() const;  // one line for `vkpose info`
 };
 
-// The record of a device class: "lavapipe", "gpu" (the default for GPUs) or a device profile's
+// The record of a device class: "lavapipe" (Mesa before 25), "lavapipe-mesa25", "gpu" (the
+// default for GPUs) or a device profile's
 // name (engine/device_caps.h's kernel_preferences_for picks the class of a device).
 const KernelPreferences& kernel_preferences_of_class(const std::string& device_class);
 

@@ -62,8 +62,9 @@ TEST_F(VkTest, CapabilityRecordIsFilled) {
   EXPECT_GT(c.subgroup_size, 0u);
   EXPECT_GE(c.max_push_constants_size, 128u);
   if (c.driver_id == VK_DRIVER_ID_MESA_LLVMPIPE && c.profile.empty()) {
-    EXPECT_EQ(c.preferences.device_class, "lavapipe");
-    EXPECT_NE(c.summary().find("kernel preferences 'lavapipe'"), std::string::npos);
+    const std::string lavapipe = c.mesa_major() >= 25 ? "lavapipe-mesa25" : "lavapipe";
+    EXPECT_EQ(c.preferences.device_class, lavapipe);
+    EXPECT_NE(c.summary().find("kernel preferences '" + lavapipe + "'"), std::string::npos);
   }
   EXPECT_NE(c.summary().find(c.name), std::string::npos);
 }

@@ -118,7 +118,7 @@ TEST_F(VkTest, GemmAnyTileMatchesReference) {
   int64_t oh, ow;
   const auto conv_want = ref_conv2d(x, w, nullptr, 13, 17, 8, 3, 3, 12, 1, 1, 1, &oh, &ow, &conv_sum);
   for (const char* tile : {"32x2x1x64x1", "16x2x1x64x1", "8x2x1x64x1", "32x4x8x64x1", "16x4x8x64x1", "8x4x8x64x1",
-                           "16x4x8x64x2", "8x4x8x64x2", "32x3x8x64x1", "16x3x8x64x2", "8x2x16x128x1", "3x3x5x40x3"}) {
+                           "16x4x8x64x2", "8x4x8x64x2", "32x3x8x64x1", "16x3x8x64x2", "8x2x16x128x1", "16x2x16x16x2", "3x3x5x40x3"}) {
     with_tile(tile, [&] {
       Graph g(ctx(), "matmul");
       Tensor ta = g.input("a", {DType::F32, {M, K}});
@@ -163,7 +163,7 @@ TEST_F(VkTest, GemmSmallProblemsGetSeveralWorkgroups) {
 // On lavapipe a GEMM's workgroups cover 96 or 128 columns, whichever leaves fewer lanes idle.
 TEST_F(VkTest, GemmCpuTileFitsTheColumns) {
   if (std::getenv("VKPOSE_GEMM_TILE")) GTEST_SKIP() << "VKPOSE_GEMM_TILE forces the tile";
-  if (ctx().caps().preferences.gemm_tile_rule != GemmTileRule::Cpu) GTEST_SKIP() << "the column rule is lavapipe's";
+  if (ctx().caps().preferences.gemm_tile_rule == GemmTileRule::Gpu) GTEST_SKIP() << "the column rule is lavapipe's";
   for (auto [n, want_cols] : {std::pair{96, 96}, {288, 96}, {192, 96}, {128, 128}, {256, 128}, {384, 128}, {768, 128}}) {
     const GemmTiling t = GemmTiling::for_problem(ctx().caps(), {19200, n, 384});
     EXPECT_EQ(t.cols(), want_cols) << n << " columns: " << t.str();

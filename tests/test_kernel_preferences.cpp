@@ -29,6 +29,44 @@ TEST(KernelPreferences, LavapipeGetsItsRecord) {
   EXPECT_TRUE(k.gemm_tiles.empty());
 }
 
+// lavapipe's record follows its Mesa release (driverInfo): from 25 the tile rule for fetch calls.
+TEST(KernelPreferences, LavapipeFromMesa25GetsTheFetchCallRecord) {
+  for (auto [info, want] : {std::pair{"Mesa 22.3.6 (LLVM 15.0.6)", "lavapipe"}, {"Mesa 24.2.8-1 (LLVM 18.1.8)", "lavapipe"},
+                            {"Mesa 25.0.7-2~bpo12+1 (LLVM 15.0.6)", "lavapipe-mesa25"}, {"Mesa 26.1.0 (LLVM 20.1.0)", "lavapipe-mesa25"},
+                            {"", "lavapipe"}}) {
+    DeviceCaps c;
+    c.driver_id = VK_DRIVER_ID_MESA_LLVMPIPE;
+    c.driver_info = info;
+    const KernelPreferences k = kernel_preferences_for(c);
+    EXPECT_EQ(k.device_class, want) << info;
+    EXPECT_EQ(k.gemm_tile_rule, k.device_class == "lavapipe" ? GemmTileRule::Cpu : GemmTileRule::CpuFetchCalls) << info;
+    EXPECT_EQ(k.read_path, ReadPath::Texel);
+    EXPECT_EQ(k.attention_queries, AttentionQueries::WindowRow);
+  }
+  DeviceCaps radv;
+  radv.driver_id = VK_DRIVER_ID_MESA_RADV;
+  radv.driver_info = "Mesa 25.0.7";
+  EXPECT_EQ(kernel_preferences_for(radv).device_class, "gpu");
+}
+
+// The fetch-call rule changes only wide problems' tiles: 16 rows of 16 invocations, the same
+// 128 columns; narrow, 96-column and small problems keep lavapipe's tiles.
+TEST(KernelPreferences, FetchCallRuleShrinksOnlyWideTiles) {
+  if (std::getenv("VKPOSE_GEMM_TILE")) GTEST_SKIP() << "VKPOSE_GEMM_TILE forces the tile";
+  DeviceCaps old_mesa, mesa25;
+  old_mesa.preferences = kernel_preferences_of_class("lavapipe");
+  mesa25.preferences = kernel_preferences_of_class("lavapipe-mesa25");
+  for (GemmShape s : {GemmShape{1024, 1024, 1024}, GemmShape{19200, 384, 96}, GemmShape{19200, 256, 2304, 9},
+                      GemmShape{1200, 384, 1536, 1, 36}}) {
+    const GemmTiling t = GemmTiling::for_problem(mesa25, s);
+    EXPECT_EQ(t.str(), "TM16 TN4=2 XC16 L16 U2") << s.M << "x" << s.N << "x" << s.K;
+    EXPECT_EQ(t.cols(), GemmTiling::for_problem(old_mesa, s).cols()) << s.M << "x" << s.N << "x" << s.K;
+  }
+  for (GemmShape s : {GemmShape{19200, 96, 384}, GemmShape{19200, 288, 96}, GemmShape{307200, 16, 16},
+                      GemmShape{1200, 16, 16}, GemmShape{4800, 128, 32, 9}})
+    EXPECT_EQ(GemmTiling::for_problem(mesa25, s), GemmTiling::for_problem(old_mesa, s)) << s.M << "x" << s.N << "x" << s.K;
+}
+
 TEST(KernelPreferences, UnknownGpusGetTheDefault) {
   for (VkDriverId d : {VK_DRIVER_ID_NVIDIA_PROPRIETARY, VK_DRIVER_ID_MESA_RADV, VkDriverId(0)}) {
     const KernelPreferences k = caps_of(d).preferences;

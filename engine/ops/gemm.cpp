@@ -61,12 +61,28 @@ int64_t workgroups(const GemmTiling& t, const GemmShape& s) {
 // Columns of C the workgroups along N compute (the last one's lanes past N idle).
 int64_t padded_columns(const GemmTiling& t, int64_t n) { return (n + t.cols() - 1) / t.cols() * t.cols(); }
 
-GemmTiling cpu_tile(const GemmShape& s) {
+// Mesa 25's lavapipe (CpuFetchCalls): wide problems on 16 rows x 8 columns per invocation, 16
+// invocations along N (128 columns, one 512-bit SIMD row of lanes). GFLOP/s on Mesa 25.0.7, tile
+// forced, 2-core machine shared with two builds (so only the ranking is meaningful):
+//   tile TMxTN4xXCxLxU         rule  16x2x16x16x2  16x4x16x16x1  16x4x8x8x1
+//   1024x1024x1024             7.1      10.0          10.9          -
+//   1200x384x1536 (fc2 s3)     6.5       8.9           8.8          -
+//   300x768x3072 (fc2 s4)      4.1       4.7           6.4         2.6
+//   19200x384x96 (fc1 s1)      4.2       5.2           3.4         2.7
+//   19200x128x320 (heads)      4.8       5.7           2.7         3.1
+//   Winograd 256->256 120x160 15.5      19.8          18.4        14.2
+// 96-column layers keep the TN4=3 tile below (19200x288x96: 4.4 against 3.4 for 16x2x16x16x2;
+// 19200x96x384: 6.0 against 4.7), so the column rule is the same on both lavapipes. On Mesa
+// 22.3.6 the same tile is slower than its rule's (1024^3: 16.9 against 19.2 GFLOP/s).
+constexpr GemmTiling kFetchCallsWideTile{16, 2, 16, 16, 2};
+
+GemmTiling cpu_tile(const GemmShape& s, bool fetch_calls) {
   const double flops = 2.0 * double(s.M) * double(s.N) * double(s.K) * double(s.batch);
   // Convolutions under 1 GFLOP (Swin's patch embedding: 0.18) share the dense GEMMs' tile: their
   // own would be one more pipeline, whose LLVM compile costs seconds at the first start.
   const bool conv_tile = s.taps > 1 && flops >= 1e9;
   GemmTiling t = s.N <= 64 ? GemmTiling{32, 2, 1, 64, 1} : conv_tile ? GemmTiling{16, 4, 8, 64, 2} : GemmTiling{32, 4, 8, 64, 1};
+  const GemmTiling wide = t;
   // 96 columns a workgroup (TN4=3) where 128 would leave more lanes idle: Swin-T's widths are
   // multiples of 96, so 96-, 192- and 288-column layers ran with a quarter of their lanes idle.
   // Forced-tile sweep, 3 rounds (GFLOP/s, TN4=4 -> 3): 19200x96x384 12.4-14.5 -> 18.6-19.7,
@@ -77,6 +93,7 @@ GemmTiling cpu_tile(const GemmShape& s) {
     narrower.tn4 = 3;
     if (padded_columns(narrower, s.N) < padded_columns(t, s.N)) t = narrower;
   }
+  if (fetch_calls && s.N > 64 && t == wide) t = kFetchCallsWideTile;
   // lavapipe runs one thread per host CPU (LP_NUM_THREADS, at most 16).
   const int64_t threads = std::clamp<int64_t>(std::thread::hardware_concurrency(), 1, 16);
   // One small tile for all of them, not a halved one per shape: every distinct tile is one more
@@ -112,7 +129,8 @@ GemmTiling GemmTiling::for_problem(const DeviceCaps& caps, const GemmShape& s) {
   if (std::optional<GemmTiling> o = tile_override()) return *o;
   const KernelPreferences& k = caps.preferences;
   if (auto it = k.gemm_tiles.find(s); it != k.gemm_tiles.end()) return it->second;
-  return k.gemm_tile_rule == GemmTileRule::Cpu ? cpu_tile(s) : gpu_tile(s);
+  if (k.gemm_tile_rule == GemmTileRule::Gpu) return gpu_tile(s);
+  return cpu_tile(s, k.gemm_tile_rule == GemmTileRule::CpuFetchCalls);
 }
 
 std::string GemmTiling::str() const {

@@ -38,7 +38,7 @@ enum class Tile { PerProblem, Device };
 
 // The tile every GEMM got before tiling depended on the problem.
 const char* fixed_device_tile() {
-  return context().caps().preferences.gemm_tile_rule == GemmTileRule::Cpu ? "16x4x8x64x2" : "8x2x16x128x1";
+  return context().caps().preferences.gemm_tile_rule == GemmTileRule::Gpu ? "8x2x16x128x1" : "16x4x8x64x2";
 }
 
 // Compiles `build`'s graph; with Tile::Device, under the old fixed tile (the override is read
