@@ -115,20 +115,27 @@ GemmTiling gpu_tile(const GemmShape& s) {
 // The tuner's tiles besides the rule's: lavapipe's measured shapes (narrow, dense, convolution,
 // Swin's 96-column widths) and a GPU set around the 128-invocation rule.
 const GemmTiling kCpuCandidates[] = {{32, 2, 1, 64, 1}, {16, 2, 1, 64, 1}, {8, 2, 1, 64, 1}, {32, 4, 8, 64, 1},
-                                     {16, 4, 8, 64, 2}, {32, 3, 8, 64, 1}, {16, 3, 8, 64, 2}, {16, 4, 1, 64, 2}};
+                                     {16, 4, 8, 64, 2}, {32, 3, 8, 64, 1}, {16, 3, 8, 64, 2}, {16, 4, 1, 64, 2},
+                                     kFetchCallsWideTile};
 const GemmTiling kGpuCandidates[] = {{8, 2, 16, 128, 1}, {8, 2, 8, 128, 1}, {8, 1, 16, 128, 1}, {4, 2, 16, 128, 1},
                                      {8, 4, 8, 128, 1},  {4, 4, 8, 64, 1},  {8, 2, 8, 64, 1},   {16, 2, 8, 128, 1}};
+
+// The tile the device class's rule gives the shape.
+GemmTiling rule_tile(const KernelPreferences& k, const GemmShape& s) {
+  if (k.gemm_tile_rule == GemmTileRule::Gpu) return gpu_tile(s);
+  return cpu_tile(s, k.gemm_tile_rule == GemmTileRule::CpuFetchCalls);
+}
 
 }  // namespace
 
 std::vector<GemmTiling> gemm_tile_candidates(const DeviceCaps& caps, const GemmShape& s) {
   const KernelPreferences& k = caps.preferences;
-  std::vector<GemmTiling> out = {k.gemm_tile_rule == GemmTileRule::Cpu ? cpu_tile(s) : gpu_tile(s)};
+  std::vector<GemmTiling> out = {rule_tile(k, s)};
   const uint32_t max_local = std::min(caps.max_workgroup_invocations, caps.max_workgroup_size[0]);
   auto fits = [&](const GemmTiling& t) {
     return uint32_t(t.local) <= max_local && t.cols() / 2 < std::max<int64_t>(s.N, 1) && t.rows() / 2 < std::max<int64_t>(s.M, 1);
   };
-  for (const GemmTiling& t : k.gemm_tile_rule == GemmTileRule::Cpu ? std::span(kCpuCandidates) : std::span(kGpuCandidates))
+  for (const GemmTiling& t : k.gemm_tile_rule == GemmTileRule::Gpu ? std::span<const GemmTiling>(kGpuCandidates) : std::span<const GemmTiling>(kCpuCandidates))
     if (fits(t) && std::find(out.begin(), out.end(), t) == out.end()) out.push_back(t);
   return out;
 }
@@ -149,8 +156,7 @@ GemmTiling GemmTiling::for_problem(const DeviceCaps& caps, const GemmShape& s) {
   if (std::optional<GemmTiling> o = tile_override()) return *o;
   const KernelPreferences& k = caps.preferences;
   if (auto it = k.gemm_tiles.find(s); it != k.gemm_tiles.end()) return it->second;
-  if (k.gemm_tile_rule == GemmTileRule::Gpu) return gpu_tile(s);
-  return cpu_tile(s, k.gemm_tile_rule == GemmTileRule::CpuFetchCalls);
+  return rule_tile(k, s);
 }
 
 std::string GemmTiling::str() const {
