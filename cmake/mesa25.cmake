@@ -4,8 +4,10 @@
 #   - mesa25.info: `vkpose info` reports the driver it runs on (Mesa 25.0.7);
 #   - mesa25.gtest.golden_tiny: the committed tiny golden set (preprocessing, RandLA-Net, heads);
 #   - mesa25.gtest.gemm: the GEMM, convolution and Winograd op tests (shapes, read paths, the
-#     tiles the rules choose, fp16 storage), without GemmAnyTileMatchesReference: its 24
-#     pipelines of forced tiles alone take 5 minutes to compile there with Mesa's shader cache cold;
+#     tiles the rules choose, fp16 storage), without GemmAnyTileMatchesReference and
+#     GemmEveryTuningCandidateMatchesReference: their pipelines of forced tiles (24, and the
+#     tuner's candidates on both read paths) take over 10 minutes to compile there with Mesa's
+#     shader cache cold, against 15 s on Mesa 22.3.6, which runs them in the main suite;
 #   - KernelPreferences.*: the record lavapipe gets there;
 #   - mesa25.example: the bundled example's pose (tests/cli/estimate_example.sh);
 #   - mesa25.profile.mali-g610.example: one device profile, the one on storage-buffer reads.
@@ -27,7 +29,7 @@ set_tests_properties(mesa25.info PROPERTIES PASS_REGULAR_EXPRESSION "Mesa 25\\.0
 # vkpose_tests' main turns the validation layer on.
 add_test(NAME mesa25.gtest.golden_tiny COMMAND vkpose_tests --gtest_filter=Golden/*.*/tiny)
 add_test(NAME mesa25.gtest.gemm COMMAND vkpose_tests
-         "--gtest_filter=*MatMulTest.*:*Conv2dTest.*:*WinogradTest.*:VkTest.Gemm*:VkTest.MatMul*:VkTest.Conv2d*:VkTest.Winograd*:Fp16Storage.GemmAndConvolutions:KernelPreferences.*:-VkTest.GemmAnyTileMatchesReference")
+         "--gtest_filter=*MatMulTest.*:*Conv2dTest.*:*WinogradTest.*:VkTest.Gemm*:VkTest.MatMul*:VkTest.Conv2d*:VkTest.Winograd*:Fp16Storage.GemmAndConvolutions:KernelPreferences.*:-VkTest.GemmAnyTileMatchesReference:VkTest.GemmEveryTuningCandidateMatchesReference")
 add_test(NAME mesa25.example COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/tests/cli/estimate_example.sh
          $<TARGET_FILE:vkpose> ${VKPOSE_EXAMPLE} ${VKPOSE_MESA25_DIR})
 add_test(NAME mesa25.profile.mali-g610.example COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/tests/cli/device_profiles.sh
