@@ -45,11 +45,17 @@ GemmTiling gemm_tile(const Json& e, const std::string& what) {
   return tile;
 }
 
+// The value of e[key] among its two spellings, `a` or `b`.
+template <typename T>
+T one_of(const Json& e, const char* key, const std::string& what, const char* a, T value_a, const char* b, T value_b) {
+  const std::string& v = e.at(key, what).string(what + "." + key);
+  if (v == a) return value_a;
+  if (v == b) return value_b;
+  throw Error(what + "." + key + " '" + v + "': expected " + a + " or " + b);
+}
+
 ReadPath read_path(const Json& e, const std::string& what) {
-  const std::string& r = e.at("reads", what).string(what + ".reads");
-  if (r == "texel") return ReadPath::Texel;
-  if (r == "storage") return ReadPath::Storage;
-  throw Error(what + ".reads '" + r + "': expected texel or storage");
+  return one_of(e, "reads", what, "texel", ReadPath::Texel, "storage", ReadPath::Storage);
 }
 
 AttentionShape attention_shape(const Json& e, const std::string& what) {
@@ -61,10 +67,7 @@ AttentionShape attention_shape(const Json& e, const std::string& what) {
 }
 
 AttentionQueries attention_queries(const Json& e, const std::string& what) {
-  const std::string& q = e.at("queries", what).string(what + ".queries");
-  if (q == "one") return AttentionQueries::One;
-  if (q == "window_row") return AttentionQueries::WindowRow;
-  throw Error(what + ".queries '" + q + "': expected one or window_row");
+  return one_of(e, "queries", what, "one", AttentionQueries::One, "window_row", AttentionQueries::WindowRow);
 }
 
 Conv3x3Shape conv3x3_shape(const Json& e, const std::string& what) {
