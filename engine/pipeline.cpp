@@ -16,6 +16,7 @@
 #include "engine/error.h"
 #include "engine/shader_registry.h"
 #include "engine/startup_trace.h"
+#include "engine/vector_width.h"
 
 namespace vkpose {
 namespace {
@@ -52,8 +53,13 @@ std::string default_cache_path(const DeviceCaps& c) {
   if (const char* x = std::getenv("XDG_CACHE_HOME"); x && *x) dir = x;
   else if (const char* home = std::getenv("HOME"); home && *home) dir = std::filesystem::path(home) / ".cache";
   else return "";
+  // lavapipe's pipelines are compiled for one vector width: a file per width, as Mesa's own cache
+  // (engine/vector_width.h).
   char name[64];
-  std::snprintf(name, sizeof name, "pipelines-%04x-%04x.bin", c.vendor_id, c.device_id);
+  if (const int bits = lavapipe_vector_width(c.name))
+    std::snprintf(name, sizeof name, "pipelines-%04x-%04x-%d-bits.bin", c.vendor_id, c.device_id, bits);
+  else
+    std::snprintf(name, sizeof name, "pipelines-%04x-%04x.bin", c.vendor_id, c.device_id);
   return (dir / "vkpose" / name).string();
 }
 

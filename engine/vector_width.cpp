@@ -1,6 +1,7 @@
 #include "engine/vector_width.h"
 
 #include <cstdlib>
+#include <filesystem>
 #include <mutex>
 #include <regex>
 
@@ -17,7 +18,12 @@ constexpr uint32_t kAvx512f = 1u << 16, kAvx512dq = 1u << 17, kAvx512bw = 1u << 
 // XCR0: SSE (1), AVX (2), opmask (5), ZMM0-15 upper halves (6), ZMM16-31 (7).
 constexpr uint64_t kAvx512State = (1u << 1) | (1u << 2) | (1u << 5) | (1u << 6) | (1u << 7);
 
+constexpr const char* kCacheVariable = "MESA_SHADER_CACHE_DIR";
+
 bool g_set_by_vkpose = false;
+bool g_cache_set_by_vkpose = false;
+
+bool nonempty(const char* s) { return s != nullptr && *s != '\0'; }
 
 }  // namespace
 
@@ -50,13 +56,36 @@ std::string vector_width_to_set(const char* user_value, bool avx512) {
   return user_value == nullptr && avx512 ? "512" : "";
 }
 
+std::string shader_cache_dir_to_set(const char* width, const char* mesa_dir, const char* xdg_cache_home,
+                                    const char* home) {
+  if (!nonempty(width)) return "";
+  if (nonempty(mesa_dir)) return std::string(mesa_dir) + "/vkpose-lavapipe-" + width + "-bits";
+  std::string root;
+  if (nonempty(xdg_cache_home)) root = xdg_cache_home;
+  else if (nonempty(home)) root = std::string(home) + "/.cache";
+  else return "";
+  return root + "/vkpose/mesa-lavapipe-" + width + "-bits";
+}
+
 void choose_lavapipe_vector_width() {
   static std::once_flag once;
   std::call_once(once, [] {
     const std::string width = vector_width_to_set(std::getenv(kVariable), avx512_usable(host_feature_registers()));
     // setenv is not thread-safe: it runs once, at the first Context, before any driver thread.
     if (!width.empty()) g_set_by_vkpose = setenv(kVariable, width.c_str(), 0) == 0;
+    const std::string cache = shader_cache_dir_to_set(std::getenv(kVariable), std::getenv(kCacheVariable),
+                                                      std::getenv("XDG_CACHE_HOME"), std::getenv("HOME"));
+    // Mesa creates only the last folder of the path (22.3.6 disables its cache otherwise).
+    std::error_code error;
+    if (!cache.empty() && (std::filesystem::create_directories(cache, error) || std::filesystem::is_directory(cache)))
+      g_cache_set_by_vkpose = setenv(kCacheVariable, cache.c_str(), 1) == 0;
   });
+}
+
+std::string shader_cache_origin() {
+  const char* value = std::getenv(kCacheVariable);
+  if (!value) return "Mesa's default";
+  return std::string(value) + (g_cache_set_by_vkpose ? " (per vector width, set by vkpose)" : " (from the environment)");
 }
 
 std::string vector_width_origin() {

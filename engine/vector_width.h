@@ -29,9 +29,26 @@ X86FeatureRegisters host_feature_registers();
 // set no value (`user_value` is getenv's result), otherwise empty (leave the environment alone).
 std::string vector_width_to_set(const char* user_value, bool avx512);
 
-// Sets LP_NATIVE_VECTOR_WIDTH for this process as above, once; call before the first Vulkan
-// loader call (the Context's instance creation does).
+// Mesa's shader cache folder for this process when LP_NATIVE_VECTOR_WIDTH is `width`: one folder
+// per width, because llvmpipe (Mesa 25.0.7 at least) keys its cache entries without the width and
+// a shader compiled at 256 bits and loaded beside others compiled at 512 gave NaN (the Winograd
+// convolution of VkTest.WinogradBandsCoverTallImages, both widths, reproduced by moving one cache
+// entry). `mesa_dir` is the user's MESA_SHADER_CACHE_DIR: the folder goes inside it
+// (<dir>/vkpose-lavapipe-512-bits); otherwise into vkpose's cache folder beside the tuning file
+// ($XDG_CACHE_HOME or $HOME/.cache, then vkpose/mesa-lavapipe-512-bits). Empty (leave Mesa's
+// default) when no width is set or no folder can be named. Mesa adds its own subfolder inside;
+// choose_lavapipe_vector_width creates the folder (Mesa creates only the last level).
+std::string shader_cache_dir_to_set(const char* width, const char* mesa_dir, const char* xdg_cache_home,
+                                    const char* home);
+
+// Sets LP_NATIVE_VECTOR_WIDTH for this process as above, and Mesa's shader cache folder for the
+// width in effect (MESA_SHADER_CACHE_DIR), once; call before the first Vulkan loader call (the
+// Context's instance creation does).
 void choose_lavapipe_vector_width();
+// The folder MESA_SHADER_CACHE_DIR names for this process, and whether vkpose chose it, for
+// reports: "/root/.cache/vkpose/mesa-lavapipe-512-bits (per vector width, set by vkpose)";
+// "Mesa's default" when unset.
+std::string shader_cache_origin();
 // Where this process's LP_NATIVE_VECTOR_WIDTH came from, for reports: "LP_NATIVE_VECTOR_WIDTH=512
 // set by vkpose (AVX-512 host)", "LP_NATIVE_VECTOR_WIDTH=256 from the environment" or "Mesa's
 // default".

@@ -52,6 +52,19 @@ TEST(VectorWidth, TheUsersValueWins) {
   EXPECT_EQ(vector_width_to_set(nullptr, false), "");  // no AVX-512: Mesa's default
 }
 
+// Mesa's shader cache gets a folder per width (llvmpipe's keys leave the width out).
+TEST(VectorWidth, MesasShaderCacheHasAFolderPerWidth) {
+  EXPECT_EQ(shader_cache_dir_to_set("512", nullptr, "/x/cache", "/home/u"), "/x/cache/vkpose/mesa-lavapipe-512-bits");
+  EXPECT_EQ(shader_cache_dir_to_set("256", nullptr, "/x/cache", "/home/u"), "/x/cache/vkpose/mesa-lavapipe-256-bits");
+  EXPECT_EQ(shader_cache_dir_to_set("256", nullptr, nullptr, "/home/u"), "/home/u/.cache/vkpose/mesa-lavapipe-256-bits");
+  EXPECT_EQ(shader_cache_dir_to_set("256", nullptr, "", "/home/u"), "/home/u/.cache/vkpose/mesa-lavapipe-256-bits");
+  // The user's MESA_SHADER_CACHE_DIR holds the folder.
+  EXPECT_EQ(shader_cache_dir_to_set("512", "/fast/mesa", "/x/cache", "/home/u"), "/fast/mesa/vkpose-lavapipe-512-bits");
+  EXPECT_EQ(shader_cache_dir_to_set(nullptr, nullptr, "/x/cache", "/home/u"), "");  // no width set: Mesa's default
+  EXPECT_EQ(shader_cache_dir_to_set("", nullptr, "/x/cache", "/home/u"), "");
+  EXPECT_EQ(shader_cache_dir_to_set("512", nullptr, nullptr, nullptr), "");  // nowhere to put it
+}
+
 TEST(VectorWidth, ReadFromLavapipesDeviceName) {
   EXPECT_EQ(lavapipe_vector_width("llvmpipe (LLVM 15.0.6, 256 bits)"), 256);
   EXPECT_EQ(lavapipe_vector_width("llvmpipe (LLVM 19.1.7, 512 bits)"), 512);

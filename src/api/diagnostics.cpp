@@ -6,6 +6,7 @@
 #include "core/error.h"
 #include "engine/ops/gemm.h"
 #include "engine/pipeline.h"
+#include "engine/vector_width.h"
 #include "models/format/model_weights.h"
 #include "models/format/tensor_file.h"
 #include "src/api/estimator_impl.h"
@@ -31,7 +32,7 @@ std::string selected_device_summary(const EstimatorSettings& settings) {
   Context ctx(context_options(settings));
   const std::string cache = ctx.pipelines().cache_path();
   return "selected " + ctx.caps().summary() + "  gemm tile: " + GemmTiling::for_device(ctx.caps()).str() +
-         "\n  pipeline cache: " + (cache.empty() ? "off" : cache) +
+         "\n  pipeline cache: " + (cache.empty() ? "off" : cache) + "\n  Mesa shader cache: " + shader_cache_origin() +
          "\n  validation: " + (ctx.validation_enabled() ? "on" : "off") + "\n";
 }
 
