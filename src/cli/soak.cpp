@@ -39,13 +39,7 @@ int thread_count() {
   return 0;
 }
 
-struct Sample {
-  size_t frame = 0;  // frames finished
-  double rss_mib = 0, device_mib = 0, staging_mib = 0;
-  int threads = 0;
-};
-
-Sample sample(const Estimator& est, size_t frame) {
+SoakSample sample(const Estimator& est, size_t frame) {
   const MemoryInUse m = est.memory_in_use();
   return {frame, resident_mib(), m.device_bytes / 1048576.0, m.staging_bytes / 1048576.0, thread_count()};
 }
@@ -59,11 +53,31 @@ double percentile(std::vector<double> v, double p) {  // nearest rank
 
 }  // namespace
 
+SoakGrowth growth_after_warmup(const std::vector<SoakSample>& samples, size_t warmup) {
+  std::vector<SoakSample> after;
+  for (const SoakSample& m : samples)
+    if (m.frame >= warmup) after.push_back(m);
+  SoakGrowth g;
+  if (after.size() < 2) return g;
+  const size_t half = after.size() / 2;
+  auto floor_of = [&](size_t begin, size_t end, auto value) {
+    double low = value(after[begin]);
+    for (size_t i = begin; i < end; ++i) low = std::min(low, value(after[i]));
+    return low;
+  };
+  auto rss = [](const SoakSample& m) { return m.rss_mib; };
+  auto device = [](const SoakSample& m) { return m.device_mib + m.staging_mib; };
+  g.rss_mib = std::max(0.0, floor_of(half, after.size(), rss) - floor_of(0, half, rss));
+  g.device_mib = std::max(0.0, floor_of(half, after.size(), device) - floor_of(0, half, device));
+  for (const SoakSample& m : after) g.threads = std::max(g.threads, m.threads - after.front().threads);
+  return g;
+}
+
 int run_soak(Estimator& est, const StreamFrame& frame, const SoakSettings& s) {
   const size_t every = s.sample_every ? s.sample_every : std::max<size_t>(1, s.frames / 20);
   // The bookkeeping allocates nothing per frame: both lists are reserved (a sample every `every`
   // frames, the warm-up's and the last).
-  std::vector<Sample> samples;
+  std::vector<SoakSample> samples;
   samples.reserve(s.frames / every + 2);
   std::vector<double> periods;  // ms between consecutive frames' poses, after the warm-up
   periods.reserve(s.frames);
@@ -87,36 +101,28 @@ int run_soak(Estimator& est, const StreamFrame& frame, const SoakSettings& s) {
   std::printf("%s, soak of %zu frames in %.1f s (%.2f frames/s), %zu poses found\n", est.device_name().c_str(),
               s.frames, wall_s, s.frames / wall_s, found);
   std::printf("  %8s %10s %12s %12s %8s\n", "frame", "RSS MiB", "device MiB", "staging MiB", "threads");
-  for (const Sample& m : samples)
+  for (const SoakSample& m : samples)
     std::printf("  %8zu %10.2f %12.2f %12.2f %8d\n", m.frame, m.rss_mib, m.device_mib, m.staging_mib, m.threads);
   if (s.frames <= s.warmup) {
     std::printf("  no growth measured: the soak is not longer than its warm-up of %zu frames\n", s.warmup);
     return 0;
   }
-  const Sample& base = *std::find_if(samples.begin(), samples.end(), [&](const Sample& m) { return m.frame == s.warmup; });
-  double rss_growth = 0, device_growth = 0;
-  int thread_growth = 0;
-  for (const Sample& m : samples) {
-    if (m.frame < s.warmup) continue;
-    rss_growth = std::max(rss_growth, m.rss_mib - base.rss_mib);
-    device_growth = std::max(device_growth, (m.device_mib + m.staging_mib) - (base.device_mib + base.staging_mib));
-    thread_growth = std::max(thread_growth, m.threads - base.threads);
-  }
+  const SoakGrowth growth = growth_after_warmup(samples, s.warmup);
   const double p50 = percentile(periods, 50), p99 = percentile(periods, 99);
   const double worst = periods.empty() ? 0 : *std::max_element(periods.begin(), periods.end());
   std::printf("  frame period after frame %zu: p50 %.1f ms, p99 %.1f ms (%.2fx p50), max %.1f ms\n", s.warmup, p50, p99,
               p50 > 0 ? p99 / p50 : 0.0, worst);
-  std::printf("  growth after frame %zu: RSS %.2f MiB, device memory %.2f MiB, threads %d\n", s.warmup, rss_growth,
-              device_growth, thread_growth);
+  std::printf("  growth after frame %zu: RSS %.2f MiB, device memory %.2f MiB, threads %d\n", s.warmup,
+              growth.rss_mib, growth.device_mib, growth.threads);
   if (s.max_growth_mib < 0) return 0;
   int failed = 0;
-  if (rss_growth > s.max_growth_mib || device_growth > s.max_growth_mib) {
+  if (growth.rss_mib > s.max_growth_mib || growth.device_mib > s.max_growth_mib) {
     std::fprintf(stderr, "vkpose: soak: memory grew beyond %.2f MiB after frame %zu (RSS %.2f, device %.2f MiB)\n",
-                 s.max_growth_mib, s.warmup, rss_growth, device_growth);
+                 s.max_growth_mib, s.warmup, growth.rss_mib, growth.device_mib);
     failed = 1;
   }
-  if (thread_growth > 0) {
-    std::fprintf(stderr, "vkpose: soak: %d more threads than at frame %zu\n", thread_growth, s.warmup);
+  if (growth.threads > 0) {
+    std::fprintf(stderr, "vkpose: soak: %d more threads than at frame %zu\n", growth.threads, s.warmup);
     failed = 1;
   }
   return failed;

@@ -6,6 +6,7 @@
 // warm-up is the command's failure.
 #pragma once
 #include <cstddef>
+#include <vector>
 
 #include <vkpose/vkpose.h>
 
@@ -17,6 +18,24 @@ struct SoakSettings {
   size_t sample_every = 0;     // 0: frames / 20, at least 1
   double max_growth_mib = -1;  // < 0: report only
 };
+
+struct SoakSample {
+  size_t frame = 0;  // frames finished
+  double rss_mib = 0, device_mib = 0, staging_mib = 0;
+  int threads = 0;
+};
+
+struct SoakGrowth {
+  double rss_mib = 0, device_mib = 0;  // device: device + staging memory
+  int threads = 0;
+};
+
+// Growth from the warm-up on, over the samples taken at frame `warmup` and after (at least two):
+// memory's floor, the lowest value of the later half of those samples less the lowest of the
+// earlier half, because a sample taken while a frame is in flight holds that frame's transient
+// memory (RSS moves by 1-2 MiB between samples of a soak that does not grow) and only a leak
+// raises the floor; threads, the most of any sample less those at the warm-up.
+SoakGrowth growth_after_warmup(const std::vector<SoakSample>& samples, size_t warmup);
 
 // Returns the exit code: 1 when a growth limit was given and exceeded (or threads accumulated).
 int run_soak(Estimator& estimator, const StreamFrame& frame, const SoakSettings& settings);
