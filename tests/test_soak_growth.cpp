@@ -2,56 +2,60 @@
 // transient memory of a frame in flight when a sample is taken does not.
 #include <gtest/gtest.h>
 
+#include <cmath>
+
 #include "src/cli/soak.h"
 
 namespace vkpose {
 namespace {
 
-// The samples of `vkpose bench --soak 300 --soak-warmup 100`: every 15 frames and the warm-up's,
-// RSS from `rss(frame)`, 10 threads (`threads_at_195` at frame 195).
-template <class F>
-std::vector<SoakSample> series(F rss, int threads_at_195 = 10) {
-  std::vector<SoakSample> out;
-  for (size_t frame = 15; frame <= 300; frame += 15) {
-    if (frame == 105) out.push_back({100, rss(100), 64.0, 16.0, 10});
-    out.push_back({frame, rss(frame), 64.0, 16.0, frame == 195 ? threads_at_195 : 10});
-  }
-  return out;
+// The growth of `vkpose bench --soak 300 --soak-warmup 100` sampled after every frame, RSS
+// `rss(frame)`, staging memory `staging(frame)`, 10 threads (`threads_at_195` at frame 195).
+template <class Rss, class Staging>
+SoakGrowth soak_of(Rss rss, Staging staging, int threads_at_195 = 10) {
+  SoakFloors floors(100, 300);
+  for (size_t frame = 1; frame <= 300; ++frame)
+    floors.add({frame, rss(frame), 64.0, staging(frame), frame == 195 ? threads_at_195 : 10});
+  return floors.growth();
 }
+double no_staging(size_t) { return 16.0; }
 
 TEST(SoakGrowth, ALeakRaisesTheFloor) {
-  // 10 KiB a frame with 1.5 MiB of noise on top: 200 frames after the warm-up.
-  const SoakGrowth g = growth_after_warmup(series([](size_t f) { return 190.0 + f * 0.01 + (f % 2 ? 1.5 : 0.0); }), 100);
-  EXPECT_GT(g.rss_mib, 1.0);
-  EXPECT_LT(g.rss_mib, 2.0);
+  // 10 KiB a frame under 1.5 MiB of noise: the floor of frames 201-300 is 1 MiB above 100-200's.
+  const SoakGrowth g =
+      soak_of([](size_t f) { return 190.0 + f * 0.01 + 1.5 * std::fabs(std::sin(f * 1.7)); }, no_staging);
+  EXPECT_GT(g.rss_mib, 0.95);
+  EXPECT_LT(g.rss_mib, 1.1);
 }
 
 TEST(SoakGrowth, AFrameInFlightIsNotGrowth) {
-  // The soak of this machine that failed CI by the old measure (the highest sample less the
-  // warm-up's): RSS moving between 190.1 and 192.2 MiB with no trend.
-  const double rss[] = {188.4, 189.3, 189.0, 189.5, 190.4, 190.3, 190.1, 190.2, 192.2, 190.8, 191.0, 190.9,
-                        190.9, 190.1, 190.2, 190.6, 190.0, 190.5, 190.2, 190.4, 190.3};
-  size_t i = 0;
-  const SoakGrowth g = growth_after_warmup(series([&](size_t) { return rss[i++]; }), 100);
-  EXPECT_LT(g.rss_mib, 0.5);
+  // RSS moving between 190 and 192.2 MiB with no trend (the soak of this machine that failed CI
+  // by the old measure, the highest sample less the warm-up's: 2.01 MiB).
+  const SoakGrowth g = soak_of([](size_t f) { return 190.0 + 2.2 * std::fabs(std::sin(f * 0.9)); }, no_staging);
+  EXPECT_LT(g.rss_mib, 0.1);  // the two halves' lowest samples of the noise: 0.010 and 0.101 above 190
   EXPECT_EQ(g.device_mib, 0.0);
   EXPECT_EQ(g.threads, 0);
 }
 
 TEST(SoakGrowth, OneMoreThreadAnywhereCounts) {
-  EXPECT_EQ(growth_after_warmup(series([](size_t) { return 190.0; }, 11), 100).threads, 1);
+  EXPECT_EQ(soak_of([](size_t) { return 190.0; }, no_staging, 11).threads, 1);
 }
 
 TEST(SoakGrowth, DeviceMemoryCountsStagingToo) {
-  auto s = series([](size_t) { return 190.0; });
-  for (SoakSample& m : s)
-    if (m.frame >= 150) m.staging_mib += 8;  // from the earlier half on: the later half's floor is 8 up
-  EXPECT_EQ(growth_after_warmup(s, 100).device_mib, 8.0);
+  const SoakGrowth g = soak_of([](size_t) { return 190.0; }, [](size_t f) { return f > 200 ? 24.0 : 16.0; });
+  EXPECT_EQ(g.device_mib, 8.0);
+  EXPECT_EQ(g.rss_mib, 0.0);
 }
 
-TEST(SoakGrowth, TooFewSamplesMeasureNothing) {
-  EXPECT_EQ(growth_after_warmup({{100, 190.0, 64, 16, 10}}, 100).rss_mib, 0.0);
-  EXPECT_EQ(growth_after_warmup({{50, 190.0, 64, 16, 10}, {60, 300.0, 64, 16, 10}}, 100).rss_mib, 0.0);
+TEST(SoakGrowth, TheWarmUpIsNotCounted) {
+  // Growth before frame 100 (caches, arenas) is the warm-up's.
+  EXPECT_EQ(soak_of([](size_t f) { return f < 100 ? 100.0 + f : 200.0; }, no_staging).rss_mib, 0.0);
+}
+
+TEST(SoakGrowth, NoLaterHalfMeasuresNothing) {
+  SoakFloors floors(100, 100);
+  floors.add({100, 190.0, 64, 16, 10});
+  EXPECT_EQ(floors.growth().rss_mib, 0.0);
 }
 
 }  // namespace

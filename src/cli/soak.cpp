@@ -53,47 +53,53 @@ double percentile(std::vector<double> v, double p) {  // nearest rank
 
 }  // namespace
 
-SoakGrowth growth_after_warmup(const std::vector<SoakSample>& samples, size_t warmup) {
-  std::vector<SoakSample> after;
-  for (const SoakSample& m : samples)
-    if (m.frame >= warmup) after.push_back(m);
+void SoakFloors::add(const SoakSample& m) {
+  if (m.frame < warmup_) return;
+  if (!earlier_.seen) threads_at_warmup_ = m.threads;  // the first sample counted: the warm-up's
+  Floor& f = m.frame <= middle_ ? earlier_ : later_;
+  const double device = m.device_mib + m.staging_mib;
+  f.rss = f.seen ? std::min(f.rss, m.rss_mib) : m.rss_mib;
+  f.device = f.seen ? std::min(f.device, device) : device;
+  f.seen = true;
+  most_threads_ = std::max(most_threads_, m.threads);
+}
+
+SoakGrowth SoakFloors::growth() const {
   SoakGrowth g;
-  if (after.size() < 2) return g;
-  const size_t half = after.size() / 2;
-  auto floor_of = [&](size_t begin, size_t end, auto value) {
-    double low = value(after[begin]);
-    for (size_t i = begin; i < end; ++i) low = std::min(low, value(after[i]));
-    return low;
-  };
-  auto rss = [](const SoakSample& m) { return m.rss_mib; };
-  auto device = [](const SoakSample& m) { return m.device_mib + m.staging_mib; };
-  g.rss_mib = std::max(0.0, floor_of(half, after.size(), rss) - floor_of(0, half, rss));
-  g.device_mib = std::max(0.0, floor_of(half, after.size(), device) - floor_of(0, half, device));
-  for (const SoakSample& m : after) g.threads = std::max(g.threads, m.threads - after.front().threads);
+  if (!earlier_.seen || !later_.seen) return g;
+  g.rss_mib = std::max(0.0, later_.rss - earlier_.rss);
+  g.device_mib = std::max(0.0, later_.device - earlier_.device);
+  g.threads = std::max(0, most_threads_ - threads_at_warmup_);
   return g;
 }
 
 int run_soak(Estimator& est, const StreamFrame& frame, const SoakSettings& s) {
   const size_t every = s.sample_every ? s.sample_every : std::max<size_t>(1, s.frames / 20);
-  // The bookkeeping allocates nothing per frame: both lists are reserved (a sample every `every`
-  // frames, the warm-up's and the last).
+  // The bookkeeping allocates nothing per frame: the printed samples (every `every` frames, the
+  // warm-up's and the last) are reserved, and the frame periods' list is filled in advance so that
+  // its pages are resident before the baseline (100,000 frames: 0.8 MB).
   std::vector<SoakSample> samples;
   samples.reserve(s.frames / every + 2);
-  std::vector<double> periods;  // ms between consecutive frames' poses, after the warm-up
-  periods.reserve(s.frames);
+  std::vector<double> periods(s.frames > s.warmup ? s.frames - s.warmup : 0, 0.0);  // ms between poses
+  SoakFloors floors(s.warmup, s.frames);
   size_t found = 0;
   ProgressBar bar(s.frames);
   Clock::time_point last = Clock::now();
   auto done = [&](size_t i, const std::vector<Pose>& poses, const FrameStats&) {
     const Clock::time_point now = Clock::now();
-    if (i >= s.warmup) periods.push_back(std::chrono::duration<double, std::milli>(now - last).count());
+    if (i >= s.warmup) periods[i - s.warmup] = std::chrono::duration<double, std::milli>(now - last).count();
     last = now;
     for (const Pose& p : poses) found += p.found;
     const size_t finished = i + 1;
-    if (finished == s.warmup || finished % every == 0 || finished == s.frames) samples.push_back(sample(est, finished));
+    const SoakSample m = sample(est, finished);
+    floors.add(m);
+    if (finished == s.warmup || finished % every == 0 || finished == s.frames) samples.push_back(m);
     bar.step();
   };
-  if (s.warmup == 0) samples.push_back(sample(est, 0));  // the baseline: before the first frame
+  if (s.warmup == 0) {  // the baseline: before the first frame
+    samples.push_back(sample(est, 0));
+    floors.add(samples.back());
+  }
   const auto start = Clock::now();
   est.estimate_stream(s.frames, [&](size_t) { return frame; }, done, true);
   const double wall_s = std::chrono::duration<double>(Clock::now() - start).count();
@@ -107,7 +113,7 @@ int run_soak(Estimator& est, const StreamFrame& frame, const SoakSettings& s) {
     std::printf("  no growth measured: the soak is not longer than its warm-up of %zu frames\n", s.warmup);
     return 0;
   }
-  const SoakGrowth growth = growth_after_warmup(samples, s.warmup);
+  const SoakGrowth growth = floors.growth();
   const double p50 = percentile(periods, 50), p99 = percentile(periods, 99);
   const double worst = periods.empty() ? 0 : *std::max_element(periods.begin(), periods.end());
   std::printf("  frame period after frame %zu: p50 %.1f ms, p99 %.1f ms (%.2fx p50), max %.1f ms\n", s.warmup, p50, p99,

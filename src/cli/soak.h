@@ -30,12 +30,26 @@ struct SoakGrowth {
   int threads = 0;
 };
 
-// Growth from the warm-up on, over the samples taken at frame `warmup` and after (at least two):
-// memory's floor, the lowest value of the later half of those samples less the lowest of the
-// earlier half, because a sample taken while a frame is in flight holds that frame's transient
-// memory (RSS moves by 1-2 MiB between samples of a soak that does not grow) and only a leak
-// raises the floor; threads, the most of any sample less those at the warm-up.
-SoakGrowth growth_after_warmup(const std::vector<SoakSample>& samples, size_t warmup);
+// Growth from the warm-up on, from a sample after every frame. Memory: its floor, the lowest value
+// over the later half of the frames after the warm-up less the lowest over the earlier half
+// (the warm-up's sample included), because a sample taken while a frame is in flight holds that
+// frame's transient memory (RSS moves by 1-2 MiB between samples of a soak that does not grow)
+// and only a leak raises the floor. Threads: the most of any sample less those at the warm-up.
+class SoakFloors {
+ public:
+  SoakFloors(size_t warmup, size_t frames) : warmup_(warmup), middle_(warmup + (frames - warmup) / 2) {}
+  void add(const SoakSample& m);  // samples before frame `warmup` are ignored
+  SoakGrowth growth() const;  // zero until both halves have a sample
+
+ private:
+  struct Floor {
+    double rss = 0, device = 0;
+    bool seen = false;
+  };
+  size_t warmup_, middle_;
+  Floor earlier_, later_;
+  int threads_at_warmup_ = 0, most_threads_ = 0;
+};
 
 // Returns the exit code: 1 when a growth limit was given and exceeded (or threads accumulated).
 int run_soak(Estimator& estimator, const StreamFrame& frame, const SoakSettings& settings);
