@@ -5,6 +5,9 @@
 #include <mutex>
 #include <regex>
 
+#include <pwd.h>
+#include <unistd.h>
+
 #if defined(__x86_64__) || defined(__i386__)
 #include <cpuid.h>
 #endif
@@ -24,6 +27,13 @@ bool g_set_by_vkpose = false;
 bool g_cache_set_by_vkpose = false;
 
 bool nonempty(const char* s) { return s != nullptr && *s != '\0'; }
+
+// The user's home from the password database: where Mesa puts its default cache without
+// XDG_CACHE_HOME (it does not read $HOME); null when there is none.
+const char* password_home() {
+  const passwd* entry = getpwuid(getuid());  // once, before any driver thread (call_once below)
+  return entry ? entry->pw_dir : nullptr;
+}
 
 }  // namespace
 
@@ -74,7 +84,7 @@ void choose_lavapipe_vector_width() {
     // setenv is not thread-safe: it runs once, at the first Context, before any driver thread.
     if (!width.empty()) g_set_by_vkpose = setenv(kVariable, width.c_str(), 0) == 0;
     const std::string cache = shader_cache_dir_to_set(std::getenv(kVariable), std::getenv(kCacheVariable),
-                                                      std::getenv("XDG_CACHE_HOME"), std::getenv("HOME"));
+                                                      std::getenv("XDG_CACHE_HOME"), password_home());
     // Mesa creates only the last folder of the path (22.3.6 disables its cache otherwise).
     std::error_code error;
     if (!cache.empty() && (std::filesystem::create_directories(cache, error) || std::filesystem::is_directory(cache)))
