@@ -6,7 +6,6 @@
 // warm-up is the command's failure.
 #pragma once
 #include <cstddef>
-#include <vector>
 
 #include <vkpose/vkpose.h>
 
