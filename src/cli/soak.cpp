@@ -1,13 +1,14 @@
 #include "src/cli/soak.h"
 
+#include <fcntl.h>
 #include <unistd.h>
 
 #include <algorithm>
 #include <chrono>
 #include <cmath>
 #include <cstdio>
-#include <fstream>
-#include <string>
+#include <cstdlib>
+#include <cstring>
 #include <vector>
 
 #include "src/cli/depth_frames.h"
@@ -17,26 +18,41 @@ namespace {
 
 using Clock = std::chrono::steady_clock;
 
+// A /proc file read into `buf` (NUL-terminated) with no allocation: the soak samples after every
+// frame, and an ifstream would allocate its buffer each time. Returns false if unreadable.
+bool read_proc(const char* path, char* buf, size_t size) {
+  const int fd = open(path, O_RDONLY | O_CLOEXEC);
+  if (fd < 0) return false;
+  const ssize_t n = read(fd, buf, size - 1);
+  close(fd);
+  if (n <= 0) return false;
+  buf[n] = '\0';
+  return true;
+}
+
 // Resident set size from /proc/self/statm (its second field, in pages).
 double resident_mib() {
-  std::ifstream statm("/proc/self/statm");
-  long long size = 0, resident = 0;
-  if (!(statm >> size >> resident)) return 0;
+  char buf[256];
+  if (!read_proc("/proc/self/statm", buf, sizeof buf)) return 0;
+  char* end = nullptr;
+  std::strtoll(buf, &end, 10);  // the total size
+  const long long resident = std::strtoll(end, nullptr, 10);
   return double(resident) * double(sysconf(_SC_PAGESIZE)) / 1048576.0;
 }
 
-// The process's threads, from the "Threads:" line of /proc/self/status (0 if unreadable).
+// The process's threads: field 20 of /proc/self/stat, the 18th after the command name's closing
+// parenthesis (the name may hold spaces); 0 if unreadable.
 int thread_count() {
-  std::ifstream status("/proc/self/status");
-  std::string key;
-  while (status >> key) {
-    if (key == "Threads:") {
-      int n = 0;
-      return status >> n ? n : 0;
-    }
-    status.ignore(1 << 20, '\n');
+  char buf[1024];
+  if (!read_proc("/proc/self/stat", buf, sizeof buf)) return 0;
+  const char* p = std::strrchr(buf, ')');
+  if (!p) return 0;
+  ++p;
+  for (int field = 3; field < 20; ++field) {
+    while (*p == ' ') ++p;
+    while (*p && *p != ' ') ++p;
   }
-  return 0;
+  return int(std::strtol(p, nullptr, 10));
 }
 
 SoakSample sample(const Estimator& est, size_t frame) {
@@ -75,7 +91,7 @@ SoakGrowth SoakFloors::growth() const {
 
 int run_soak(Estimator& est, const StreamFrame& frame, const SoakSettings& s) {
   const size_t every = s.sample_every ? s.sample_every : std::max<size_t>(1, s.frames / 20);
-  // The bookkeeping allocates nothing per frame: the printed samples (every `every` frames, the
+  // The bookkeeping allocates nothing per frame (the /proc reads included): the printed samples (every `every` frames, the
   // warm-up's and the last) are reserved, and the frame periods' list is filled in advance so that
   // its pages are resident before the baseline (100,000 frames: 0.8 MB).
   std::vector<SoakSample> samples;
