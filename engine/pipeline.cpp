@@ -12,6 +12,7 @@
 
 #include <unistd.h>
 
+#include "engine/cache_folder.h"
 #include "engine/device_caps.h"
 #include "engine/error.h"
 #include "engine/shader_registry.h"
@@ -49,10 +50,8 @@ CacheFileHeader header_for(const DeviceCaps& c) {
 std::string default_cache_path(const DeviceCaps& c) {
   const char* off = std::getenv("VKPOSE_NO_PIPELINE_CACHE");
   if (off && std::string(off) != "0") return "";
-  std::filesystem::path dir;
-  if (const char* x = std::getenv("XDG_CACHE_HOME"); x && *x) dir = x;
-  else if (const char* home = std::getenv("HOME"); home && *home) dir = std::filesystem::path(home) / ".cache";
-  else return "";
+  const std::string dir = vkpose_cache_folder();
+  if (dir.empty()) return "";
   // lavapipe's pipelines are compiled for one vector width: a file per width, as Mesa's own cache
   // (engine/vector_width.h).
   char name[64];
@@ -60,7 +59,7 @@ std::string default_cache_path(const DeviceCaps& c) {
     std::snprintf(name, sizeof name, "pipelines-%04x-%04x-%d-bits.bin", c.vendor_id, c.device_id, bits);
   else
     std::snprintf(name, sizeof name, "pipelines-%04x-%04x.bin", c.vendor_id, c.device_id);
-  return (dir / "vkpose" / name).string();
+  return dir + "/" + name;
 }
 
 }  // namespace

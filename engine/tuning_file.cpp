@@ -10,6 +10,7 @@
 
 #include "core/error.h"
 #include "core/json.h"
+#include "engine/cache_folder.h"
 
 namespace vkpose {
 namespace {
@@ -190,11 +191,8 @@ std::string tuning_json(const std::vector<TuningEntry>& entries) {
 }
 
 std::string default_tuning_path() {
-  std::filesystem::path dir;
-  if (const char* x = std::getenv("XDG_CACHE_HOME"); x && *x) dir = x;
-  else if (const char* home = std::getenv("HOME"); home && *home) dir = std::filesystem::path(home) / ".cache";
-  else return "";
-  return (dir / "vkpose" / "tuning.json").string();
+  const std::string dir = vkpose_cache_folder();
+  return dir.empty() ? "" : dir + "/tuning.json";
 }
 
 LoadedTuning load_tuning(const std::string& path, const TuningKey& key) {
