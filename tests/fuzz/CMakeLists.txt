@@ -31,7 +31,7 @@ file(GLOB VKPOSE_CPU_SOURCES CONFIGURE_DEPENDS
      ${VKPOSE_ROOT}/src/scene/*.cpp ${VKPOSE_ROOT}/src/proposals/*.cpp ${VKPOSE_ROOT}/src/refine/*.cpp ${VKPOSE_ROOT}/src/verify/*.cpp)
 list(APPEND VKPOSE_CPU_SOURCES ${VKPOSE_ROOT}/src/preprocess/depth_fill.cpp ${VKPOSE_ROOT}/src/preprocess/point_selection.cpp
      ${VKPOSE_ROOT}/src/cli/options.cpp ${VKPOSE_ROOT}/src/cli/score.cpp ${VKPOSE_ROOT}/engine/half.cpp ${VKPOSE_ROOT}/engine/tensor.cpp
-     ${VKPOSE_ROOT}/engine/kernel_preferences.cpp ${VKPOSE_ROOT}/engine/tuning_file.cpp
+     ${VKPOSE_ROOT}/engine/kernel_preferences.cpp ${VKPOSE_ROOT}/engine/tuning_file.cpp ${VKPOSE_ROOT}/engine/cache_folder.cpp
      ${VKPOSE_ROOT}/src/api/bop_score.cpp)  # what the two commands use of the API
 list(FILTER VKPOSE_CPU_SOURCES EXCLUDE REGEX ".*/src/main\\.cpp$")
 add_library(vkpose_cpu STATIC ${VKPOSE_CPU_SOURCES})
