@@ -4,16 +4,7 @@
 #   cmake -S tests/fuzz -B build/sanitize -G Ninja -DCMAKE_CXX_COMPILER=clang++-14
 cmake_minimum_required(VERSION 3.25)
 project(vkpose_sanitize VERSION 0.0.0 LANGUAGES CXX)  # a version for vkpose/version.h only
-
-set(CMAKE_CXX_STANDARD 20)
-set(CMAKE_CXX_STANDARD_REQUIRED ON)
-if(NOT CMAKE_CXX_COMPILER_ID STREQUAL "Clang")
-  message(FATAL_ERROR "tests/fuzz needs clang (libFuzzer): -DCMAKE_CXX_COMPILER=clang++-14")
-endif()
-if(NOT CMAKE_BUILD_TYPE)
-  set(CMAKE_BUILD_TYPE RelWithDebInfo)
-endif()
-get_filename_component(VKPOSE_ROOT ${CMAKE_CURRENT_SOURCE_DIR}/../.. ABSOLUTE)
+include(${CMAKE_CURRENT_SOURCE_DIR}/../../cmake/clang_test_tree.cmake)
 
 find_package(Eigen3 3.3 REQUIRED NO_MODULE)
 find_package(GTest REQUIRED)

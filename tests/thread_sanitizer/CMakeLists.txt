@@ -4,16 +4,7 @@
 #   cmake -S tests/thread_sanitizer -B build/thread_sanitizer -G Ninja -DCMAKE_CXX_COMPILER=clang++-14
 cmake_minimum_required(VERSION 3.25)
 project(vkpose_thread_sanitizer LANGUAGES CXX)
-
-set(CMAKE_CXX_STANDARD 20)
-set(CMAKE_CXX_STANDARD_REQUIRED ON)
-if(NOT CMAKE_CXX_COMPILER_ID STREQUAL "Clang")
-  message(FATAL_ERROR "tests/thread_sanitizer is built with clang: -DCMAKE_CXX_COMPILER=clang++-14")
-endif()
-if(NOT CMAKE_BUILD_TYPE)
-  set(CMAKE_BUILD_TYPE RelWithDebInfo)
-endif()
-get_filename_component(VKPOSE_ROOT ${CMAKE_CURRENT_SOURCE_DIR}/../.. ABSOLUTE)
+include(${CMAKE_CURRENT_SOURCE_DIR}/../../cmake/clang_test_tree.cmake)
 
 find_package(GTest REQUIRED)
 find_package(Threads REQUIRED)
