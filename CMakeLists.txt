@@ -367,3 +367,9 @@ endif()  # VKPOSE_BUILD_BENCHMARKS
 
 include(cmake/install.cmake)
 include(cmake/packaging.cmake)  # Debian packages (cpack -G DEB), the arm64 cross build's tests
+
+# Every test runs on the kernel rules, whatever tuning file the user's cache holds (the tests that
+# tune name their own files; vkpose_tests' main sets the same for the C++ tests): a path under
+# /dev/null, where no file can be read or written.
+get_property(VKPOSE_ALL_TESTS DIRECTORY PROPERTY TESTS)
+set_property(TEST ${VKPOSE_ALL_TESTS} APPEND PROPERTY ENVIRONMENT "VKPOSE_TUNING_FILE=/dev/null/no-tuning.json")

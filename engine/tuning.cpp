@@ -89,9 +89,9 @@ std::string gemm_shape_name(const GemmShape& s) {
   return out;
 }
 
-std::string gemm_choice_name(const GemmTiling& t, ReadPath r) {
-  return t.str() + (r == ReadPath::Texel ? " texel" : " storage");
-}
+const char* read_path_name(ReadPath r) { return r == ReadPath::Texel ? "texel" : "storage"; }
+
+std::string gemm_choice_name(const GemmTiling& t, ReadPath r) { return t.str() + " " + read_path_name(r); }
 
 const char* attention_choice_name(AttentionQueries q) { return q == AttentionQueries::One ? "one query" : "window row"; }
 
@@ -129,23 +129,32 @@ TunableProblems with_direct_alternatives(Context& ctx, const TunableProblems& pr
 
 }  // namespace
 
-TuningKey tuning_key(const DeviceCaps& caps) {
+TuningKey tuning_key(const DeviceCaps& caps, const std::string& precision) {
   return {caps.name, caps.vendor_id, caps.device_id, caps.driver_version_string(), lavapipe_vector_width(caps.name),
-          shader_build_hash()};
+          shader_build_hash(), caps.profile, precision};
 }
 
-LoadedTuning load_tuning_for(const DeviceCaps& caps, const std::string& path) {
-  LoadedTuning t = load_tuning(path, tuning_key(caps));
+LoadedTuning load_tuning_for(const DeviceCaps& caps, const std::string& precision, const std::string& path) {
+  LoadedTuning t = load_tuning(path, tuning_key(caps, precision));
   if (t.status != LoadedTuning::Status::Used) return t;
-  const uint32_t max_local = std::min(caps.max_workgroup_invocations, caps.max_workgroup_size[0]);
-  for (const auto& [shape, tile] : t.choices.gemm_tiles)
-    if (uint32_t(tile.local) > max_local) {
-      t.status = LoadedTuning::Status::Corrupt;
-      t.warning = "the tuning file " + path + " has a GEMM tile of " + std::to_string(tile.local) +
-                  " invocations, more than the device's " + std::to_string(max_local) + "; using the kernel rules";
-      t.choices = {};
+  std::string outside;  // the first choice that is not a candidate
+  const std::vector<ReadPath> reads = read_path_candidates(caps);
+  for (const auto& [shape, tile] : t.choices.gemm_tiles) {
+    const std::vector<GemmTiling> tiles = gemm_tile_candidates(caps, shape);
+    if (std::find(tiles.begin(), tiles.end(), tile) == tiles.end()) {
+      outside = "GEMM tile " + tile.str() + " for " + gemm_shape_name(shape);
       break;
     }
+  }
+  for (const auto& [shape, read] : t.choices.gemm_read_paths)
+    if (outside.empty() && std::find(reads.begin(), reads.end(), read) == reads.end())
+      outside = std::string(read_path_name(read)) + " reads for " + gemm_shape_name(shape);
+  if (!outside.empty()) {
+    t.status = LoadedTuning::Status::Stale;
+    t.warning = "the tuning file " + path + " chooses " + outside +
+                ", not one of this build's candidates on this device (run `vkpose tune`); using the kernel rules";
+    t.choices = {};
+  }
   return t;
 }
 
@@ -283,7 +292,15 @@ TuneResult tune_problems(Context& ctx, const TunableProblems& recorded, const Tu
           w.candidates[i].set(caps.preferences);
           ctx.narrow_caps(caps);
           // Three times the best so far: noise does not reach that, a losing tile on a big shape does.
-          ms.push_back(time_probe(ctx, w.probe, limits.repetitions, ms.empty() ? INFINITY : 3 * ms[best]));
+          try {
+            ms.push_back(time_probe(ctx, w.probe, limits.repetitions, ms.empty() ? INFINITY : 3 * ms[best]));
+          } catch (const DeviceLost&) {
+            throw;
+          } catch (const Error& e) {
+            if (i == 0) throw;  // the rule's choice: what every build without a tuning runs
+            ms.push_back(INFINITY);
+            result.failed.push_back(w.shape + ": " + w.candidates[i].name + ": " + e.what());
+          }
           if (ms.back() < ms[best]) best = ms.size() - 1;
           if (progress) progress(++done, total);
         }
@@ -294,10 +311,8 @@ TuneResult tune_problems(Context& ctx, const TunableProblems& recorded, const Tu
         for (Candidate& c : w.follow_up(best)) w.candidates.push_back(std::move(c));
         time_from(first);
       }
-      // The rule's choice stays unless a candidate beats it by 10 %: less is within the timing
-      // noise of a busy machine.
-      if (ms[best] > 0.9 * ms[0]) best = 0;
-      w.keep(result.choices, best);
+      if (ms[best] > 0.9 * ms[0]) best = 0;  // TuneResult::choices
+      if (best != 0) w.keep(result.choices, best);
       result.shapes.push_back({w.shape, w.candidates[0].name, w.candidates[best].name, ms[0], ms[best]});
       w.probe.data.clear();
     }

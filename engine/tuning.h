@@ -5,7 +5,8 @@
 // read_path_candidates, attention_query_candidates, conv3x3_winograd_candidates), which the
 // parity tests run too. The tuner times each candidate on the problems a built graph recorded (collected
 // by ProblemCollection, so the engine needs to know nothing of the model) and returns the winners;
-// engine/tuning_file.h stores them keyed by device, driver, vector width and shader build, and
+// engine/tuning_file.h stores them keyed by device, driver, vector width, shader build, device
+// profile and precision, and
 // apply_tuning puts a matching file's choices into the context's kernel preferences, where the
 // ops look a shape's choice up before the rule's.
 #pragma once
@@ -22,12 +23,15 @@
 
 namespace vkpose {
 
-// The key of this context's device and build.
-TuningKey tuning_key(const DeviceCaps& caps);
+// The key of this context's device and build, for networks built in `precision` (the caller's
+// name for it).
+TuningKey tuning_key(const DeviceCaps& caps, const std::string& precision);
 
-// load_tuning for `caps`' key; a Used tuning with a tile the device's workgroup limits refuse is
-// Corrupt.
-LoadedTuning load_tuning_for(const DeviceCaps& caps, const std::string& path);
+// load_tuning for `caps`' key. A Used tuning with a choice that is not among this build's
+// candidates for the shape on this device (a tile the workgroup limits refuse, a read path the
+// device lacks, a tile of another build's list, a hand-edited file) is Stale: the rules and one
+// warning, never a pipeline the tuner did not time.
+LoadedTuning load_tuning_for(const DeviceCaps& caps, const std::string& precision, const std::string& path);
 // Adds `choices` to the context's kernel preferences.
 void apply_tuning(Context& ctx, const TunedChoices& choices);
 
@@ -71,8 +75,13 @@ struct TunedShape {
 
 struct TuneResult {
   std::vector<TunedShape> shapes;
-  TunedChoices choices;  // every shape's fastest candidate, or the rule's unless one beat it by 10 %
+  // The shapes where a candidate beat the rule's choice by 10 % (less is within the timing noise
+  // of a busy machine): that candidate. The other shapes keep following the rules.
+  TunedChoices choices;
   size_t candidates = 0; // configurations timed
+  // Candidates that failed to build or run ("<shape>: <choice>: <message>"), counted as
+  // infinitely slow. The rule's own choice failing, or a lost device, ends the tuning instead.
+  std::vector<std::string> failed;
 };
 
 // Times every candidate of every problem on real-size tensors of random values (and of the GEMMs

@@ -1,11 +1,15 @@
 #include "engine/tuning_file.h"
 
+#include <fcntl.h>
+#include <sys/file.h>
 #include <unistd.h>
 
 #include <atomic>
+#include <cerrno>
 #include <cstdlib>
 #include <filesystem>
 #include <fstream>
+#include <set>
 #include <sstream>
 
 #include "core/error.h"
@@ -84,6 +88,8 @@ TuningEntry entry(const Json& d, const std::string& what) {
   e.key.driver = d.at("driver", what).string(what + ".driver");
   e.key.vector_width = int(field(d, "vector_width", 0, 4096, what));
   e.key.shaders = d.at("shaders", what).string(what + ".shaders");
+  e.key.profile = d.at("profile", what).string(what + ".profile");
+  e.key.precision = d.at("precision", what).string(what + ".precision");
   const std::vector<Json>& gemm = d.at("gemm", what).array(what + ".gemm");
   for (size_t i = 0; i < gemm.size(); ++i) {
     const std::string w = what + ".gemm[" + std::to_string(i) + "]";
@@ -124,7 +130,14 @@ std::string read_whole(const std::string& path) {
 
 std::string TuningKey::str() const {
   return "'" + device + "' (" + std::to_string(vendor_id) + ":" + std::to_string(device_id) + "), driver " + driver +
-         (vector_width ? ", " + std::to_string(vector_width) + "-bit vectors" : "") + ", shaders " + shaders;
+         (vector_width ? ", " + std::to_string(vector_width) + "-bit vectors" : "") + ", shaders " + shaders +
+         (profile.empty() ? "" : ", profile " + profile) + ", precision " + precision;
+}
+
+size_t TunedChoices::size() const {
+  size_t gemm = gemm_tiles.size();
+  for (const auto& [s, r] : gemm_read_paths) gemm += !gemm_tiles.count(s);
+  return gemm + attention_variants.size() + conv3x3_winograd.size();
 }
 
 void TunedChoices::apply_to(KernelPreferences& k) const {
@@ -141,11 +154,11 @@ std::vector<TuningEntry> parse_tuning(const std::string& text, const std::string
   if (version != kFormatVersion)
     throw Error(source + ": tuning format " + std::to_string(version) + ", this build reads " + std::to_string(kFormatVersion));
   std::vector<TuningEntry> out;
+  std::set<TuningKey> seen;
   const std::vector<Json>& devices = root.at("devices", source).array(source + ": devices");
   for (size_t i = 0; i < devices.size(); ++i) {
     TuningEntry e = entry(devices[i], source + ": devices[" + std::to_string(i) + "]");
-    for (const TuningEntry& seen : out)
-      if (seen.key == e.key) throw Error(source + ": devices[" + std::to_string(i) + "]: device listed twice");
+    if (!seen.insert(e.key).second) throw Error(source + ": devices[" + std::to_string(i) + "]: device listed twice");
     out.push_back(std::move(e));
   }
   return out;
@@ -159,6 +172,7 @@ std::string tuning_json(const std::vector<TuningEntry>& entries) {
     s << (i ? ",\n" : "\n") << "  {\"device\": " << json_quote(e.key.device) << ", \"vendor_id\": " << e.key.vendor_id
       << ", \"device_id\": " << e.key.device_id << ", \"driver\": " << json_quote(e.key.driver)
       << ", \"vector_width\": " << e.key.vector_width << ", \"shaders\": " << json_quote(e.key.shaders)
+      << ", \"profile\": " << json_quote(e.key.profile) << ", \"precision\": " << json_quote(e.key.precision)
       << ",\n   \"gemm\": [";
     const char* sep = "\n";
     for (const auto& [g, t] : e.choices.gemm_tiles) {
@@ -191,6 +205,7 @@ std::string tuning_json(const std::vector<TuningEntry>& entries) {
 }
 
 std::string default_tuning_path() {
+  if (const char* file = std::getenv("VKPOSE_TUNING_FILE"); file && *file) return file;
   const std::string dir = vkpose_cache_folder();
   return dir.empty() ? "" : dir + "/tuning.json";
 }
@@ -220,8 +235,34 @@ LoadedTuning load_tuning(const std::string& path, const TuningKey& key) {
   return out;
 }
 
+namespace {
+
+// An exclusive flock on a folder while it lives (none when the folder cannot be opened: then
+// concurrent writers may lose each other's entries, but each still writes a whole file).
+class FolderLock {
+ public:
+  explicit FolderLock(const std::filesystem::path& folder)
+      : fd_(::open(folder.empty() ? "." : folder.c_str(), O_RDONLY | O_DIRECTORY | O_CLOEXEC)) {
+    if (fd_ >= 0)
+      while (::flock(fd_, LOCK_EX) != 0 && errno == EINTR) {}
+  }
+  ~FolderLock() {
+    if (fd_ >= 0) ::close(fd_);  // closing releases the lock
+  }
+  FolderLock(const FolderLock&) = delete;
+  FolderLock& operator=(const FolderLock&) = delete;
+
+ private:
+  int fd_;
+};
+
+}  // namespace
+
 void save_tuning(const std::string& path, const TuningEntry& entry) {
   if (path.empty()) throw Error("no tuning file: set XDG_CACHE_HOME or HOME, or give --tuning FILE");
+  const std::filesystem::path parent = std::filesystem::path(path).parent_path();
+  if (!parent.empty()) std::filesystem::create_directories(parent);
+  const FolderLock lock(parent);
   std::vector<TuningEntry> entries;
   std::error_code ec;
   if (std::filesystem::exists(path, ec)) {
@@ -233,8 +274,6 @@ void save_tuning(const std::string& path, const TuningEntry& entry) {
   }
   std::erase_if(entries, [&](const TuningEntry& e) { return e.key == entry.key; });
   entries.push_back(entry);
-  const std::filesystem::path parent = std::filesystem::path(path).parent_path();
-  if (!parent.empty()) std::filesystem::create_directories(parent);
   // Write then rename, so concurrent processes never read a half-written file (the name is the
   // writer's own: its process and a count of this process's writes).
   static std::atomic<uint64_t> writes{0};

@@ -1,7 +1,7 @@
 // The tuning file: per-shape kernel choices measured by `vkpose tune` (engine/tuning.h), keyed by
 // the device, driver and shader build they were measured on. JSON, several devices per file:
 //   {"vkpose_tuning": 1, "devices": [{"device": ..., "vendor_id": ..., "device_id": ...,
-//     "driver": "Mesa 22.3.6", "vector_width": 512, "shaders": "<hash>",
+//     "driver": "Mesa 22.3.6", "vector_width": 512, "shaders": "<hash>", "profile": "", "precision": "fp32",
 //     "gemm": [{"M": .., "N": .., "K": .., "taps": .., "batch": .., "tile": [TM, TN4, XC, LOCAL, UNROLL],
 //               "reads": "texel"|"storage"}, ...],
 //     "attention": [{"h": .., "w": .., "channels": .., "heads": .., "window": .., "queries": "one"|"window_row"}, ...],
@@ -25,19 +25,25 @@ struct TuningKey {
   std::string driver;             // DeviceCaps::driver_version_string
   int vector_width = 0;           // lavapipe's effective LP_NATIVE_VECTOR_WIDTH (0: not lavapipe)
   std::string shaders;            // hash of the embedded SPIR-V (engine/shader_build.h)
-  bool operator==(const TuningKey&) const = default;
+  // The device profile emulated (DeviceCaps::profile, "" for none): a profile has kernel rules
+  // and limits of its own, so the real device's tuning does not hold under it.
+  std::string profile;
+  // The storage precision the caller built for (its own name for it, e.g. "fp32"): the shapes'
+  // best kernels differ between fp32 and fp16 operands.
+  std::string precision;
+  auto operator<=>(const TuningKey&) const = default;
   std::string str() const;        // for messages
 };
 
-// The per-shape choices of one device (KernelPreferences' override maps).
+// The per-shape choices of one device (KernelPreferences' override maps): only the shapes whose
+// measured best differs from the kernel rules', so the rules' own choices follow the rules of the
+// build that reads the file.
 struct TunedChoices {
   std::map<GemmShape, GemmTiling> gemm_tiles;
   std::map<GemmShape, ReadPath> gemm_read_paths;
   std::map<AttentionShape, AttentionQueries> attention_variants;
   std::map<Conv3x3Shape, bool> conv3x3_winograd;
-  size_t size() const {
-    return gemm_tiles.size() + gemm_read_paths.size() + attention_variants.size() + conv3x3_winograd.size();
-  }
+  size_t size() const;  // shapes with a choice (a GEMM's tile and read path count once)
   bool operator==(const TunedChoices&) const = default;
   void apply_to(KernelPreferences& k) const;  // adds (replaces) these choices
 };
@@ -52,8 +58,9 @@ struct TuningEntry {
 std::vector<TuningEntry> parse_tuning(const std::string& text, const std::string& source);
 std::string tuning_json(const std::vector<TuningEntry>& entries);
 
-// $XDG_CACHE_HOME/vkpose/tuning.json, else ~/.cache/vkpose/tuning.json (beside the pipeline
-// cache); "" without either variable.
+// $VKPOSE_TUNING_FILE when set (a tuning kept elsewhere, or a path with no file to run on the
+// rules: CTest sets one), else $XDG_CACHE_HOME/vkpose/tuning.json, else
+// ~/.cache/vkpose/tuning.json (beside the pipeline cache); "" without any of the variables.
 std::string default_tuning_path();
 
 struct LoadedTuning {
@@ -70,7 +77,8 @@ LoadedTuning load_tuning(const std::string& path, const TuningKey& key);
 
 // Puts `entry` into the file at `path` in place of the entry with its key, keeping the other
 // devices' entries (a corrupt file is replaced). Written to a temporary file then renamed over
-// `path`, so concurrent readers and writers only ever see a whole file.
+// `path`, so concurrent readers only ever see a whole file; writers hold a lock on the file's
+// folder (flock) from their read to the rename, so concurrent writers keep each other's entries.
 void save_tuning(const std::string& path, const TuningEntry& entry);
 
 }  // namespace vkpose

@@ -66,6 +66,9 @@ int main(int argc, char** argv) {
   // GPU tests always run under the Khronos validation layer unless explicitly disabled.
   setenv("VKPOSE_VALIDATION", "1", 0);
   setenv("VKPOSE_NO_PIPELINE_CACHE", "1", 0);
+  // The kernel rules, whatever the user's tuning file holds (tests that tune name their files):
+  // a path under /dev/null, where no file can be read or written.
+  setenv("VKPOSE_TUNING_FILE", "/dev/null/no-tuning.json", 1);
   ::testing::InitGoogleTest(&argc, argv);
   const int result = RUN_ALL_TESTS();
   // The shared context goes before the process does, so that the validation layer's object

@@ -136,7 +136,8 @@ FrameFit frame_fit(CameraFit f) {
 
 LoadedTuning apply_tuning_file(Context& context, const EstimatorSettings& s) {
   if (!s.use_tuning) return {};
-  LoadedTuning t = load_tuning_for(context.caps(), s.tuning_file.empty() ? default_tuning_path() : s.tuning_file);
+  LoadedTuning t = load_tuning_for(context.caps(), precision_name(network_precision(s.precision)),
+                                   s.tuning_file.empty() ? default_tuning_path() : s.tuning_file);
   if (!t.warning.empty()) std::fprintf(stderr, "vkpose: warning: %s\n", t.warning.c_str());
   if (t.status == LoadedTuning::Status::Used) apply_tuning(context, t.choices);
   return t;

@@ -32,10 +32,11 @@ TuneReport tune_model(const std::string& model_path, const TuneSettings& s,
   report.device = context.caps().name;
   report.driver = context.caps().driver_description();
   report.tuning_file = s.tuning_file.empty() ? default_tuning_path() : s.tuning_file;
-  save_tuning(report.tuning_file, {tuning_key(context.caps()), result.choices});
+  save_tuning(report.tuning_file, {tuning_key(context.caps(), precision_name(network_precision(s.precision))), result.choices});
   for (const TunedShape& t : result.shapes)
     report.shapes.push_back({t.shape, t.default_choice, t.best_choice, t.default_ms, t.best_ms});
   report.candidates = result.candidates;
+  report.failed = result.failed;
   report.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
   return report;
 }

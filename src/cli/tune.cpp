@@ -47,6 +47,7 @@ int cmd_tune(const std::vector<std::string>& args) {
   }
   std::printf("total: %zu shapes, %.3f ms with the rules, %.3f ms tuned (%.2fx); %zu candidates timed in %.1f s\n",
               r.shapes.size(), default_ms, best_ms, best_ms > 0 ? default_ms / best_ms : 1.0, r.candidates, r.seconds);
+  for (const std::string& f : r.failed) std::printf("failed (counted as slowest): %s\n", f.c_str());
   std::printf("tuning written to %s\n", r.tuning_file.c_str());
   return 0;
 }

@@ -1,6 +1,7 @@
 #!/bin/bash
 # `vkpose tune` on the bundled example (two candidates a shape, one timed run each: seconds), then
-# what the tuning file does to bench and estimate: bench says it was used, estimate gives the
+# what the tuning file does to bench and estimate: bench says it was used (and counts the shapes
+# whose choice it changes), estimate gives the
 # pose it gives without it (1 mm, 0.5 degrees, as the device profiles), and a stale or corrupt
 # file means the rules and exactly one warning line, never a failure.
 #   usage: tune.sh VKPOSE EXAMPLE_DIR
@@ -26,8 +27,22 @@ ls "$tmp" | grep -q '\.tmp' && { echo "FAIL: a temporary file was left"; exit 1;
 line=$(grep '^  tuning: ' "$tmp/bench.txt") || { echo "FAIL: bench does not say whether a tuning was used"; exit 1; }
 echo "$line"
 [[ $line =~ tuning:\ $tmp/tuning.json,\ ([0-9]+)\ of\ ([0-9]+)\ shapes ]] || { echo "FAIL: the tuning was not used"; exit 1; }
-[ "${BASH_REMATCH[1]}" = "${BASH_REMATCH[2]}" ] && [ "${BASH_REMATCH[1]}" -gt 0 ] ||
-  { echo "FAIL: the tuning covers ${BASH_REMATCH[1]} of ${BASH_REMATCH[2]} shapes"; exit 1; }
+tuned=${BASH_REMATCH[1]} shapes=${BASH_REMATCH[2]}
+# The file holds exactly the table's shapes whose best is not the rules' choice; the network's
+# shapes among them are the ones bench counts (the table also has the direct convolutions' GEMMs).
+changed=$(/usr/bin/python3 - "$tmp/tune.txt" "$tmp/tuning.json" <<'PY'
+import json, sys
+rows = [l for l in open(sys.argv[1]) if l.startswith(("gemm ", "attention ", "conv3x3 "))]
+changed = sum(l[45:73].strip() != l[74:102].strip() for l in rows)
+(d,) = json.load(open(sys.argv[2]))["devices"]
+stored = len(d["gemm"]) + len(d["attention"]) + len(d["conv3x3"])
+if stored != changed:
+    sys.exit("FAIL: the file holds %d choices, the table changes %d shapes" % (stored, changed))
+print(changed)
+PY
+) || { echo "$changed"; exit 1; }
+[ "$tuned" -le "$changed" ] && [ "$tuned" -le "$shapes" ] ||
+  { echo "FAIL: the tuning covers $tuned of $shapes shapes, $changed changed"; exit 1; }
 "$vkpose" bench "${model[@]}" "${frame[@]}" --frames 1 --no-tuning | grep -q '^  tuning: none (rules)$' ||
   { echo "FAIL: bench --no-tuning does not say 'none (rules)'"; exit 1; }
 

@@ -1,7 +1,8 @@
 // Tuning by measurement: times the candidate kernel configurations of each distinct tunable
 // shape of a model's network on the selected device (GEMM tiles and read paths, the window
-// attention's variants, Winograd or direct 3x3 convolutions) and stores the fastest in a tuning file, which Estimators on the same
-// device, driver and build then use (EstimatorSettings::tuning_file).
+// attention's variants, Winograd or direct 3x3 convolutions) and stores those that beat the
+// kernel rules' choice by 10 % in a tuning file, which Estimators on the same device, driver,
+// build, device profile and precision then use (EstimatorSettings::tuning_file).
 #pragma once
 #include <cstddef>
 #include <functional>
@@ -32,6 +33,9 @@ struct TuneReport {
   std::vector<TunedShapeRow> shapes;
   size_t candidates = 0;  // configurations timed
   double seconds = 0;     // the whole tuning, network build included
+  // Candidates that failed to build or run ("<shape>: <choice>: <message>"), counted as
+  // infinitely slow; the rule's own choice failing ends the tuning with an error instead.
+  std::vector<std::string> failed;
 };
 
 // Builds the model's network once to collect its tunable shapes, times their candidates and

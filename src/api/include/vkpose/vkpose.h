@@ -137,9 +137,10 @@ struct EstimatorSettings {
   int max_windows = 4;      // network runs per frame when proposals choose the windows
   int yaw_hypotheses = 12;  // poses per window and object refined and compared (1: the network's alone)
   // Per-shape kernel choices measured by `vkpose tune` (vkpose/tune.h): the file's entry for this
-  // device, driver and build replaces the kernel rules for its shapes. "" = the default file,
-  // $XDG_CACHE_HOME/vkpose/tuning.json or ~/.cache/vkpose/tuning.json. No file: the rules; a file
-  // without this device's entry, or unreadable: the rules and one warning line on stderr.
+  // device, driver, build, device profile and precision replaces the kernel rules for its shapes.
+  // "" = the default file: $VKPOSE_TUNING_FILE, else $XDG_CACHE_HOME/vkpose/tuning.json or
+  // ~/.cache/vkpose/tuning.json. No file: the rules; a file without this entry, or unreadable:
+  // the rules and one warning line on stderr.
   std::string tuning_file;
   bool use_tuning = true;  // false: the rules, whatever the file holds
 };
