@@ -87,7 +87,7 @@ void choose_lavapipe_vector_width() {
                                                       std::getenv("XDG_CACHE_HOME"), password_home());
     // Mesa creates only the last folder of the path (22.3.6 disables its cache otherwise).
     std::error_code error;
-    if (!cache.empty() && (std::filesystem::create_directories(cache, error) || std::filesystem::is_directory(cache)))
+    if (!cache.empty() && (std::filesystem::create_directories(cache, error) || std::filesystem::is_directory(cache, error)))
       g_cache_set_by_vkpose = setenv(kCacheVariable, cache.c_str(), 1) == 0;
   });
 }

@@ -34,10 +34,10 @@ std::string vector_width_to_set(const char* user_value, bool avx512);
 // a shader compiled at 256 bits and loaded beside others compiled at 512 gave NaN (the Winograd
 // convolution of VkTest.WinogradBandsCoverTallImages, both widths, reproduced by moving one cache
 // entry). `mesa_dir` is the user's MESA_SHADER_CACHE_DIR: the folder goes inside it
-// (<dir>/vkpose-lavapipe-512-bits). Otherwise it goes into vkpose's cache folder beside the
-// tuning file, <root>/vkpose/mesa-lavapipe-512-bits, where <root> is $XDG_CACHE_HOME or else
-// <home>/.cache with `home` the password database's home, as for Mesa's own default (Mesa does
-// not read $HOME). Empty (leave Mesa's default) when no width is set or no folder can be named.
+// (<dir>/vkpose-lavapipe-512-bits). Otherwise it goes into <root>/vkpose/mesa-lavapipe-512-bits,
+// where <root> is $XDG_CACHE_HOME or else <home>/.cache with `home` the password database's
+// home, as for Mesa's own default (Mesa does not read $HOME; vkpose's own cache folder,
+// engine/cache_folder.h, does, so the two differ where $HOME is not that home). Empty (leave Mesa's default) when no width is set or no folder can be named.
 // Mesa adds its own subfolder inside; choose_lavapipe_vector_width creates the folder (Mesa
 // creates only the last level).
 std::string shader_cache_dir_to_set(const char* width, const char* mesa_dir, const char* xdg_cache_home,

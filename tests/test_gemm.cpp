@@ -177,15 +177,19 @@ TEST_F(VkTest, GemmEveryTuningCandidateMatchesReference) {
     for (const auto& [shape, k] : collection.problems().gemm) shapes.push_back(shape);
   }
   ASSERT_EQ(shapes, (std::vector<GemmShape>{{M, N, K, 1, 1}, {H * W, Cout, 9 * Cin, 9, 1}}));
-  for (const GemmShape& s : shapes) {
-    const std::vector<GemmTiling> tiles = gemm_tile_candidates(ctx().caps(), s);
-    ASSERT_GE(tiles.size(), 8u) << "a candidate tile was left out for " << s.M << "x" << s.N;
-    for (const GemmTiling& t : tiles)
-      for (ReadPath r : read_path_candidates(ctx().caps())) {
-        ScopedCaps caps(ctx(), [&](DeviceCaps& c) { c.preferences.gemm_tiles[s] = t, c.preferences.gemm_read_paths[s] = r; });
-        run("shape " + std::to_string(s.M) + "x" + std::to_string(s.N) + " tile " + t.str() +
-            (r == ReadPath::Texel ? " texel" : " storage"));
-      }
+  // The candidates of every device class's rule (lavapipe's two, GPUs'), whichever this device is.
+  for (GemmTileRule rule : {GemmTileRule::Cpu, GemmTileRule::CpuFetchCalls, GemmTileRule::Gpu}) {
+    ScopedCaps device_class(ctx(), [&](DeviceCaps& c) { c.preferences.gemm_tile_rule = rule; });
+    for (const GemmShape& s : shapes) {
+      const std::vector<GemmTiling> tiles = gemm_tile_candidates(ctx().caps(), s);
+      ASSERT_GE(tiles.size(), 8u) << "a candidate tile was left out for " << s.M << "x" << s.N;
+      for (const GemmTiling& t : tiles)
+        for (ReadPath r : read_path_candidates(ctx().caps())) {
+          ScopedCaps caps(ctx(), [&](DeviceCaps& c) { c.preferences.gemm_tiles[s] = t, c.preferences.gemm_read_paths[s] = r; });
+          run("rule " + std::to_string(int(rule)) + ", shape " + std::to_string(s.M) + "x" + std::to_string(s.N) +
+              " tile " + t.str() + (r == ReadPath::Texel ? " texel" : " storage"));
+        }
+    }
   }
 }
 

@@ -29,8 +29,8 @@ TEST(SoakGrowth, ALeakRaisesTheFloor) {
 }
 
 TEST(SoakGrowth, AFrameInFlightIsNotGrowth) {
-  // RSS moving between 190 and 192.2 MiB with no trend (the soak of this machine that failed CI
-  // by the old measure, the highest sample less the warm-up's: 2.01 MiB).
+  // RSS moving between 190 and 192.2 MiB with no trend, as a measured soak on this machine did
+  // (its highest sample less the warm-up's: 2.01 MiB).
   const SoakGrowth g = soak_of([](size_t f) { return 190.0 + 2.2 * std::fabs(std::sin(f * 0.9)); }, no_staging);
   EXPECT_LT(g.rss_mib, 0.1);  // the two halves' lowest samples of the noise: 0.010 and 0.101 above 190
   EXPECT_EQ(g.device_mib, 0.0);
@@ -52,10 +52,15 @@ TEST(SoakGrowth, TheWarmUpIsNotCounted) {
   EXPECT_EQ(soak_of([](size_t f) { return f < 100 ? 100.0 + f : 200.0; }, no_staging).rss_mib, 0.0);
 }
 
-TEST(SoakGrowth, NoLaterHalfMeasuresNothing) {
-  SoakFloors floors(100, 100);
+TEST(SoakGrowth, NothingIsMeasuredUntilTheLaterHalfHasASample) {
+  SoakFloors floors(100, 300);
   floors.add({100, 190.0, 64, 16, 10});
+  floors.add({200, 250.0, 64, 16, 12});  // frame 200: the earlier half's last
+  EXPECT_EQ(floors.growth().threads, 0);
   EXPECT_EQ(floors.growth().rss_mib, 0.0);
+  floors.add({201, 250.0, 64, 16, 12});
+  EXPECT_EQ(floors.growth().threads, 2);
+  EXPECT_EQ(floors.growth().rss_mib, 60.0);
 }
 
 }  // namespace

@@ -6,6 +6,7 @@
 #include "engine/graph.h"
 #include "engine/ops/ops.h"
 #include "engine/ops/window_attention.h"
+#include "engine/tuning.h"
 #include "tests/device_variants.h"
 #include "tests/reference_ops.h"
 #include "tests/vk_test.h"
@@ -56,7 +57,11 @@ TEST_F(VkTest, WindowAttentionEveryTuningVariant) {
     for (AttentionQueries q : attention_query_candidates()) {
       const AttentionShape shape{c.h, c.w, c.C, c.heads, c.ws};
       ScopedCaps caps(ctx(), [&](DeviceCaps& d) { d.preferences.attention_variants[shape] = q; });
+      ProblemCollection recorded(ctx());
       expect_attention_matches(ctx(), c, q == AttentionQueries::One ? "one query per invocation" : "a window row");
+      // The shape set above is the one the op looked its variant up by.
+      ASSERT_EQ(recorded.problems().attention.size(), 1u);
+      EXPECT_EQ(recorded.problems().attention.begin()->first, shape);
     }
 }
 

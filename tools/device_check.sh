@@ -136,7 +136,7 @@ if "$vkpose" --help | grep -q '^  tune '; then
   # --quick: two tiles or variants a shape, one timed run each.
   tune_limits=()
   [ "$quick" = 1 ] && tune_limits=(--max-candidates 2 --repetitions 1)
-  if VKPOSE_VALIDATION=0 "$vkpose" tune --model "$model/model.vkpw" "${tune_limits[@]}" > "$log/tune.txt" 2>&1; then
+  if VKPOSE_VALIDATION=0 "$vkpose" tune --model "$model/model.vkpw" ${tune_limits[@]+"${tune_limits[@]}"} > "$log/tune.txt" 2>&1; then
     tune="ran ($log/tune.txt)"
   else
     tune="failed ($log/tune.txt)"

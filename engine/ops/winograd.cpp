@@ -135,7 +135,7 @@ namespace ops {
 Tensor conv3x3_winograd(Graph& g, Tensor x, std::vector<float> weights, Tensor bias, Epilogue e,
                         const std::string& name, Tensor residual) {
   const TensorDesc& xd = g.desc(x);
-  const int64_t cin = xd.dim(-1), cout = int64_t(weights.size()) / (9 * cin);
+  const int64_t cin = xd.dim(-1), cout = cin > 0 ? int64_t(weights.size()) / (9 * cin) : 0;
   if (int64_t(weights.size()) != 9 * cin * cout || cout == 0)
     throw Error("conv2d_3x3_winograd '" + name + "': " + std::to_string(weights.size()) + " weights for " +
                 std::to_string(cin) + " input channels (expected 9 x Cin x Cout)");

@@ -31,7 +31,7 @@ struct PoseEstimator::Impl {
     graph = std::make_unique<Graph>(ctx, "swindepose");
     chosen = b;
     {
-      TracePhase phase(ctx.trace(), "graph build (weights read and converted)");
+      TracePhase phase(ctx.trace(), "graph build");
       net = add_swindepose(*graph, weights,
                            {.replay_indices = options.replay_indices, .replay_angles = options.replay_angles,
                             .winograd = b.winograd, .storage = b.storage});
