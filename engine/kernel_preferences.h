@@ -43,8 +43,9 @@ enum class ReadPath { Texel, Storage };
 
 // The rule that picks a GEMM tile for a shape (engine/ops/gemm.cpp): `Cpu` big register tiles
 // sized to the host's threads (lavapipe), `CpuFetchCalls` the same with 16-row tiles of 16
-// invocations for wide problems (lavapipe from Mesa 25, whose texel fetches are function calls:
-// docs/LAVAPIPE.md), `Gpu` 64x128 workgroup tiles of 128 invocations.
+// invocations for wide problems whose rows are broadcast within subgroups (lavapipe from Mesa
+// 25, whose texel fetches are function calls: docs/LAVAPIPE.md), `Gpu` 64x128 workgroup tiles of
+// 128 invocations.
 enum class GemmTileRule { Cpu, CpuFetchCalls, Gpu };
 
 // Window attention (engine/ops/window_attention.cpp): one invocation per query, or one per window

@@ -1,5 +1,5 @@
 #version 450
-// vkpose-variants: ssbo f16
+// vkpose-variants: ssbo nosubgroup f16
 // C[M, N] = act(A'[M, K] * B[K, N] + bias) + R, where A' is the implicit im2col of a channels-last
 // image, so one kernel serves dense GEMM (a 1x1 "convolution" over M pixels of K channels) and
 // KxK convolutions with any stride and padding. Nothing is materialised: each k-step reads
@@ -10,8 +10,19 @@
 // (the `ssbo` variant, shaders/read_path.glsl); the row operand
 // is the same for the XC invocations that share rows, the column operand is per invocation.
 // Tile shapes are specialization constants chosen per device (engine/ops/gemm.cpp).
+//
+// Row broadcast (BROADCAST_LANES = the subgroup size S, > 0): the S lanes of a subgroup share
+// their TM rows, so lane j reads rows j, S + j, ... of each k-step and subgroupBroadcast hands
+// each row to the others: TM / S row reads an invocation instead of TM. On lavapipe from Mesa 25,
+// where every texel fetch is a call to a separately compiled function and a broadcast from a
+// constant lane is one vector extract, that is most of a GEMM's time (docs/LAVAPIPE.md). Needs
+// XC, the workgroup size and TM to be multiples of S (engine/ops/gemm_kernel.cpp); the
+// `nosubgroup` module, for devices without subgroup ballot, has no broadcast.
 #extension GL_EXT_control_flow_attributes : require
 #extension GL_GOOGLE_include_directive : require
+#ifndef VKPOSE_NO_SUBGROUPS
+#extension GL_KHR_shader_subgroup_ballot : require
+#endif
 #include "activation.glsl"
 #include "read_path.glsl"
 
@@ -31,6 +42,13 @@ layout(constant_id = 8) const bool IN_BOUNDS = false;
 // (docs/ARCHITECTURE.md, "Start-up"). GELU is the exception: lavapipe runs both sides of every
 // `if` (masked), so a GELU reachable at run time cost every GEMM its erf and exp on each output.
 layout(constant_id = 9) const bool GELU = false;  // the activation is GELU (p.act is then ignored)
+layout(constant_id = 10) const int BROADCAST_LANES = 0;  // row broadcast within subgroups of this size (0: off)
+#ifdef VKPOSE_NO_SUBGROUPS
+const bool BROADCAST = false;
+#else
+const bool BROADCAST = BROADCAST_LANES > 0;
+#endif
+const int OWN_ROWS = BROADCAST ? TM / (BROADCAST_LANES > 0 ? BROADCAST_LANES : 1) : TM;  // rows an invocation reads
 
 READ_F32(0, a4);  // the image, RGBA32F view
 READ_F32(1, a1);  // the same, R32F view (unaligned shapes)
@@ -60,11 +78,21 @@ layout(push_constant) uniform Params {
 } p;
 
 vec4 acc[TM * TN4];
-int row_base[TM];    // element index of channel 0 of the current tap, per row
-float row_valid[TM]; // 0 where the tap falls into the zero padding
-int row_y[TM], row_x[TM];
+// The rows this invocation reads: all TM, or with BROADCAST its lane's OWN_ROWS of them.
+int row_base[OWN_ROWS];    // element index of channel 0 of the current tap, per row
+float row_valid[OWN_ROWS]; // 0 where the tap falls into the zero padding
+int row_y[OWN_ROWS], row_x[OWN_ROWS];
 vec4 bk[4 * TN4];
 int col0;
+
+// Row m of this invocation's tile (without BROADCAST), or row lane + m * S (with it).
+int read_row(int row0, int m) {
+#ifdef VKPOSE_NO_SUBGROUPS
+  return row0 + m;
+#else
+  return BROADCAST ? row0 + m * BROADCAST_LANES + int(gl_SubgroupInvocationID) : row0 + m;
+#endif
+}
 
 vec4 load_a(int m, int ci) {
   int e = row_base[m] + ci;
@@ -87,35 +115,65 @@ vec4 load_b(int k, int col) {
   return v;
 }
 
+// acc row m += a (4 values of k) x the k-step's B.
+void fma_row(int m, vec4 a) {
+  [[unroll]] for (int n = 0; n < TN4; ++n) {
+    vec4 s = acc[m * TN4 + n];
+    s += a.x * bk[n];
+    s += a.y * bk[TN4 + n];
+    s += a.z * bk[2 * TN4 + n];
+    s += a.w * bk[3 * TN4 + n];
+    acc[m * TN4 + n] = s;
+  }
+}
+
+#ifndef VKPOSE_NO_SUBGROUPS
+// Tile row f * S + j is lane j's row f. A broadcast's lane must be a constant in SPIR-V 1.3,
+// hence one line per lane, up to 16 (the conditions are specialization constants).
+#define ROW_FROM_LANE(f, a, j) if (j < BROADCAST_LANES) fma_row(f * BROADCAST_LANES + j, subgroupBroadcast(a, j))
+void broadcast_rows(vec4 a, int f) {
+  ROW_FROM_LANE(f, a, 0); ROW_FROM_LANE(f, a, 1); ROW_FROM_LANE(f, a, 2); ROW_FROM_LANE(f, a, 3);
+  ROW_FROM_LANE(f, a, 4); ROW_FROM_LANE(f, a, 5); ROW_FROM_LANE(f, a, 6); ROW_FROM_LANE(f, a, 7);
+  ROW_FROM_LANE(f, a, 8); ROW_FROM_LANE(f, a, 9); ROW_FROM_LANE(f, a, 10); ROW_FROM_LANE(f, a, 11);
+  ROW_FROM_LANE(f, a, 12); ROW_FROM_LANE(f, a, 13); ROW_FROM_LANE(f, a, 14); ROW_FROM_LANE(f, a, 15);
+}
+#endif
+
 void k_step(int kb, int ci) {
   [[unroll]] for (int j = 0; j < 4; ++j)
     [[unroll]] for (int n = 0; n < TN4; ++n) bk[j * TN4 + n] = load_b(kb + ci + j, col0 + 4 * n);
-  [[unroll]] for (int m = 0; m < TM; ++m) {
-    vec4 a = load_a(m, ci);
-    [[unroll]] for (int n = 0; n < TN4; ++n) {
-      vec4 s = acc[m * TN4 + n];
-      s += a.x * bk[n];
-      s += a.y * bk[TN4 + n];
-      s += a.z * bk[2 * TN4 + n];
-      s += a.w * bk[3 * TN4 + n];
-      acc[m * TN4 + n] = s;
+  [[unroll]] for (int m = 0; m < OWN_ROWS; ++m) {
+#ifndef VKPOSE_NO_SUBGROUPS
+    if (BROADCAST) {
+      broadcast_rows(load_a(m, ci), m);
+      continue;
     }
+#endif
+    fma_row(m, load_a(m, ci));
   }
 }
 
 void main() {
   const int yc = int(gl_WorkGroupSize.x) / XC;
+#ifdef VKPOSE_NO_SUBGROUPS
   const int lid = int(gl_LocalInvocationID.x);
+#else
+  // With BROADCAST an invocation's place follows its subgroup, so that a subgroup's lanes share
+  // their rows whichever invocations the device puts in it.
+  const int lid = BROADCAST ? int(gl_SubgroupID * gl_SubgroupSize + gl_SubgroupInvocationID) : int(gl_LocalInvocationID.x);
+#endif
   const int row0 = (int(gl_WorkGroupID.y) * yc + lid / XC) * TM;
   col0 = (int(gl_WorkGroupID.x) * XC + lid % XC) * TN4 * 4;
-  if (row0 >= p.M || col0 >= p.N) return;
+  // A subgroup's rows are the same for all its lanes: with BROADCAST, lanes past N stay to hand
+  // on their rows (their reads are clamped, their stores skipped).
+  if (row0 >= p.M || (!BROADCAST && col0 >= p.N)) return;
   const int batch = int(gl_WorkGroupID.z);
   const int a_base = p.a_offset + batch * p.a_batch;
   const int c_base = p.c_offset + batch * p.c_batch;
   b_base = batch * p.b_batch;
 
-  [[unroll]] for (int m = 0; m < TM; ++m) {
-    int r = min(row0 + m, p.M - 1);  // rows past M compute a copy of the last row, never stored
+  [[unroll]] for (int m = 0; m < OWN_ROWS; ++m) {
+    int r = min(read_row(row0, m), p.M - 1);  // rows past M compute a copy of the last row, never stored
     row_y[m] = (r / p.ow) * p.stride_y - p.pad;
     row_x[m] = (r % p.ow) * p.stride_x - p.pad;
   }
@@ -124,7 +182,7 @@ void main() {
   const int cin4 = (p.cin + 3) / 4;
   for (int ky = 0; ky < p.kh; ++ky) {
     for (int kx = 0; kx < p.kw; ++kx) {
-      [[unroll]] for (int m = 0; m < TM; ++m) {
+      [[unroll]] for (int m = 0; m < OWN_ROWS; ++m) {
         int y = row_y[m] + ky, x = row_x[m] + kx;
         if (IN_BOUNDS) {
           row_base[m] = a_base + (y * p.w + x) * p.a_stride;

@@ -1,6 +1,7 @@
 // MatMul and Conv2d (shaders/gemm.comp) against the double-precision references, on shapes that
 // are not multiples of the tile, unaligned channel counts and degenerate sizes.
 #include <cmath>
+#include <cstdio>
 #include <cstdlib>
 
 #include "engine/device.h"
@@ -191,6 +192,61 @@ TEST_F(VkTest, GemmEveryTuningCandidateMatchesReference) {
         }
     }
   }
+}
+
+// Row broadcast within subgroups (shaders/gemm.comp, BROADCAST_LANES) with every tile of these
+// that broadcasts on this device's subgroup size under the CpuFetchCalls rule: rows past M, lanes
+// past N, ragged K and channels, padded taps, a batched GEMM (Winograd), a residual; on both read
+// paths; and the same tiles in the `nosubgroup` module (no broadcast) on a device without
+// subgroups.
+TEST_F(VkTest, GemmRowBroadcastMatchesReference) {
+  if (std::getenv("VKPOSE_GEMM_TILE")) GTEST_SKIP() << "VKPOSE_GEMM_TILE forces the tile";
+  const int64_t M = 97, N = 189, K = 131, H = 13, W = 17, Cin = 6, Cout = 140;
+  auto a = random_floats(size_t(M * K), 31), b = random_floats(size_t(K * N), 32), bias = random_floats(size_t(N), 33);
+  auto r = random_floats(size_t(M * N), 34);
+  auto x = random_floats(size_t(H * W * Cin), 35), w = random_floats(size_t(9 * Cin * Cout), 36);
+  auto x8 = random_floats(size_t(H * W * 8), 37), w8 = random_floats(size_t(9 * 8 * Cout), 38);
+  std::vector<double> mm_sum, conv_sum, conv8_sum;
+  auto mm_want = ref_matmul(a, b, &bias, M, N, K, &mm_sum);
+  for (size_t i = 0; i < mm_want.size(); ++i) mm_want[i] += r[i];
+  int64_t oh, ow;
+  const auto conv_want = ref_conv2d(x, w, nullptr, H, W, Cin, 3, 3, Cout, 1, 1, 1, &oh, &ow, &conv_sum);
+  const auto conv8_want = ref_conv2d(x8, w8, nullptr, H, W, 8, 3, 3, Cout, 1, 1, 1, &oh, &ow, &conv8_sum);
+  auto run = [&](const std::string& what) {
+    Graph g(ctx(), "broadcast");
+    Tensor ta = g.input("a", {DType::F32, {M, K}}), tr = g.input("r", {DType::F32, {M, N}});
+    g.output("c", ops::matmul(g, ta, g.constant("b", {K, N}, b), g.constant("bias", {N}, bias), {}, "", tr));
+    Tensor tx = g.input("x", {DType::F32, {H, W, Cin}}), tx8 = g.input("x8", {DType::F32, {H, W, 8}});
+    g.output("y", ops::conv2d(g, tx, g.constant("w", {3, 3, Cin, Cout}, w), {}, ConvParams::same(1, 1)));
+    g.output("z", ops::conv3x3_winograd(g, tx8, w8, {}, {}, "winograd"));
+    auto prog = g.compile();
+    prog->write_input("a", a);
+    prog->write_input("r", r);
+    prog->write_input("x", x);
+    prog->write_input("x8", x8);
+    prog->run();
+    expect_within(prog->output_f32("c"), mm_want, gemm_tolerance(mm_sum), "matmul, " + what);
+    expect_within(prog->output_f32("y"), conv_want, gemm_tolerance(conv_sum), "conv, " + what);
+    std::vector<double> winograd_tol(conv8_sum.size());  // Winograd's transforms: 5x the direct bound
+    for (size_t i = 0; i < winograd_tol.size(); ++i) winograd_tol[i] = 2e-5 * conv8_sum[i] + 1e-6;
+    expect_within(prog->output_f32("z"), conv8_want, winograd_tol, "winograd, " + what);
+  };
+  ScopedCaps fetch_calls(ctx(), [](DeviceCaps& c) { c.preferences.gemm_tile_rule = GemmTileRule::CpuFetchCalls; });
+  int broadcasting = 0;
+  for (const char* tile : {"16x2x16x16x2", "32x1x16x32x1", "8x2x8x16x1", "4x3x4x8x2", "16x4x8x64x2"}) {
+    GemmTiling t;
+    ASSERT_EQ(std::sscanf(tile, "%dx%dx%dx%dx%d", &t.tm, &t.tn4, &t.xc, &t.local, &t.unroll), 5);
+    if (gemm_broadcast_lanes(ctx().caps(), t) == 0) continue;
+    ++broadcasting;
+    with_tile(tile, [&] {
+      for (const DeviceVariant& v : {DeviceVariant{"texel reads", [](DeviceCaps&) {}}, storage_reads(), no_subgroups()}) {
+        ScopedCaps caps(ctx(), v.narrow);
+        EXPECT_EQ(gemm_broadcast_lanes(ctx().caps(), t) > 0, v.name != "no_subgroups");
+        run(std::string("tile ") + tile + ", " + v.name);
+      }
+    });
+  }
+  EXPECT_GE(broadcasting, 2) << "subgroup size " << ctx().caps().subgroup_size;
 }
 
 // A tile is at most about twice as wide as a narrow problem, whatever the device.

@@ -63,8 +63,21 @@ int64_t workgroups(const GemmTiling& t, const GemmShape& s) {
 int64_t padded_columns(const GemmTiling& t, int64_t n) { return (n + t.cols() - 1) / t.cols() * t.cols(); }
 
 // Mesa 25's lavapipe (CpuFetchCalls): wide problems on 16 rows x 8 columns per invocation, 16
-// invocations along N (128 columns, one 512-bit SIMD row of lanes). GFLOP/s on Mesa 25.0.7, tile
-// forced, 2-core machine shared with two builds (so only the ranking is meaningful):
+// invocations along N (128 columns, one 512-bit SIMD row of lanes), rows broadcast within
+// subgroups (gemm_broadcast_lanes). Milliseconds of tools/bench shapes, idle 2-vCPU AVX-512 host,
+// 512 bits, 2026-12-24, two rounds alike; the rule before broadcast (below), the same tile
+// without and with broadcast, and Mesa 22.3.6's own rule:
+//   shape                     25.0.7: rule  16x2x16x16x2  + broadcast   22.3.6: rule  + broadcast
+//   1024x1024x1024                    97         93          33.4              34.2      86
+//   19200x384x96 (fc1 s1)             77         74          28.1              36.4      82
+//   19200x96x384 (fc2 s1)             91         80          28.0              26.4      78
+//   1200x384x1536 (fc2 s3)            63         59          21.0              22.6      55
+//   19200x128x320 (heads)             72         68          23.9              26.9      68
+// (TN4=1 and TN4=4 tiles with broadcast: within 10 % / up to 2x slower.) A broadcast from a
+// constant lane is a vector extract on 25.0.7 and much slower on 22.3.6, hence this rule only;
+// with it, 96-column layers too take this tile (28.0 against 91 ms for TN4=3), though a quarter
+// of its lanes idle there. Before broadcast, GFLOP/s on Mesa 25.0.7, tile forced, 2-core machine
+// shared with two builds (so only the ranking is meaningful):
 //   tile TMxTN4xXCxLxU         rule  16x2x16x16x2  16x4x16x16x1  16x4x8x8x1
 //   1024x1024x1024             7.1      10.0          10.9          -
 //   1200x384x1536 (fc2 s3)     6.5       8.9           8.8          -
@@ -77,7 +90,7 @@ int64_t padded_columns(const GemmTiling& t, int64_t n) { return (n + t.cols() - 
 // 22.3.6 the same tile is slower than its rule's (1024^3: 16.9 against 19.2 GFLOP/s).
 constexpr GemmTiling kFetchCallsWideTile{16, 2, 16, 16, 2};
 
-GemmTiling cpu_tile(const GemmShape& s, bool fetch_calls) {
+GemmTiling cpu_tile(const GemmShape& s, bool fetch_calls, bool broadcast) {
   const double flops = 2.0 * double(s.M) * double(s.N) * double(s.K) * double(s.batch);
   // Convolutions under 1 GFLOP (Swin's patch embedding: 0.18) share the dense GEMMs' tile: their
   // own would be one more pipeline, whose LLVM compile costs seconds at the first start.
@@ -94,7 +107,7 @@ GemmTiling cpu_tile(const GemmShape& s, bool fetch_calls) {
     narrower.tn4 = 3;
     if (padded_columns(narrower, s.N) < padded_columns(t, s.N)) t = narrower;
   }
-  if (fetch_calls && s.N > 64 && t == wide) t = kFetchCallsWideTile;
+  if (fetch_calls && s.N > 64 && (t == wide || broadcast)) t = kFetchCallsWideTile;
   // lavapipe runs one thread per host CPU (LP_NUM_THREADS, at most 16).
   const int64_t threads = std::clamp<int64_t>(std::thread::hardware_concurrency(), 1, 16);
   // One small tile for all of them, not a halved one per shape: every distinct tile is one more
@@ -121,16 +134,24 @@ const GemmTiling kGpuCandidates[] = {{8, 2, 16, 128, 1}, {8, 2, 8, 128, 1}, {8, 
                                      {8, 4, 8, 128, 1},  {4, 4, 8, 64, 1},  {8, 2, 8, 64, 1},   {16, 2, 8, 128, 1}};
 
 // The tile the device class's rule gives the shape.
-GemmTiling rule_tile(const KernelPreferences& k, const GemmShape& s) {
+GemmTiling rule_tile(const DeviceCaps& caps, const GemmShape& s) {
+  const KernelPreferences& k = caps.preferences;
   if (k.gemm_tile_rule == GemmTileRule::Gpu) return gpu_tile(s);
-  return cpu_tile(s, k.gemm_tile_rule == GemmTileRule::CpuFetchCalls);
+  return cpu_tile(s, k.gemm_tile_rule == GemmTileRule::CpuFetchCalls, gemm_broadcast_lanes(caps, kFetchCallsWideTile) > 0);
 }
 
 }  // namespace
 
+int gemm_broadcast_lanes(const DeviceCaps& caps, const GemmTiling& t) {
+  const int s = int(caps.subgroup_size);
+  const bool usable = caps.preferences.gemm_tile_rule == GemmTileRule::CpuFetchCalls && (s == 4 || s == 8 || s == 16) &&
+                      has_subgroup_ops(caps, VK_SUBGROUP_FEATURE_BASIC_BIT | VK_SUBGROUP_FEATURE_BALLOT_BIT);
+  return usable && t.xc % s == 0 && t.local % s == 0 && t.tm % s == 0 ? s : 0;
+}
+
 std::vector<GemmTiling> gemm_tile_candidates(const DeviceCaps& caps, const GemmShape& s) {
   const KernelPreferences& k = caps.preferences;
-  std::vector<GemmTiling> out = {rule_tile(k, s)};
+  std::vector<GemmTiling> out = {rule_tile(caps, s)};
   const uint32_t max_local = std::min(caps.max_workgroup_invocations, caps.max_workgroup_size[0]);
   auto fits = [&](const GemmTiling& t) {
     return uint32_t(t.local) <= max_local && t.cols() / 2 < std::max<int64_t>(s.N, 1) && t.rows() / 2 < std::max<int64_t>(s.M, 1);
@@ -156,7 +177,7 @@ GemmTiling GemmTiling::for_problem(const DeviceCaps& caps, const GemmShape& s) {
   if (std::optional<GemmTiling> o = tile_override()) return *o;
   const KernelPreferences& k = caps.preferences;
   if (auto it = k.gemm_tiles.find(s); it != k.gemm_tiles.end()) return it->second;
-  return rule_tile(k, s);
+  return rule_tile(caps, s);
 }
 
 std::string GemmTiling::str() const {

@@ -14,6 +14,12 @@ namespace vkpose {
 // tests run every one of them, so a tile added here is tested.
 std::vector<GemmTiling> gemm_tile_candidates(const DeviceCaps& caps, const GemmShape& shape);
 
+// The subgroup size S over which the kernel broadcasts rows with tile `t` (shaders/gemm.comp,
+// BROADCAST_LANES), 0 for none: on devices whose tile rule is CpuFetchCalls (lavapipe from Mesa
+// 25), with subgroup ballot in compute shaders, S of 4, 8 or 16, and XC, LOCAL and TM multiples
+// of S.
+int gemm_broadcast_lanes(const DeviceCaps& caps, const GemmTiling& t);
+
 enum class Activation : int { None = 0, Relu = 1, LeakyRelu = 2, Gelu = 3 };
 const char* activation_name(Activation a);
 

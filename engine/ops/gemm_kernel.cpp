@@ -64,9 +64,11 @@ void record_gemm_kernel(RecordContext& ctx, const GemmKernel& k) {
   const BindingType R = read_binding_type(path), S = BindingType::Storage;
   const uint32_t f16 = f16_bindings({{0, k.a_type}, {1, k.a_type}, {2, k.b_type}, {3, k.b_type}, {5, k.c_type},
                                      {6, residual_type}, {7, residual_type}});
-  const Pipeline& pipe = ctx.pipeline(kernel_pipeline("gemm", path, {R, R, R, R, S, S, R, R}, sizeof(GemmPush),
-                                                      {t.local, t.tm, t.tn4, t.xc, t.unroll, vec_a, vec_bc, vec_bc, in_bounds, gelu},
-                                                      f16));
+  const bool subgroups = has_subgroup_ops(caps, VK_SUBGROUP_FEATURE_BASIC_BIT | VK_SUBGROUP_FEATURE_BALLOT_BIT);
+  const Pipeline& pipe = ctx.pipeline(kernel_pipeline(
+      "gemm", path, {R, R, R, R, S, S, R, R}, sizeof(GemmPush),
+      {t.local, t.tm, t.tn4, t.xc, t.unroll, vec_a, vec_bc, vec_bc, in_bounds, gelu, gemm_broadcast_lanes(caps, t)}, f16,
+      subgroups));
   const BufferRegion c = k.c.padded(16);
   std::vector<Binding> bindings = {
       read_binding(path, reads[0]),
