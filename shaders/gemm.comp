@@ -16,8 +16,8 @@
 // each row to the others: TM / S row reads an invocation instead of TM. On lavapipe from Mesa 25,
 // where every texel fetch is a call to a separately compiled function and a broadcast from a
 // constant lane is one vector extract, that is most of a GEMM's time (docs/LAVAPIPE.md). Needs
-// XC, the workgroup size and TM to be multiples of S (engine/ops/gemm_kernel.cpp); the
-// `nosubgroup` module, for devices without subgroup ballot, has no broadcast.
+// XC, the workgroup size and TM to be multiples of S (gemm_broadcast_lanes, engine/ops/gemm.cpp);
+// the `nosubgroup` module, for devices without subgroup ballot, has no broadcast.
 #extension GL_EXT_control_flow_attributes : require
 #extension GL_GOOGLE_include_directive : require
 #ifndef VKPOSE_NO_SUBGROUPS
@@ -42,13 +42,15 @@ layout(constant_id = 8) const bool IN_BOUNDS = false;
 // (docs/ARCHITECTURE.md, "Start-up"). GELU is the exception: lavapipe runs both sides of every
 // `if` (masked), so a GELU reachable at run time cost every GEMM its erf and exp on each output.
 layout(constant_id = 9) const bool GELU = false;  // the activation is GELU (p.act is then ignored)
-layout(constant_id = 10) const int BROADCAST_LANES = 0;  // row broadcast within subgroups of this size (0: off)
+// Row broadcast within subgroups of this size (0: off).
+layout(constant_id = 10) const int BROADCAST_LANES = 0;
 #ifdef VKPOSE_NO_SUBGROUPS
 const bool BROADCAST = false;
 #else
 const bool BROADCAST = BROADCAST_LANES > 0;
 #endif
-const int OWN_ROWS = BROADCAST ? TM / (BROADCAST_LANES > 0 ? BROADCAST_LANES : 1) : TM;  // rows an invocation reads
+// The rows an invocation reads.
+const int OWN_ROWS = BROADCAST ? TM / (BROADCAST_LANES > 0 ? BROADCAST_LANES : 1) : TM;
 
 READ_F32(0, a4);  // the image, RGBA32F view
 READ_F32(1, a1);  // the same, R32F view (unaligned shapes)
