@@ -268,13 +268,16 @@ TEST_F(VkTest, GemmSmallProblemsGetSeveralWorkgroups) {
   }
 }
 
-// On lavapipe a GEMM's workgroups cover 96 or 128 columns, whichever leaves fewer lanes idle.
+// On lavapipe a GEMM's workgroups cover 96 or 128 columns, whichever leaves fewer lanes idle;
+// where rows are broadcast (lavapipe from Mesa 25), every wide GEMM takes the broadcasting tile.
 TEST_F(VkTest, GemmCpuTileFitsTheColumns) {
   if (std::getenv("VKPOSE_GEMM_TILE")) GTEST_SKIP() << "VKPOSE_GEMM_TILE forces the tile";
   if (ctx().caps().preferences.gemm_tile_rule == GemmTileRule::Gpu) GTEST_SKIP() << "the column rule is lavapipe's";
+  const bool broadcast = gemm_broadcast_lanes(ctx().caps(), GemmTiling::for_problem(ctx().caps(), {19200, 384, 384})) > 0;
   for (auto [n, want_cols] : {std::pair{96, 96}, {288, 96}, {192, 96}, {128, 128}, {256, 128}, {384, 128}, {768, 128}}) {
     const GemmTiling t = GemmTiling::for_problem(ctx().caps(), {19200, n, 384});
-    EXPECT_EQ(t.cols(), want_cols) << n << " columns: " << t.str();
+    EXPECT_EQ(t.cols(), broadcast ? 128 : want_cols) << n << " columns: " << t.str();
+    EXPECT_EQ(gemm_broadcast_lanes(ctx().caps(), t) > 0, broadcast) << n << " columns: " << t.str();
   }
 }
 
