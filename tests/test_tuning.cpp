@@ -218,21 +218,23 @@ TEST_F(VkTest, TuningKeyNamesDeviceDriverVectorWidthShaderBuildProfileAndPrecisi
   EXPECT_NE(tuning_key(emulated, "fp16"), k);  // a profile's tuning is its own
 }
 
+// The tunable problems of a graph of one 300x40x24 matmul, collected while it is built.
+constexpr int64_t kTuneM = 300, kTuneN = 40, kTuneK = 24;
+TunableProblems one_matmul_problems(Context& ctx) {
+  ProblemCollection collection(ctx);
+  Graph g(ctx, "tune me");
+  Tensor a = g.input("a", {DType::F32, {kTuneM, kTuneK}});
+  g.output("c", ops::matmul(g, a, g.constant("b", {kTuneK, kTuneN}, random_floats(size_t(kTuneK * kTuneN), 3))));
+  auto program = g.compile();
+  return collection.problems();
+}
+
 // A small graph's problems are collected, tuned, and the winners become the ops' choices.
 TEST_F(VkTest, TunerTimesEveryCandidateAndItsWinnersAreUsed) {
   if (std::getenv("VKPOSE_GEMM_TILE")) GTEST_SKIP() << "VKPOSE_GEMM_TILE forces the tile";
-  const int64_t M = 300, N = 40, K = 24;
-  TunableProblems problems;
-  {
-    ProblemCollection collection(ctx());
-    Graph g(ctx(), "tune me");
-    Tensor a = g.input("a", {DType::F32, {M, K}});
-    g.output("c", ops::matmul(g, a, g.constant("b", {K, N}, random_floats(size_t(K * N), 3))));
-    auto program = g.compile();
-    problems = collection.problems();
-  }
+  const TunableProblems problems = one_matmul_problems(ctx());
   EXPECT_EQ(ctx().caps().preferences.problem_log.gemm, nullptr);  // the collection ended
-  const GemmShape shape{M, N, K, 1, 1};
+  const GemmShape shape{kTuneM, kTuneN, kTuneK, 1, 1};
   ASSERT_EQ(problems.gemm.size(), 1u);
   ASSERT_EQ(problems.gemm.begin()->first, shape);
   size_t calls = 0, last_total = 0;
@@ -319,16 +321,7 @@ TEST_F(VkTest, TunedChoiceOutsideTheCandidatesIsStale) {
 // the slowest and is listed; the rule's choice stays.
 TEST_F(VkTest, TunerListsFailedCandidatesAndKeepsTheRule) {
   if (std::getenv("VKPOSE_GEMM_TILE")) GTEST_SKIP() << "VKPOSE_GEMM_TILE forces the tile";
-  const int64_t M = 300, N = 40, K = 24;
-  TunableProblems problems;
-  {
-    ProblemCollection collection(ctx());
-    Graph g(ctx(), "tune me");
-    Tensor a = g.input("a", {DType::F32, {M, K}});
-    g.output("c", ops::matmul(g, a, g.constant("b", {K, N}, random_floats(size_t(K * N), 3))));
-    auto program = g.compile();
-    problems = collection.problems();
-  }
+  const TunableProblems problems = one_matmul_problems(ctx());
   TuneResult r;
   try {
     r = tune_problems(ctx(), problems, {1, 3}, [](size_t done, size_t) {
